@@ -31,9 +31,10 @@ use std::time::Instant;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
+use tracked_vehicle::fmus::tracked_vehicle::{max_steps, STEP_OVER};
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock, Stats};
-use tracked_vehicle::model::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
-use tracked_vehicle::models::tracked_vehicle::{max_steps, ATOL_SCALE, STEP_OVER};
+use tracked_vehicle::physics::vehicle::ATOL_SCALE;
+use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
 
 /// What a master reads every step (the tvfmu sweeps read the same nine).
 const CHANNELS: [&str; 9] = [

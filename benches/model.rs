@@ -3,7 +3,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock};
-use tracked_vehicle::model::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
+use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
 
 /// Median of `reps` timings of `f`, in seconds.
 fn median_secs(reps: usize, mut f: impl FnMut()) -> f64 {

@@ -1,8 +1,9 @@
-//! Skid-steered tracked-vehicle handling (Purdy & Wormell 2003) as an FMI 2.0 Co-Simulation FMU.
+//! Skid-steered tracked-vehicle handling (Purdy & Wormell 2003) as FMUs.
 //!
-//! Layers: [`model`] is the physics (pure functions, no FFI, no I/O), [`integrator`] advances any
-//! [`integrator::OdeSystem`], and `fmi` is the C API shell around them.
+//! Layers, inside out: [`physics`] is every model's equations (pure functions, no FFI, no I/O),
+//! [`integrator`] advances any [`integrator::OdeSystem`], [`fmus`] is each FMU's ODE system and
+//! variable table, and [`fmi`] is the generic FMI layer (the C API) that names no model.
 pub mod fmi;
+pub mod fmus;
 pub mod integrator;
-pub mod model;
-pub mod models;
+pub mod physics;

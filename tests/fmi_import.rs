@@ -57,7 +57,7 @@ fn imports_and_simulates_with_the_fmi_crate() {
     inst.setup_experiment(Some(1e-6), 0.0, None).expect("setup");
     inst.set_real(&[vr("u")], &[2.0]).expect("initial u");
     inst.enter_initialization_mode().expect("enter init");
-    let (wl, wr) = tracked_vehicle::model::sprocket_speeds(1.69, 2.0, 0.3);
+    let (wl, wr) = tracked_vehicle::physics::sprocket_speeds(1.69, 2.0, 0.3);
     inst.set_real(&[vr("omegaLeft"), vr("omegaRight")], &[wl, wr])
         .expect("inputs");
     inst.exit_initialization_mode().expect("exit init");

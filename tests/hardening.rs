@@ -8,7 +8,7 @@ use fmi_sys::fmi2 as c;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicI64, Ordering};
 use tracked_vehicle::fmi::ffi::*;
-use tracked_vehicle::model::params::RANGES;
+use tracked_vehicle::physics::params::RANGES;
 
 struct Counting;
 static LIVE_BYTES: AtomicI64 = AtomicI64::new(0);
@@ -314,7 +314,7 @@ fn reset_after_an_error_runs_like_a_new_instance() {
 /// rejected with name and value; at the limits every output is finite.
 #[test]
 fn absurd_states_and_sprocket_speeds_are_rejected_and_the_limits_stay_finite() {
-    use tracked_vehicle::models::tracked_vehicle::{MAX_SPROCKET_SPEED, MAX_VELOCITY};
+    use tracked_vehicle::fmus::tracked_vehicle::{MAX_SPROCKET_SPEED, MAX_VELOCITY};
     for (name, bad) in [
         ("u", -1.6941351152400397e274),
         ("r", 1e8),

@@ -1,6 +1,6 @@
 //! The model driven by its integrator: the physics of whole manoeuvres (issue 2).
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock};
-use tracked_vehicle::model::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
+use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
 
 /// Absolute tolerances per state at relative tolerance `rtol` (position, yaw, velocities, rate).
 fn atol(rtol: f64) -> State {

@@ -16,7 +16,7 @@ use std::ffi::CString;
 use fmi_sys::fmi2 as c;
 use tracked_vehicle::fmi::ffi::*;
 use tracked_vehicle::fmi::model::FmuModel;
-use tracked_vehicle::models::tracked_vehicle::TrackedVehicle;
+use tracked_vehicle::fmus::tracked_vehicle::TrackedVehicle;
 
 struct Counting;
 
@@ -159,7 +159,7 @@ impl Drop for Fmu {
 
 /// Eqs. 17-20 with Rs = 0.3 m.
 fn sprockets(n: f64, vn: f64) -> (f64, f64) {
-    tracked_vehicle::model::sprocket_speeds(n, vn, 0.3)
+    tracked_vehicle::physics::sprocket_speeds(n, vn, 0.3)
 }
 
 #[test]

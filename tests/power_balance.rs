@@ -6,9 +6,10 @@
 //! the drive power `T omega` also pays for the sprocket/track inertia.
 use nalgebra::SVector;
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock};
-use tracked_vehicle::model::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
-use tracked_vehicle::models::drivetrain::{monolithic_atol, DriveParams, Monolithic};
-use tracked_vehicle::models::tracked_vehicle_torque::TorqueVehicle;
+use tracked_vehicle::physics::drive::DriveParams;
+use tracked_vehicle::physics::monolithic::{monolithic_atol, Monolithic};
+use tracked_vehicle::physics::torque_vehicle::TorqueVehicle;
+use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
 
 /// The vehicle (6 states) plus the energy delivered to it.
 struct VehicleEnergy(Vehicle);

@@ -1,6 +1,6 @@
 //! The monolithic reference of the drivetrain + vehicle co-simulation: the same equations as
 //! the Drivetrain and TrackedVehicle(Torque) FMUs, integrated together as one ODE
-//! ([`tracked_vehicle::models::drivetrain::Monolithic`]) in one process, with a tight tolerance.
+//! ([`tracked_vehicle::physics::monolithic::Monolithic`]) in one process, with a tight tolerance.
 //!
 //! Usage: `drivetrain-monolithic [--t-end S] [--dt S] [--rtol R] [--schedule T:VN:N,...]
 //!         [NAME=VALUE ...]` writes CSV to stdout, one row every `dt` (and at each schedule
@@ -11,9 +11,8 @@
 //! torqueLimit, powerLimit, speedGain, integralGain, antiWindupGain).
 use std::process::ExitCode;
 use tracked_vehicle::integrator::Rosenbrock;
-use tracked_vehicle::models::drivetrain::{
-    monolithic_atol, DriveParams, Monolithic, MonolithicState,
-};
+use tracked_vehicle::physics::drive::DriveParams;
+use tracked_vehicle::physics::monolithic::{monolithic_atol, Monolithic, MonolithicState};
 
 fn set(m: &mut Monolithic, name: &str, x: f64) -> Result<(), String> {
     let (v, d) = (&mut m.vehicle, &mut m.drive);
@@ -52,7 +51,7 @@ const COLUMNS: &str = "time,X,Y,psi,u,v,r,omegaLeft,omegaRight,controllerIntegra
 
 fn row(t: f64, m: &Monolithic, y: &MonolithicState) -> String {
     let (_, drive, veh, yv) = m.evaluate(y);
-    let body = tracked_vehicle::models::tracked_vehicle_torque::TorqueVehicle::body(&yv);
+    let body = tracked_vehicle::physics::torque_vehicle::TorqueVehicle::body(&yv);
     let o = veh.vehicle(&yv).outputs(&body);
     let mut cols = vec![t];
     cols.extend(y.iter().copied());

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use tracked_vehicle::fmi::pack::{build_fmu, iso8601, FmuInputs};
 use tracked_vehicle::fmi::xml::Template;
-use tracked_vehicle::models::REGISTRY;
+use tracked_vehicle::fmus::REGISTRY;
 
 const TEMPLATE: &str = include_str!("../../modelDescription.xml.in");
 

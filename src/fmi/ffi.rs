@@ -292,11 +292,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
             return fail(&name, "fmuGUID is NULL");
         };
         let given = given.to_string_lossy();
-        let Some(entry) = crate::models::REGISTRY
+        let Some(entry) = crate::fmus::REGISTRY
             .iter()
             .find(|e| guid::guid(e.model_identifier) == given)
         else {
-            let expected: Vec<String> = crate::models::REGISTRY
+            let expected: Vec<String> = crate::fmus::REGISTRY
                 .iter()
                 .map(|e| format!("{} {}", e.model_identifier, guid::guid(e.model_identifier)))
                 .collect();

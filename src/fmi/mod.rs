@@ -9,7 +9,7 @@
 //! - [`model`]: the trait a model implements, and its variable table, from which
 //!   modelDescription.xml and the documentation are generated ([`xml`], [`pack`]).
 //!
-//! One library holds every model of [`crate::models::REGISTRY`]; `fmi2Instantiate` picks the
+//! One library holds every model of [`crate::fmus::REGISTRY`]; `fmi2Instantiate` picks the
 //! model whose GUID the host passes, and the packer writes one `.fmu` per model.
 //!
 //! # Behaviour where the standard leaves a choice

@@ -5,7 +5,7 @@ use super::calling_sequence::State;
 use super::instance::{Instance, Slave};
 use super::logging::{Logger, Record, Status};
 use super::model::*;
-use crate::models::tracked_vehicle::TrackedVehicle;
+use crate::fmus::tracked_vehicle::TrackedVehicle;
 use fmi_sys::fmi2 as c;
 use std::ffi::CStr;
 use std::sync::{Arc, Mutex};
@@ -362,7 +362,7 @@ fn reset_gives_start_values_and_time_zero() {
 #[test]
 fn left_faster_turns_right() {
     let (mut s, _log) = initialised(false);
-    let (wl, wr) = crate::model::sprocket_speeds(1.69, 1.0, 0.3);
+    let (wl, wr) = crate::physics::sprocket_speeds(1.69, 1.0, 0.3);
     assert_eq!(
         s.set_real(Some(&[vr("omegaLeft"), vr("omegaRight")]), Some(&[wl, wr])),
         Status::Ok
@@ -693,7 +693,7 @@ fn lift_off_is_a_logged_event() {
     );
     assert_eq!(s.setup_experiment(Some(1e-6), 0.0, None), Status::Ok);
     assert_eq!(s.enter_initialization_mode(), Status::Ok);
-    let (wl, wr) = crate::model::sprocket_speeds(1.69, 5.6, 0.3);
+    let (wl, wr) = crate::physics::sprocket_speeds(1.69, 5.6, 0.3);
     assert_eq!(
         s.set_real(Some(&[vr("omegaLeft"), vr("omegaRight")]), Some(&[wl, wr])),
         Status::Ok
@@ -736,7 +736,7 @@ fn experiment_tolerance_is_honoured_unless_relative_tolerance_is_set() {
         assert_eq!(s.set_real(Some(&[vr("u")]), Some(&[5.6])), Status::Ok);
         assert_eq!(s.setup_experiment(tol, 0.0, None), Status::Ok);
         assert_eq!(s.enter_initialization_mode(), Status::Ok);
-        let (wl, wr) = crate::model::sprocket_speeds(1.69, 5.6, 0.3);
+        let (wl, wr) = crate::physics::sprocket_speeds(1.69, 5.6, 0.3);
         assert_eq!(
             s.set_real(Some(&[vr("omegaLeft"), vr("omegaRight")]), Some(&[wl, wr])),
             Status::Ok

@@ -6,9 +6,11 @@
 //! property keeps order 3 with *any* Jacobian approximation, so one Jacobian and one LU can be
 //! reused over many steps and many FMU communication steps.
 //!
-//! Layout: [`OdeSystem`] is what a model implements; [`Rosenbrock`] advances it. `advance()` is
-//! what the FMU calls once per `fmi2DoStep`; `step()` / `accept()` are the propose/commit pair
-//! underneath it. Nothing allocates on the heap.
+//! Layout: [`OdeSystem`] is what a model implements; [`Rosenbrock`] advances it.
+//! `advance_dense()` is what the FMUs call once per `fmi2DoStep` (steps run over the
+//! communication point and the state there is interpolated); `advance()` lands exactly on a
+//! time; `step()` / `accept()` are the propose/commit pair underneath both. Nothing allocates on
+//! the heap.
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 

@@ -8,7 +8,7 @@ use tracked_vehicle::fmi::ffi::*;
 use tracked_vehicle::fmi::instance::Instance;
 use tracked_vehicle::fmi::logging::{Logger, Record, Status};
 use tracked_vehicle::fmi::model::{Context, FmuModel, VarType};
-use tracked_vehicle::models::tracked_vehicle::TrackedVehicle;
+use tracked_vehicle::fmus::tracked_vehicle::TrackedVehicle;
 
 pub type Log = Arc<Mutex<Vec<Record>>>;
 pub const OK: c::fmi2Status = c::fmi2Status_fmi2OK;

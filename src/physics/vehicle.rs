@@ -6,6 +6,12 @@ use crate::integrator::OdeSystem;
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
+/// Absolute-tolerance scales of `[X, Y, psi, u, v, r]`: `atol = rtol * scale`. Positions to
+/// a metre scale, angles and velocities to 1/100 of a unit, yaw rate to 1e-3 rad/s: at the
+/// default rtol 1e-6 that is 1 um, 1e-8 rad, 1e-8 m/s and 1e-9 rad/s, well below the slip
+/// regularisation (1 mm/s) where the forces bend, so straight running is resolved too.
+pub const ATOL_SCALE: [f64; N_STATES] = [1.0, 1.0, 1e-2, 1e-2, 1e-2, 1e-3];
+
 /// Number of continuous states.
 pub const N_STATES: usize = 6;
 /// `[X, Y, psi, u, v, r]`: earth position [m], yaw [rad], body velocities [m/s], yaw rate [rad/s].
@@ -316,7 +322,7 @@ mod tests {
     #[test]
     fn closed_form_weight_transfer_equals_converged_fixed_point_of_eqs_14_15() {
         let p = Params::default();
-        let (ol, or) = crate::model::sprocket_speeds(1.69, 5.6, p.sprocket_radius);
+        let (ol, or) = crate::physics::sprocket_speeds(1.69, 5.6, p.sprocket_radius);
         let veh = Vehicle::new(
             p,
             Inputs {
@@ -347,7 +353,7 @@ mod tests {
             cg_height: 3.0,
             ..Params::default()
         };
-        let (ol, or) = crate::model::sprocket_speeds(1.69, 5.6, p.sprocket_radius);
+        let (ol, or) = crate::physics::sprocket_speeds(1.69, 5.6, p.sprocket_radius);
         let f = Vehicle::new(
             p,
             Inputs {

@@ -1,4 +1,4 @@
-//! The FMUs this library contains. Each is its physics (in [`crate::model`] or beside it) plus a
+//! The FMUs this library contains. Each is its physics (in [`crate::physics`] or beside it) plus a
 //! variable table behind [`crate::fmi::model::FmuModel`]; adding one is adding its entry here.
 pub mod drivetrain;
 pub mod tracked_vehicle;
@@ -7,7 +7,7 @@ pub mod units;
 
 use crate::fmi::model::{Access, Causality, FmuModel, Initial, Variability, Variable};
 use crate::fmi::registry::ModelEntry;
-use crate::model::params::RANGES;
+use crate::physics::params::RANGES;
 
 /// Every model the exported functions can instantiate (chosen by GUID) and the packer packs.
 pub static REGISTRY: [ModelEntry; 3] = [

@@ -1,4 +1,4 @@
-//! The TrackedVehicle FMU: the physics of [`crate::model`] behind the generic FMI layer, and
+//! The TrackedVehicle FMU: the physics of [`crate::physics`] behind the generic FMI layer, and
 //! its variable table (SPEC section 6): the one place that says what the FMU exposes.
 
 use super::{input, output, vehicle_parameter as parameter};
@@ -7,15 +7,10 @@ use crate::fmi::model::{
     Variability, Variable,
 };
 use crate::integrator::Rosenbrock;
-use crate::model::{idx, Forces, Inputs, Outputs, Params, State, Vehicle, N_STATES};
+use crate::physics::vehicle::ATOL_SCALE;
+use crate::physics::{idx, Forces, Inputs, Outputs, Params, State, Vehicle, N_STATES};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
-
-/// Absolute-tolerance scales of `[X, Y, psi, u, v, r]`: `atol = rtol * scale`. Positions to
-/// a metre scale, angles and velocities to 1/100 of a unit, yaw rate to 1e-3 rad/s: at the
-/// default rtol 1e-6 that is 1 um, 1e-8 rad, 1e-8 m/s and 1e-9 rad/s, well below the slip
-/// regularisation (1 mm/s) where the forces bend, so straight running is resolved too.
-pub const ATOL_SCALE: [f64; N_STATES] = [1.0, 1.0, 1e-2, 1e-2, 1e-2, 1e-3];
 
 /// Work bound of one `fmi2DoStep`: integrator step attempts allowed, from the cost of one.
 /// Measured (release, this project's 2-core machine): about 0.9 us per step attempt in the
@@ -433,7 +428,7 @@ static VARIABLES: [Variable<TV>; 48] = [
         unit: None,
         display_unit: None,
         min: Some(0.0),
-        max: Some(crate::model::params::MAX_SECTIONS as f64),
+        max: Some(crate::physics::params::MAX_SECTIONS as f64),
         depends_on: &[],
         access: Access::Integer {
             get: |m, _| m.params.n_sections as i32,
@@ -542,7 +537,7 @@ mod tests {
             ("slipRegularization", 9),
             ("relativeTolerance", 10),
         ] {
-            assert_eq!(crate::model::params::RANGES[i].name, name);
+            assert_eq!(crate::physics::params::RANGES[i].name, name);
         }
     }
 

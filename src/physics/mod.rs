@@ -1,6 +1,9 @@
 //! The physics of Purdy & Wormell (2003): pure functions of state, inputs and parameters.
 //! No FFI, no logging, no I/O.
+pub mod drive;
+pub mod monolithic;
 pub mod params;
+pub mod torque_vehicle;
 pub mod track;
 pub mod vehicle;
 

@@ -1,0 +1,122 @@
+//! The vehicle in torque causality: drive torques in, the sprocket speeds integrated as states.
+//!
+//! Each side's sprocket (and track, and drive-shaft) inertia is integrated here,
+//! `J domega/dt = T_drive - Rs Fx`, giving 8 states `[X, Y, psi, u, v, r, omegaLeft,
+//! omegaRight]`. The forces are exactly those of [`Vehicle`] at the sprocket speeds of the state.
+
+use super::{idx, Forces, Inputs, Params, State, Vehicle, N_STATES};
+use crate::integrator::OdeSystem;
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+/// `[X, Y, psi, u, v, r, omega_l, omega_r]`.
+pub const N_TORQUE_STATES: usize = N_STATES + 2;
+pub type TorqueState = SVector<f64, N_TORQUE_STATES>;
+/// Indices of the sprocket speeds in [`TorqueState`].
+pub const OMEGA_L: usize = N_STATES;
+pub const OMEGA_R: usize = N_STATES + 1;
+
+/// Default inertia of one side's drive referred to the sprocket [kg.m2]: the moving track
+/// (about 250 kg of track per side on a vehicle of this size, all of it moving at `Rs omega`
+/// relative to the hull: 250 * 0.3^2 = 22.5), the sprocket and final drive (about 1), and an
+/// electric traction motor rotor of about 0.08 kg.m2 through an 11:1 reduction (0.08 * 121 =
+/// 9.7). These are estimates for a 8 t vehicle, not data of the CVR(T); see docs/cosim.md.
+pub const DEFAULT_SPROCKET_INERTIA: f64 = 33.0;
+
+/// The vehicle with drive torques as inputs: the ODE of the TrackedVehicleTorque FMU.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TorqueVehicle {
+    pub params: Params,
+    /// Inertia of each side referred to the sprocket [kg.m2].
+    pub sprocket_inertia: f64,
+    /// Drive torques `(left, right)` [N.m], held over a step.
+    pub drive_torque: (f64, f64),
+}
+
+impl TorqueVehicle {
+    /// The plain vehicle at the sprocket speeds of state `y`.
+    pub fn vehicle(&self, y: &TorqueState) -> Vehicle {
+        Vehicle::new(
+            self.params,
+            Inputs {
+                omega_left: y[OMEGA_L],
+                omega_right: y[OMEGA_R],
+            },
+        )
+    }
+
+    /// The vehicle part of the state.
+    pub fn body(y: &TorqueState) -> State {
+        y.fixed_rows::<N_STATES>(0).into_owned()
+    }
+
+    /// `dy/dt` and the forces it came from: eqs. 11-13 and 21, plus
+    /// `J domega/dt = T_drive - Rs Fx` per side.
+    pub fn derivatives_and_forces(&self, y: &TorqueState) -> (TorqueState, Forces) {
+        let (dy6, f) = self.vehicle(y).derivatives_and_forces(&Self::body(y));
+        let mut dy = TorqueState::zeros();
+        dy.fixed_rows_mut::<N_STATES>(0).copy_from(&dy6);
+        dy[OMEGA_L] = (self.drive_torque.0 - f.left.sprocket_torque) / self.sprocket_inertia;
+        dy[OMEGA_R] = (self.drive_torque.1 - f.right.sprocket_torque) / self.sprocket_inertia;
+        (dy, f)
+    }
+
+    /// Kinetic energy of the hull and of both sides' drives [J].
+    pub fn kinetic_energy(&self, y: &TorqueState) -> f64 {
+        let p = &self.params;
+        0.5 * p.mass * (y[idx::U] * y[idx::U] + y[idx::V] * y[idx::V])
+            + 0.5 * p.yaw_inertia * y[idx::R] * y[idx::R]
+            + 0.5 * self.sprocket_inertia * (y[OMEGA_L] * y[OMEGA_L] + y[OMEGA_R] * y[OMEGA_R])
+    }
+}
+
+impl OdeSystem<N_TORQUE_STATES> for TorqueVehicle {
+    fn rhs(&self, _t: f64, y: &TorqueState, dy: &mut TorqueState) {
+        *dy = self.derivatives_and_forces(y).0;
+    }
+
+    /// Central differences in `(u, v, r, omega_l, omega_r)` with a step below the slip
+    /// regularisation; the kinematic rows are exact (as in [`Vehicle`]).
+    fn jacobian(
+        &self,
+        _t: f64,
+        y: &TorqueState,
+        _f0: &TorqueState,
+        jac: &mut SMatrix<f64, N_TORQUE_STATES, N_TORQUE_STATES>,
+    ) -> u32 {
+        use idx::*;
+        jac.fill(0.0);
+        super::vehicle::kinematic_jacobian(y[PSI], y[U], y[V], jac);
+        let floor = 1e-1 * self.params.slip_regularization;
+        for j in [U, V, R, OMEGA_L, OMEGA_R] {
+            let scale = if j >= OMEGA_L {
+                floor / self.params.sprocket_radius
+            } else {
+                floor
+            };
+            let h = f64::EPSILON.cbrt() * y[j].abs().max(scale);
+            let (mut yp, mut ym) = (*y, *y);
+            yp[j] += h;
+            ym[j] -= h;
+            let (hi, lo) = (
+                self.derivatives_and_forces(&yp).0,
+                self.derivatives_and_forces(&ym).0,
+            );
+            for i in [U, V, R, OMEGA_L, OMEGA_R] {
+                jac[(i, j)] = (hi[i] - lo[i]) / (2.0 * h);
+            }
+        }
+        10
+    }
+
+    fn time_derivative(
+        &self,
+        _t: f64,
+        _y: &TorqueState,
+        _f0: &TorqueState,
+        dfdt: &mut TorqueState,
+    ) -> u32 {
+        dfdt.fill(0.0);
+        0
+    }
+}
