@@ -14,16 +14,24 @@
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
+mod dense;
 mod lu;
+mod pose;
 mod rosenbrock;
 mod tableau;
 #[cfg(test)]
 mod tests;
 
+pub use pose::Pose;
 pub use rosenbrock::{Rosenbrock, Step};
 
 /// An autonomous or time-dependent ODE `dy/dt = f(t, y)`; inputs are held by the implementor.
 pub trait OdeSystem<const N: usize> {
+    /// The states that form a planar pose driven by body velocities, if any: the integrator
+    /// then integrates them by quadrature of the velocities and leaves them out of the error
+    /// norm (see [`Pose`]). Default: none.
+    const POSE: Option<Pose> = None;
+
     /// Writes `f(t, y)` into `dy`.
     fn rhs(&self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>);
 

@@ -21,7 +21,9 @@
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
+use super::dense::InFlight;
 use super::lu::Lu;
+use super::pose::{Pose, PoseArc, MAX_TURN};
 use super::tableau::{METHOD, ORDER, S};
 use super::{IntegratorError, OdeSystem, Stats};
 
@@ -60,40 +62,15 @@ pub struct Step<const N: usize> {
     h_wanted: f64,
     /// Whether this proposal followed rejected attempts (then the next step may not grow).
     after_reject: bool,
-}
-
-/// The last accepted step `(t0, y0, f0) -> (t1, y1, f1)`, kept by [`Rosenbrock::advance_dense`]
-/// when it steps past the requested end: later ends inside it are answered by interpolation.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-struct InFlight<const N: usize> {
-    t0: f64,
-    y0: SVector<f64, N>,
-    f0: SVector<f64, N>,
-    t1: f64,
-    y1: SVector<f64, N>,
-    f1: SVector<f64, N>,
-}
-
-impl<const N: usize> InFlight<N> {
-    /// Cubic Hermite interpolant at `t` in `[t0, t1]` (order 3, as the method; Hairer, Norsett
-    /// & Wanner I, II.6).
-    fn at(&self, t: f64) -> SVector<f64, N> {
-        if t == self.t1 {
-            return self.y1;
-        }
-        let h = self.t1 - self.t0;
-        let th = (t - self.t0) / h;
-        let dy = self.y1 - self.y0;
-        self.y0
-            + dy * th
-            + (dy * (1.0 - 2.0 * th) + self.f0 * ((th - 1.0) * h) + self.f1 * (th * h))
-                * (th * (th - 1.0))
-    }
+    /// `f(t_new, y_new)` where it was needed (dense mode, or a system with a pose), else 0.
+    pub(super) f_new: SVector<f64, N>,
+    /// The pose over the step, for a system that declares one.
+    pub(super) arc: PoseArc,
 }
 
 /// How far a proposal may go.
 #[derive(Clone, Copy)]
-enum Limit {
+pub(super) enum Limit {
     /// At most `h_max`.
     Max(f64),
     /// Land exactly on `t_end`, avoiding a sliver of a last step.
@@ -106,7 +83,7 @@ enum Limit {
 pub struct Rosenbrock<const N: usize> {
     rtol: f64,
     atol: SVector<f64, N>,
-    max_steps: u64,
+    pub(super) max_steps: u64,
     /// `Some(h)`: take steps of exactly `h` (clipped to land), no error-based rejection.
     fixed_step: Option<f64>,
     jacobian_max_age: u32,
@@ -132,9 +109,9 @@ pub struct Rosenbrock<const N: usize> {
     lu: Option<Lu<N>>,
 
     /// Dense mode: the step already taken beyond the last requested end, if any.
-    in_flight: Option<InFlight<N>>,
+    pub(super) in_flight: Option<InFlight<N>>,
 
-    stats: Stats,
+    pub(super) stats: Stats,
 }
 
 impl<const N: usize> Rosenbrock<N> {
@@ -240,11 +217,8 @@ impl<const N: usize> Rosenbrock<N> {
         if self.jac_valid && !(all_finite(&self.jac) && all_finite(&self.dfdt)) {
             return Err("integrator Jacobian marked valid but not finite".to_string());
         }
-        if let Some(a) = &self.in_flight {
-            let ok = a.t0.is_finite() && a.t1.is_finite() && a.t0 < a.t1;
-            if !(ok && [a.y0, a.f0, a.y1, a.f1].iter().all(all_finite)) {
-                return Err("integrator step in flight not finite or empty".to_string());
-            }
+        if self.in_flight.is_some_and(|a| !a.is_valid()) {
+            return Err("integrator step in flight not finite or empty".to_string());
         }
         Ok(())
     }
@@ -290,113 +264,6 @@ impl<const N: usize> Rosenbrock<N> {
         }
     }
 
-    /// Like [`advance`](Self::advance), but steps need not end on `t_end`: a step may run past
-    /// it (by at most `h_cap`), `y(t_end)` is interpolated (cubic Hermite, order 3), and the
-    /// step stays in flight for the next call, which goes on from `t_end`. A caller that lands
-    /// on many close points with unchanged inputs (an FMU's communication points) then pays for
-    /// the steps the accuracy needs, not one per point. Call [`invalidate_jacobian`] or
-    /// [`reset`] when the system or `y` changes between calls; that drops the step in flight.
-    /// On `Err`, `y` and `self` are unchanged.
-    ///
-    /// [`invalidate_jacobian`]: Self::invalidate_jacobian
-    /// [`reset`]: Self::reset
-    pub fn advance_dense<S: OdeSystem<N>>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        y: &mut SVector<f64, N>,
-        t_end: f64,
-        h_cap: f64,
-    ) -> Result<(), IntegratorError> {
-        if !(t.is_finite() && t_end.is_finite() && t_end > t && h_cap > 0.0) {
-            return Err(IntegratorError::InvalidInterval { t, t_end });
-        }
-        let saved = self.clone();
-        match self.advance_dense_inner(sys, t, y, t_end, h_cap) {
-            Ok(()) => Ok(()),
-            Err(e) => {
-                *self = saved;
-                Err(e)
-            }
-        }
-    }
-
-    fn advance_dense_inner<S: OdeSystem<N>>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        y: &mut SVector<f64, N>,
-        t_end: f64,
-        h_cap: f64,
-    ) -> Result<(), IntegratorError> {
-        // Go on with the step in flight only if the caller stands inside it, where we left it.
-        // A fresh start (after a change of inputs, state or parameters) may begin in a stiff
-        // layer, where f(t, y) is huge and a Hermite interpolant would overshoot: those steps
-        // land exactly on t_end, and only their smooth continuation steps over later ends.
-        let mut fresh = false;
-        let mut a = match self.in_flight {
-            Some(a) if a.t0 <= t && t <= a.t1 => a,
-            _ => {
-                fresh = true;
-                if !all_finite(y) {
-                    return Err(IntegratorError::NonFiniteState { t });
-                }
-                let mut f = SVector::<f64, N>::zeros();
-                sys.rhs(t, y, &mut f);
-                self.stats.n_rhs += 1;
-                if !all_finite(&f) {
-                    return Err(IntegratorError::NonFiniteState { t });
-                }
-                InFlight {
-                    t0: t,
-                    y0: *y,
-                    f0: f,
-                    t1: t,
-                    y1: *y,
-                    f1: f,
-                }
-            }
-        };
-        let mut budget = self.max_steps;
-        while a.t1 < t_end {
-            let step = self.propose(
-                sys,
-                a.t1,
-                &a.y1,
-                Some(&a.f1),
-                if fresh {
-                    Limit::Land(t_end)
-                } else {
-                    Limit::Max(h_cap)
-                },
-                &mut budget,
-            )?;
-            // f at the step's end is the next step's f0: the interpolant costs no evaluation.
-            let mut f1 = SVector::<f64, N>::zeros();
-            sys.rhs(step.t_new, &step.y_new, &mut f1);
-            self.stats.n_rhs += 1;
-            if !all_finite(&f1) {
-                return Err(IntegratorError::NonFiniteState { t: step.t_new });
-            }
-            self.accept(&step);
-            a = InFlight {
-                t0: a.t1,
-                y0: a.y1,
-                f0: a.f1,
-                t1: step.t_new,
-                y1: step.y_new,
-                f1,
-            };
-        }
-        let y_end = a.at(t_end);
-        if !all_finite(&y_end) {
-            return Err(IntegratorError::NonFiniteState { t: t_end });
-        }
-        *y = y_end;
-        self.in_flight = Some(a);
-        Ok(())
-    }
-
     /// Does the work of `advance()`; returns the final time (always exactly `t_end`).
     pub(crate) fn advance_inner<S: OdeSystem<N>>(
         &mut self,
@@ -411,11 +278,15 @@ impl<const N: usize> Rosenbrock<N> {
         let mut t = t0;
         let mut yl = *y;
         let mut budget = self.max_steps;
+        // With a pose, every step evaluates f at its end anyway: it is the next step's f0.
+        let mut f = None;
         while t < t_end {
-            let step = self.propose(sys, t, &yl, None, Limit::Land(t_end), &mut budget)?;
+            let step =
+                self.propose(sys, t, &yl, f.as_ref(), Limit::Land(t_end), false, &mut budget)?;
             self.accept(&step);
             t = step.t_new;
             yl = step.y_new;
+            f = S::POSE.map(|_| step.f_new);
         }
         *y = yl;
         Ok(t)
@@ -440,7 +311,7 @@ impl<const N: usize> Rosenbrock<N> {
             });
         }
         let mut budget = self.max_steps;
-        self.propose(sys, t, y, None, Limit::Max(h_max), &mut budget)
+        self.propose(sys, t, y, None, Limit::Max(h_max), false, &mut budget)
     }
 
     /// Commit a proposal from `step()`: updates the step-size controller's memory (and the
@@ -506,8 +377,18 @@ impl<const N: usize> Rosenbrock<N> {
         (H_MIN_REL * t.abs()).max(H_MIN_ABS)
     }
 
-    /// The step to try for controller wish `h_ctrl`; `true` if it lands exactly on `t_end`.
-    fn plan(&self, t: f64, h_ctrl: f64, limit: Limit) -> (f64, bool) {
+    /// The step to try for controller wish `h_ctrl`, at most `h_turn` unless landing is
+    /// forced; `true` if it lands exactly on `t_end`.
+    fn plan(&self, t: f64, h_ctrl: f64, limit: Limit, h_turn: f64) -> (f64, bool) {
+        let (h, land) = self.plan_unturned(t, h_ctrl, limit);
+        if h > h_turn && self.fixed_step.is_none() {
+            (h_turn, false)
+        } else {
+            (h, land)
+        }
+    }
+
+    fn plan_unturned(&self, t: f64, h_ctrl: f64, limit: Limit) -> (f64, bool) {
         match limit {
             Limit::Max(h_max) => (h_ctrl.min(h_max), false),
             Limit::Land(t_end) => {
@@ -530,14 +411,17 @@ impl<const N: usize> Rosenbrock<N> {
     }
 
     /// Attempts steps from `(t, y)` until one is acceptable; see `step()`. `known_f0` is
-    /// `f(t, y)` when the caller has it already.
-    fn propose<S: OdeSystem<N>>(
+    /// `f(t, y)` when the caller has it already; `need_f1` asks for `f` at the step's end
+    /// (always evaluated for a system with a pose, whose quadrature needs it).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn propose<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
         t: f64,
         y: &SVector<f64, N>,
         known_f0: Option<&SVector<f64, N>>,
         limit: Limit,
+        need_f1: bool,
         budget: &mut u64,
     ) -> Result<Step<N>, IntegratorError> {
         if !all_finite(y) {
@@ -560,9 +444,14 @@ impl<const N: usize> Rosenbrock<N> {
             None if self.h_next > 0.0 => self.h_next,
             None => self.initial_step(sys, t, y, &f0),
         };
+        // The pose's interpolation error is bounded by its heading change per step.
+        let h_turn = match S::POSE {
+            Some(p) if y[p.r] != 0.0 => MAX_TURN / y[p.r].abs(),
+            _ => f64::INFINITY,
+        };
         let mut after_reject = false;
         loop {
-            let (h, land) = self.plan(t, h_ctrl, limit);
+            let (h, land) = self.plan(t, h_ctrl, limit, h_turn);
             if !land && h < Self::h_min(t) {
                 return Err(IntegratorError::StepSizeUnderflow { t, h });
             }
@@ -578,7 +467,7 @@ impl<const N: usize> Rosenbrock<N> {
                 self.evaluate_jacobian(sys, t, y, &f0)?;
             }
             let outcome = if self.factorise(h) {
-                let (y_new, error) = self.stages(sys, t, y, &f0, h);
+                let (y_new, error) = self.stages(sys, t, y, &f0, h, S::POSE);
                 self.stats.n_rhs += (S - 1) as u64;
                 if all_finite(&y_new) && error.is_finite() {
                     if error <= 1.0 || self.fixed_step.is_some() {
@@ -586,14 +475,20 @@ impl<const N: usize> Rosenbrock<N> {
                             (true, Limit::Land(t_end)) => t_end,
                             _ => t + h,
                         };
-                        return Ok(Step {
+                        let mut step = Step {
                             t_new,
                             y_new,
                             h,
                             error,
                             h_wanted: h_ctrl,
                             after_reject,
-                        });
+                            f_new: SVector::zeros(),
+                            arc: PoseArc::default(),
+                        };
+                        if need_f1 || S::POSE.is_some() {
+                            self.finish_step(sys, t, y, &f0, &mut step)?;
+                        }
+                        return Ok(step);
                     }
                     Some(error)
                 } else {
@@ -618,6 +513,31 @@ impl<const N: usize> Rosenbrock<N> {
                 self.jac_valid = false;
                 self.lu_valid = false;
             }
+        }
+    }
+
+    /// Evaluates `f` at the end of an accepted `step` and, for a system with a pose, replaces
+    /// the method's pose by the quadrature of the velocities' interpolant.
+    fn finish_step<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        step: &mut Step<N>,
+    ) -> Result<(), IntegratorError> {
+        sys.rhs(step.t_new, &step.y_new, &mut step.f_new);
+        self.stats.n_rhs += 1;
+        if let Some(p) = S::POSE {
+            // The velocities' derivatives do not depend on the pose: f_new's are final.
+            step.arc = PoseArc::new(&p, step.t_new - t, y, f0, &step.y_new, &step.f_new);
+            step.arc.write(&p, 1.0, &mut step.y_new);
+            p.kinematics(&step.y_new, &mut step.f_new);
+        }
+        if all_finite(&step.f_new) && all_finite(&step.y_new) {
+            Ok(())
+        } else {
+            Err(IntegratorError::NonFiniteState { t: step.t_new })
         }
     }
 
@@ -714,6 +634,7 @@ impl<const N: usize> Rosenbrock<N> {
         y: &SVector<f64, N>,
         f0: &SVector<f64, N>,
         h: f64,
+        pose: Option<Pose>,
     ) -> (SVector<f64, N>, f64) {
         let Some(lu) = &self.lu else {
             // factorise() succeeded before this call, so this is not reached; be safe anyway.
@@ -750,19 +671,33 @@ impl<const N: usize> Rosenbrock<N> {
             y_new += ui * m.m[i];
             e += ui * m.e[i];
         }
-        (y_new, self.error_norm(y, &y_new, &e))
+        if let Some(p) = pose {
+            p.tighten(&mut e);
+        }
+        (y_new, self.error_norm(y, &y_new, &e, pose))
     }
 
     /// Scaled RMS norm, `sc_i = atol_i + rtol max(|y_i|, |y_new_i|)`.
-    fn error_norm(&self, y: &SVector<f64, N>, y_new: &SVector<f64, N>, e: &SVector<f64, N>) -> f64 {
+    fn error_norm(
+        &self,
+        y: &SVector<f64, N>,
+        y_new: &SVector<f64, N>,
+        e: &SVector<f64, N>,
+        pose: Option<Pose>,
+    ) -> f64 {
         let mut acc = 0.0;
+        let mut n = 0;
         for i in 0..N {
+            if pose.is_some_and(|p| p.is_pose(i)) {
+                continue;
+            }
+            n += 1;
             let sc =
                 (self.atol[i] + self.rtol * y[i].abs().max(y_new[i].abs())).max(f64::MIN_POSITIVE);
             let q = e[i] / sc;
             acc += q * q;
         }
-        (acc / N as f64).sqrt()
+        (acc / n.max(1) as f64).sqrt()
     }
 }
 
@@ -772,7 +707,7 @@ fn order_root(x: f64) -> f64 {
     x.powf(1.0 / ORDER as f64)
 }
 
-fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
+pub(super) fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
     m.iter().all(|v| v.is_finite())
 }
 

@@ -2,7 +2,7 @@
 //! kinematics (eq. 21), as a pure function of state, inputs and parameters.
 use super::params::Params;
 use super::track::{coefficients, ForceCoefficients, Sliding};
-use crate::integrator::OdeSystem;
+use crate::integrator::{OdeSystem, Pose};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -238,7 +238,20 @@ pub fn kinematic_jacobian<const N: usize>(psi: f64, u: f64, v: f64, jac: &mut SM
     jac[(PSI, R)] = 1.0;
 }
 
+/// The pose `[X, Y, psi]` and the body velocities `[u, v, r]` that drive it (eq. 21).
+pub const POSE: Pose = Pose {
+    x: idx::X,
+    y: idx::Y,
+    psi: idx::PSI,
+    u: idx::U,
+    v: idx::V,
+    r: idx::R,
+};
+
 impl OdeSystem<N_STATES> for Vehicle {
+    /// The forces do not depend on `X, Y, psi`: the pose is integrated by quadrature.
+    const POSE: Option<Pose> = Some(POSE);
+
     fn rhs(&self, _t: f64, y: &State, dy: &mut State) {
         *dy = self.derivatives_and_forces(y).0;
     }

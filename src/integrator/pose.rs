@@ -1,0 +1,323 @@
+//! A planar pose `(X, Y, psi)` integrated from the body velocities `(u, v, r)` by quadrature of
+//! their dense output, instead of by the Rosenbrock step.
+//!
+//! Why: the pose does not feed back, and in a steady turn `(u, v, r)` are constant while the
+//! pose moves on a circle. Integrated by the method, the position error limits the step there;
+//! integrated as `psi = psi0 + int r`, `X + iY = Z0 + e^{i psi0} int (u + iv) e^{i (psi - psi0)}`
+//! over the cubic Hermite interpolant of `(u, v, r)`, it is exact for constant velocities, and
+//! the step is set by the velocities alone (the pose is left out of the error norm).
+//!
+//! The integrand is interpolated at 8 Gauss-Legendre nodes and the interpolant integrated in
+//! closed form: at the step's end that is 8-point Gauss-Legendre (exact to degree 15), and every
+//! point inside the step costs one polynomial evaluation and no sine. With the heading change
+//! per step capped at [`MAX_TURN`] the interpolation error is below 1e-11 of the distance run.
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+/// Which states form a planar pose driven by body-frame velocities: `dX/dt = u cos psi -
+/// v sin psi`, `dY/dt = u sin psi + v cos psi`, `dpsi/dt = r`, where no derivative depends on
+/// `X`, `Y` or `psi`. An [`OdeSystem`](super::OdeSystem) that declares it gets its pose by
+/// quadrature (see the module documentation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Pose {
+    pub x: usize,
+    pub y: usize,
+    pub psi: usize,
+    pub u: usize,
+    pub v: usize,
+    pub r: usize,
+}
+
+impl Pose {
+    /// Whether state `i` is one of `X, Y, psi` (left out of the error norm).
+    #[inline]
+    pub(crate) fn is_pose(&self, i: usize) -> bool {
+        i == self.x || i == self.y || i == self.psi
+    }
+
+    /// Scales the velocities' error estimate in `e` by [`VELOCITY_TIGHTENING`] (the pose's own
+    /// entries are left out of the norm by [`is_pose`](Self::is_pose)).
+    pub(crate) fn tighten<const N: usize>(&self, e: &mut SVector<f64, N>) {
+        let k = VELOCITY_TIGHTENING;
+        e[self.u] *= k;
+        e[self.v] *= k;
+        e[self.r] *= k;
+    }
+
+    /// Writes the pose rows of `f` from `y` (the kinematics above).
+    pub(crate) fn kinematics<const N: usize>(&self, y: &SVector<f64, N>, f: &mut SVector<f64, N>) {
+        let (sin, cos) = y[self.psi].sin_cos();
+        let (u, v) = (y[self.u], y[self.v]);
+        f[self.x] = u * cos - v * sin;
+        f[self.y] = u * sin + v * cos;
+        f[self.psi] = y[self.r];
+    }
+}
+
+/// The pose's error is the time integral of the velocities' errors, which persist for the
+/// velocity dynamics' time constant: with the pose out of the error norm, the velocities are
+/// held to this factor tighter than the tolerance says. Measured on the Fig. 11 run at rtol
+/// 1e-6 (final-state error; the method's pose 4.5e-6 in 3022 steps): 1 gives 1.9e-5 in 855
+/// steps, 3 gives 4.3e-6 in 1123, 5 gives 2.1e-6 in 1291; 4 keeps the default tolerance more
+/// accurate than integrating the pose by the method, at 2.5x fewer steps.
+pub(crate) const VELOCITY_TIGHTENING: f64 = 4.0;
+
+/// Largest heading change over one step [rad] (bounds the interpolation error).
+pub(crate) const MAX_TURN: f64 = 0.5;
+
+const M: usize = 8;
+
+/// Gauss-Legendre nodes on [-1, 1].
+#[allow(clippy::excessive_precision)]
+const NODES: [f64; M] = [
+    -0.960_289_856_497_536_3,
+    -0.796_666_477_413_626_7,
+    -0.525_532_409_916_329,
+    -0.183_434_642_495_649_8,
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+
+/// `LAGRANGE[j][k]`: coefficient of `s^j` in the Lagrange polynomial of node `k`, i.e. the
+/// inverse of the Vandermonde matrix `V[k][j] = s_k^j` (Gauss-Jordan at compile time).
+const LAGRANGE: [[f64; M]; M] = vandermonde_inverse(&NODES);
+
+const fn vandermonde_inverse(s: &[f64; M]) -> [[f64; M]; M] {
+    let mut a = [[0.0; M]; M];
+    let mut inv = [[0.0; M]; M];
+    let mut k = 0;
+    while k < M {
+        let mut p = 1.0;
+        let mut j = 0;
+        while j < M {
+            a[k][j] = p;
+            p *= s[k];
+            j += 1;
+        }
+        inv[k][k] = 1.0;
+        k += 1;
+    }
+    // inv = V^-1 by Gauss-Jordan with partial pivoting on V.
+    let mut c = 0;
+    while c < M {
+        let mut piv = c;
+        let mut i = c + 1;
+        while i < M {
+            if a[i][c].abs() > a[piv][c].abs() {
+                piv = i;
+            }
+            i += 1;
+        }
+        let (ra, ri) = (a[c], inv[c]);
+        a[c] = a[piv];
+        inv[c] = inv[piv];
+        a[piv] = ra;
+        inv[piv] = ri;
+        let d = a[c][c];
+        let mut j = 0;
+        while j < M {
+            a[c][j] /= d;
+            inv[c][j] /= d;
+            j += 1;
+        }
+        let mut i = 0;
+        while i < M {
+            if i != c {
+                let f = a[i][c];
+                let mut j = 0;
+                while j < M {
+                    a[i][j] -= f * a[c][j];
+                    inv[i][j] -= f * inv[c][j];
+                    j += 1;
+                }
+            }
+            i += 1;
+        }
+        c += 1;
+    }
+    // V x = e gives x = V^-1 e: row j of V^-1 holds the s^j coefficients of every l_k.
+    inv
+}
+
+/// Cubic Hermite coefficients in `theta` on `[0, 1]` from end values and `h`-scaled slopes.
+#[inline]
+fn hermite(y0: f64, y1: f64, d0: f64, d1: f64) -> [f64; 4] {
+    let dy = y1 - y0;
+    [y0, d0, 3.0 * dy - 2.0 * d0 - d1, d0 + d1 - 2.0 * dy]
+}
+
+#[inline]
+fn horner<const K: usize>(c: &[f64; K], x: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci)
+}
+
+/// The pose over one step `[t0, t0 + h]`, as polynomials in `theta = (t - t0) / h`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub(crate) struct PoseArc {
+    /// `psi(theta)`, degree 4.
+    psi: [f64; 5],
+    /// `X + iY = z0 + e^{i psi0} (G_x + i G_y)`; `G(s) = s P(s) + k`, `s = 2 theta - 1`.
+    x0: f64,
+    y0: f64,
+    cos0: f64,
+    sin0: f64,
+    gx: [f64; M],
+    gy: [f64; M],
+    kx: f64,
+    ky: f64,
+}
+
+impl PoseArc {
+    /// The arc from `(y0, f0)` to the velocities `y1, f1` over `h`.
+    pub(crate) fn new<const N: usize>(
+        p: &Pose,
+        h: f64,
+        y0: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        y1: &SVector<f64, N>,
+        f1: &SVector<f64, N>,
+    ) -> Self {
+        let herm = |i: usize| hermite(y0[i], y1[i], h * f0[i], h * f1[i]);
+        let (hu, hv, hr) = (herm(p.u), herm(p.v), herm(p.r));
+        let psi = [
+            y0[p.psi],
+            h * hr[0],
+            h * hr[1] / 2.0,
+            h * hr[2] / 3.0,
+            h * hr[3] / 4.0,
+        ];
+        let (mut gx, mut gy) = ([0.0; M], [0.0; M]);
+        for (k, &s) in NODES.iter().enumerate() {
+            let th = 0.5 * (1.0 + s);
+            let (u, v) = (horner(&hu, th), horner(&hv, th));
+            let phi = horner(&psi, th) - psi[0];
+            let (sin, cos) = phi.sin_cos();
+            let (ax, ay) = (u * cos - v * sin, u * sin + v * cos);
+            for j in 0..M {
+                gx[j] += LAGRANGE[j][k] * ax;
+                gy[j] += LAGRANGE[j][k] * ay;
+            }
+        }
+        // dt = h/2 ds: the s^j term integrates to (h/2) (s^{j+1} - (-1)^{j+1}) / (j+1).
+        let (mut kx, mut ky, mut sign) = (0.0, 0.0, 1.0);
+        for j in 0..M {
+            let w = 0.5 * h / (j + 1) as f64;
+            gx[j] *= w;
+            gy[j] *= w;
+            kx += sign * gx[j];
+            ky += sign * gy[j];
+            sign = -sign;
+        }
+        let (sin0, cos0) = psi[0].sin_cos();
+        PoseArc {
+            psi,
+            x0: y0[p.x],
+            y0: y0[p.y],
+            cos0,
+            sin0,
+            gx,
+            gy,
+            kx,
+            ky,
+        }
+    }
+
+    /// Writes `X, Y, psi` at `theta` into `y`.
+    pub(crate) fn write<const N: usize>(&self, p: &Pose, theta: f64, y: &mut SVector<f64, N>) {
+        let s = 2.0 * theta - 1.0;
+        let gx = s * horner(&self.gx, s) + self.kx;
+        let gy = s * horner(&self.gy, s) + self.ky;
+        y[p.x] = self.x0 + self.cos0 * gx - self.sin0 * gy;
+        y[p.y] = self.y0 + self.sin0 * gx + self.cos0 * gy;
+        y[p.psi] = horner(&self.psi, theta);
+    }
+
+    pub(crate) fn is_finite(&self) -> bool {
+        let all = |c: &[f64]| c.iter().all(|v| v.is_finite());
+        all(&self.psi)
+            && all(&self.gx)
+            && all(&self.gy)
+            && all(&[self.x0, self.y0, self.cos0, self.sin0, self.kx, self.ky])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const P: Pose = Pose {
+        x: 0,
+        y: 1,
+        psi: 2,
+        u: 3,
+        v: 4,
+        r: 5,
+    };
+
+    #[test]
+    fn lagrange_basis_is_one_at_its_node_and_zero_at_the_others() {
+        for k in 0..M {
+            for (i, &s) in NODES.iter().enumerate() {
+                let col: [f64; M] = std::array::from_fn(|j| LAGRANGE[j][k]);
+                let want = if i == k { 1.0 } else { 0.0 };
+                assert!((horner(&col, s) - want).abs() < 1e-12, "{k} {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_steady_turn_is_a_circle_to_round_off_everywhere_in_the_step() {
+        // u, v, r constant: the exact pose is a circular arc (2.9 m long; 1e-12 is round-off).
+        let (u, v, r, psi0) = (5.0, -0.6, 0.85, 0.3);
+        let y0 = SVector::<f64, 6>::new(10.0, -4.0, psi0, u, v, r);
+        let f = SVector::<f64, 6>::new(0.0, 0.0, r, 0.0, 0.0, 0.0);
+        let h = MAX_TURN / r;
+        let arc = PoseArc::new(&P, h, &y0, &f, &y0, &f);
+        for th in [0.0, 0.1, 0.37, 0.5, 0.93, 1.0] {
+            let t = th * h;
+            let (w_re, w_im) = (u, v);
+            // int_0^t (u + iv) e^{i r s} ds = (u + iv) (e^{i r t} - 1) / (i r)
+            let (s, c) = (r * t).sin_cos();
+            let (e_re, e_im) = (c - 1.0, s);
+            let (q_re, q_im) = (e_im / r, -e_re / r); // (e^{irt} - 1) / (i r)
+            let (g_re, g_im) = (w_re * q_re - w_im * q_im, w_re * q_im + w_im * q_re);
+            let (s0, c0) = psi0.sin_cos();
+            let want_x = 10.0 + c0 * g_re - s0 * g_im;
+            let want_y = -4.0 + s0 * g_re + c0 * g_im;
+            let mut y = y0;
+            arc.write(&P, th, &mut y);
+            assert!(
+                (y[0] - want_x).abs() < 1e-12 && (y[1] - want_y).abs() < 1e-12,
+                "{th}: {} {}",
+                y[0] - want_x,
+                y[1] - want_y
+            );
+            assert!((y[2] - (psi0 + r * t)).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn accelerating_and_turning_harder_matches_a_fine_reference() {
+        // r and u linear in time (cubic Hermite is exact for them): compare with a fine
+        // midpoint-rule integration of the kinematics.
+        let (u0, du, r0, dr, h) = (1.0, 2.0, 0.1, 1.5, 0.4);
+        let y0 = SVector::<f64, 6>::new(0.0, 0.0, 0.0, u0, 0.0, r0);
+        let y1 = SVector::<f64, 6>::new(0.0, 0.0, 0.0, u0 + du * h, 0.0, r0 + dr * h);
+        let f = SVector::<f64, 6>::new(0.0, 0.0, 0.0, du, 0.0, dr);
+        let arc = PoseArc::new(&P, h, &y0, &f, &y1, &f);
+        let n = 200_000;
+        let (mut x, mut y) = (0.0, 0.0);
+        for i in 0..n {
+            let t = (i as f64 + 0.5) * h / n as f64;
+            let psi = r0 * t + 0.5 * dr * t * t;
+            x += (u0 + du * t) * psi.cos() * h / n as f64;
+            y += (u0 + du * t) * psi.sin() * h / n as f64;
+        }
+        let mut got = y0;
+        arc.write(&P, 1.0, &mut got);
+        assert!((got[0] - x).abs() < 1e-10 && (got[1] - y).abs() < 1e-10, "{got}");
+        assert!((got[2] - (r0 * h + 0.5 * dr * h * h)).abs() < 1e-15);
+    }
+}
