@@ -31,7 +31,8 @@ use std::time::Instant;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
-use tracked_vehicle::fmus::tracked_vehicle::{max_steps, STEP_OVER};
+use tracked_vehicle::fmus::shell::STEP_OVER;
+use tracked_vehicle::fmus::vehicle::max_steps;
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock, Stats};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
@@ -124,7 +125,6 @@ impl Case {
     fn params(&self) -> Params {
         Params {
             n_sections: self.n_sections,
-            relative_tolerance: RTOL,
             ..Params::default()
         }
     }

@@ -8,7 +8,8 @@ use fmi_sys::fmi2 as c;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicI64, Ordering};
 use tracked_vehicle::fmi::ffi::*;
-use tracked_vehicle::physics::params::RANGES;
+use tracked_vehicle::fmi::model::{Causality, FmuModel};
+use tracked_vehicle::fmus::tracked_vehicle::TrackedVehicle;
 
 struct Counting;
 static LIVE_BYTES: AtomicI64 = AtomicI64::new(0);
@@ -53,9 +54,17 @@ fn all_finite(h: &Host) -> bool {
 
 #[test]
 fn each_invalid_parameter_is_rejected_with_its_name_and_value() {
-    for r in RANGES.iter() {
-        let below = if r.min_inclusive { r.min - 1.0 } else { r.min };
-        for bad in [below, r.max * 2.0 + 1.0] {
+    let params = TrackedVehicle::variables()
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter && v.min.is_some());
+    for r in params {
+        let (min, max) = (r.min.unwrap(), r.max.unwrap());
+        let below = if r.name == "nSections" {
+            min - 1.0
+        } else {
+            min.next_down()
+        };
+        for bad in [below, max * 2.0 + 1.0] {
             let h = Host::new();
             let s = if r.name == "nSections" {
                 let v = [vr(r.name)];
@@ -314,7 +323,8 @@ fn reset_after_an_error_runs_like_a_new_instance() {
 /// rejected with name and value; at the limits every output is finite.
 #[test]
 fn absurd_states_and_sprocket_speeds_are_rejected_and_the_limits_stay_finite() {
-    use tracked_vehicle::fmus::tracked_vehicle::{MAX_SPROCKET_SPEED, MAX_VELOCITY};
+    use tracked_vehicle::fmus::vehicle::{SPROCKET_SPEED, VELOCITY};
+    let (max_sprocket_speed, max_velocity) = (SPROCKET_SPEED.max, VELOCITY.max);
     for (name, bad) in [
         ("u", -1.6941351152400397e274),
         ("r", 1e8),
@@ -323,13 +333,13 @@ fn absurd_states_and_sprocket_speeds_are_rejected_and_the_limits_stay_finite() {
     ] {
         let h = Host::new();
         assert_eq!(h.set(name, bad), ERROR);
-        h.one_error(&[name, &format!("{bad:?}"), "at most"]);
+        h.one_error(&[name, &format!("{bad:?}"), "must be in"]);
     }
     let mut x = Host::new();
     x.init(&[
-        ("u", MAX_VELOCITY),
-        ("v", -MAX_VELOCITY),
-        ("r", MAX_VELOCITY),
+        ("u", max_velocity),
+        ("v", -max_velocity),
+        ("r", max_velocity),
     ]);
     assert!(
         all_finite(&x),
@@ -339,7 +349,7 @@ fn absurd_states_and_sprocket_speeds_are_rejected_and_the_limits_stay_finite() {
             .map(|b| f64::from_bits(*b))
             .collect::<Vec<_>>()
     );
-    x.set_inputs(MAX_SPROCKET_SPEED, -MAX_SPROCKET_SPEED);
+    x.set_inputs(max_sprocket_speed, -max_sprocket_speed);
     assert!(all_finite(&x));
     // (Stepping at these limits is the release-build test_hardening.py's: it ends at the work
     // bound, which costs 16 s in a debug build.)

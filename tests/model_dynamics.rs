@@ -9,7 +9,7 @@ fn atol(rtol: f64) -> State {
 
 /// Runs `vehicle` from `y0` for `t_end` seconds in communication steps of `dt`.
 fn run(vehicle: &Vehicle, y0: State, t_end: f64, dt: f64) -> (State, Rosenbrock<6>) {
-    let rtol = vehicle.params.relative_tolerance;
+    let rtol = tracked_vehicle::fmus::shell::DEFAULT_TOLERANCE;
     let mut solver = Rosenbrock::new(rtol, atol(rtol));
     let mut y = y0;
     let steps = (t_end / dt).round() as usize;

@@ -170,7 +170,7 @@ fn a_rejected_set_changes_nothing() {
     let (mut s, _log) = initialised(false);
     let ok = s.set_real(Some(&[vr("omegaLeft"), vr("mass")]), Some(&[7.0, 1.0]));
     assert_eq!(ok, Status::Error);
-    assert_eq!(s.model().inputs.omega_left, 0.0);
+    assert_eq!(s.model().system.inputs.omega_left, 0.0);
 }
 
 #[test]
@@ -178,9 +178,9 @@ fn any_nonzero_boolean_is_true() {
     let (mut s, _log) = new::<TrackedVehicle>(false);
     let wt = vr("weightTransfer");
     assert_eq!(s.set_boolean(Some(&[wt]), Some(&[0])), Status::Ok);
-    assert!(!s.model().params.weight_transfer);
+    assert!(!s.model().system.params.weight_transfer);
     assert_eq!(s.set_boolean(Some(&[wt]), Some(&[-7])), Status::Ok);
-    assert!(s.model().params.weight_transfer);
+    assert!(s.model().system.params.weight_transfer);
     assert_eq!(s.enter_initialization_mode(), Status::Ok);
     let mut out = [5];
     assert_eq!(s.get_boolean(Some(&[wt]), Some(&mut out)), Status::Ok);
@@ -202,12 +202,12 @@ fn parameters_are_checked_when_set_and_at_exit_initialisation() {
     // Each parameter's own range is checked at fmi2SetXXX already, naming it ...
     let (mut s, log) = new::<TrackedVehicle>(false);
     assert_eq!(s.set_real(Some(&[vr("mass")]), Some(&[0.0])), Status::Error);
-    one_error(&log, &["fmi2SetReal", "mass = 0.0", "(0, 1e9]"]);
+    one_error(&log, &["fmi2SetReal", "mass = 0.0", "[1e-3, 1e9]"]);
     // ... and fmi2ExitInitializationMode runs model-core's validate() on the whole set.
     let mut m = TrackedVehicle::instantiate(&Context::default());
-    m.params.contact_length = -1.0;
+    m.system.params.contact_length = -1.0;
     let e = m.exit_initialization().unwrap_err();
-    assert!(e.contains("contactLength") && e.contains("-1"), "{e}");
+    assert!(e.contains("contact_length") && e.contains("-1"), "{e}");
 }
 
 #[test]
@@ -742,7 +742,7 @@ fn experiment_tolerance_is_honoured_unless_relative_tolerance_is_set() {
             Status::Ok
         );
         assert_eq!(s.exit_initialization_mode(), Status::Ok);
-        let tol_used = s.model().effective_tolerance();
+        let tol_used = s.model().tolerance.effective();
         assert_eq!(s.do_step(0.0, 2.0, true), Status::Ok);
         (tol_used, get(&mut s, "Y"))
     };

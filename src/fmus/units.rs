@@ -27,7 +27,7 @@ const fn display(name: &'static str, factor: f64) -> DisplayUnit {
 }
 
 /// Name, SI base-unit exponents (kg, m, s, rad) and the display units people think in.
-pub static SI: [Unit; 15] = [
+pub static SI: [Unit; 17] = [
     unit("1", 0, 0, 0, 0),
     unit("1/s", 0, 0, -1, 0),
     unit("1/m", 0, -1, 0, 0),
@@ -55,4 +55,7 @@ pub static SI: [Unit; 15] = [
     unit("J", 1, 2, -2, 0),
     unit("W", 1, 2, -3, 0),
     unit("kg.m2", 1, 2, 0, 0),
+    // Controller gains: torque per speed error and per integrated speed error.
+    unit("N.m.s/rad", 1, 2, -1, -1),
+    unit("N.m/rad", 1, 2, -2, -1),
 ];

@@ -14,6 +14,7 @@
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
+pub mod jacobian;
 mod lu;
 mod rosenbrock;
 mod tableau;

@@ -15,15 +15,19 @@
 //!
 //! States `[omega_l, omega_r, I_l, I_r]`. No losses: all the drive power reaches the sprocket.
 
+use super::params::{check_field, ParamError};
 use super::sprocket_speeds;
 use super::torque_vehicle::DEFAULT_SPROCKET_INERTIA;
 use crate::integrator::OdeSystem;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
-/// Drive states `[omega_l, omega_r, I_l, I_r]`.
-pub const N_DRIVE_STATES: usize = 4;
-pub type DriveState = SVector<f64, N_DRIVE_STATES>;
+/// States of the speed-causality drive, `[omega_l, omega_r, I_l, I_r]`.
+pub const N_SPEED_DRIVE_STATES: usize = 4;
+pub type SpeedDriveState = SVector<f64, N_SPEED_DRIVE_STATES>;
+/// States of the torque-causality drive, `[I_l, I_r]`.
+pub const N_TORQUE_DRIVE_STATES: usize = 2;
+pub type TorqueDriveState = SVector<f64, N_TORQUE_DRIVE_STATES>;
 
 /// Parameters of both sides (the sides are identical). Defaults: an electric drive sized for a
 /// vehicle of the CVR(T)'s size and power (docs/cosim.md gives the reasoning).
@@ -53,10 +57,6 @@ pub struct DriveParams {
     pub ki: f64,
     /// Anti-windup (back-calculation) gain `Kaw` [1/s] (10: tracking time 0.1 s).
     pub anti_windup: f64,
-    /// `true`: the vehicle integrates the inertia; inputs sprocket speeds, outputs torques.
-    pub torque_causality: bool,
-    /// Relative tolerance of the integrator inside a communication step.
-    pub relative_tolerance: f64,
 }
 
 impl Default for DriveParams {
@@ -69,33 +69,72 @@ impl Default for DriveParams {
             kp: 3000.0,
             ki: 7500.0,
             anti_windup: 10.0,
-            torque_causality: false,
-            relative_tolerance: 1e-6,
         }
     }
 }
 
-/// What the drive is told: the command, and what the other FMU sends back.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct DriveInputs {
-    /// Commanded straight-running speed `Vn` [m/s].
-    pub speed_command: f64,
-    /// Commanded steer ratio `n = omega_l / omega_r` [1] (1: straight; > 1 turns right).
-    pub steer_ratio: f64,
-    /// Load torques `Rs Fx` from the vehicle [N.m] (speed causality).
-    pub load_torque: [f64; 2],
-    /// Measured sprocket speeds from the vehicle [rad/s] (torque causality).
-    pub sprocket_speed: [f64; 2],
+/// Allowed ranges of the drive parameters and inputs.
+pub mod ranges {
+    use crate::physics::params::Range;
+    pub const SPROCKET_RADIUS: Range = Range::new(1e-3, 10.0);
+    pub const INERTIA: Range = Range::new(1e-6, 1e6);
+    pub const TORQUE_LIMIT: Range = Range::new(0.0, 1e7);
+    pub const POWER_LIMIT: Range = Range::new(0.0, 1e9);
+    pub const KP: Range = Range::new(0.0, 1e9);
+    pub const KI: Range = Range::new(0.0, 1e10);
+    pub const ANTI_WINDUP: Range = Range::new(0.0, 1e6);
+    /// Commanded speed [m/s], load torque [N.m], sprocket speed [rad/s]: finite and far beyond
+    /// any drive, so that every product stays finite.
+    pub const SPEED: Range = Range::symmetric(1e4);
+    pub const TORQUE: Range = Range::symmetric(1e9);
+    pub const SPROCKET_SPEED: Range = Range::symmetric(1e5);
+    /// `n > -1` keeps `omega_n (n - 1) / (n + 1)` finite.
+    pub const STEER_RATIO: Range = Range::new(-0.999, 1e6);
 }
 
-impl Default for DriveInputs {
+impl DriveParams {
+    /// Checks every parameter against [`ranges`]; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        use ranges::*;
+        check_field(SPROCKET_RADIUS, "sprocket_radius", self.sprocket_radius)?;
+        check_field(INERTIA, "inertia", self.inertia)?;
+        check_field(TORQUE_LIMIT, "torque_limit", self.torque_limit)?;
+        check_field(POWER_LIMIT, "power_limit", self.power_limit)?;
+        check_field(KP, "kp", self.kp)?;
+        check_field(KI, "ki", self.ki)?;
+        check_field(ANTI_WINDUP, "anti_windup", self.anti_windup)
+    }
+}
+
+/// What the driver commands.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Command {
+    /// Commanded straight-running speed `Vn` [m/s].
+    pub speed: f64,
+    /// Commanded steer ratio `n = omega_l / omega_r` [1] (1: straight; > 1 turns right).
+    pub steer_ratio: f64,
+}
+
+impl Default for Command {
     fn default() -> Self {
-        DriveInputs {
-            speed_command: 0.0,
+        Command {
+            speed: 0.0,
             steer_ratio: 1.0,
-            load_torque: [0.0; 2],
-            sprocket_speed: [0.0; 2],
         }
+    }
+}
+
+impl Command {
+    /// Checks the command against [`ranges`].
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_field(ranges::SPEED, "speed", self.speed)?;
+        check_field(ranges::STEER_RATIO, "steer_ratio", self.steer_ratio)
+    }
+
+    /// Commanded sprocket speeds `[left, right]` (eqs. 17-20).
+    pub fn omegas(&self, sprocket_radius: f64) -> [f64; 2] {
+        let (l, r) = sprocket_speeds(self.steer_ratio, self.speed, sprocket_radius);
+        [l, r]
     }
 }
 
@@ -162,49 +201,42 @@ impl SideOutput {
     }
 }
 
-/// The drive as an ODE, with its inputs held.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Drive {
+/// Both sides' controllers at sprocket speeds `omega` and controller integrals `integral`.
+pub fn drive_outputs(
+    p: &DriveParams,
+    command: &Command,
+    omega: [f64; 2],
+    integral: [f64; 2],
+) -> DriveOutputs {
+    let cmd = command.omegas(p.sprocket_radius);
+    DriveOutputs {
+        side: [0, 1].map(|i| controller(p, cmd[i], omega[i], integral[i])),
+    }
+}
+
+/// The drive in speed causality: it integrates its own inertia, `J domega/dt = T - T_load`,
+/// with the load torques (the vehicle's `Rs Fx`) held over a step. States `[omega_l, omega_r,
+/// I_l, I_r]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SpeedDrive {
     pub params: DriveParams,
-    pub inputs: DriveInputs,
+    pub command: Command,
+    /// Load torques `Rs Fx` of the vehicle `[left, right]` [N.m].
+    pub load_torque: [f64; 2],
 }
 
-impl Drive {
-    pub fn omega_commands(&self) -> (f64, f64) {
-        sprocket_speeds(
-            self.inputs.steer_ratio,
-            self.inputs.speed_command,
-            self.params.sprocket_radius,
-        )
-    }
-
-    /// The controller outputs at state `y` (in torque causality the speeds are the inputs).
-    pub fn outputs(&self, y: &DriveState) -> DriveOutputs {
-        let cmd = self.omega_commands();
-        let cmd = [cmd.0, cmd.1];
-        let mut out = DriveOutputs::default();
-        for i in 0..2 {
-            let omega = if self.params.torque_causality {
-                self.inputs.sprocket_speed[i]
-            } else {
-                y[i]
-            };
-            out.side[i] = controller(&self.params, cmd[i], omega, y[2 + i]);
-        }
-        out
+impl SpeedDrive {
+    pub fn outputs(&self, y: &SpeedDriveState) -> DriveOutputs {
+        drive_outputs(&self.params, &self.command, [y[0], y[1]], [y[2], y[3]])
     }
 }
 
-impl OdeSystem<N_DRIVE_STATES> for Drive {
-    fn rhs(&self, _t: f64, y: &DriveState, dy: &mut DriveState) {
+impl OdeSystem<N_SPEED_DRIVE_STATES> for SpeedDrive {
+    fn rhs(&self, _t: f64, y: &SpeedDriveState, dy: &mut SpeedDriveState) {
         let out = self.outputs(y);
         for i in 0..2 {
             let s = &out.side[i];
-            dy[i] = if self.params.torque_causality {
-                0.0
-            } else {
-                (s.torque - self.inputs.load_torque[i]) / self.params.inertia
-            };
+            dy[i] = (s.torque - self.load_torque[i]) / self.params.inertia;
             dy[2 + i] = s.integral_rate(&self.params);
         }
     }
@@ -212,9 +244,51 @@ impl OdeSystem<N_DRIVE_STATES> for Drive {
     fn time_derivative(
         &self,
         _t: f64,
-        _y: &DriveState,
-        _f0: &DriveState,
-        dfdt: &mut DriveState,
+        _y: &SpeedDriveState,
+        _f0: &SpeedDriveState,
+        dfdt: &mut SpeedDriveState,
+    ) -> u32 {
+        dfdt.fill(0.0);
+        0
+    }
+}
+
+/// The drive in torque causality: the vehicle integrates the inertia and sends back the
+/// sprocket speeds, held over a step; the drive integrates only its controllers. States
+/// `[I_l, I_r]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TorqueDrive {
+    pub params: DriveParams,
+    pub command: Command,
+    /// Sprocket speeds measured on the vehicle `[left, right]` [rad/s].
+    pub sprocket_speed: [f64; 2],
+}
+
+impl TorqueDrive {
+    pub fn outputs(&self, y: &TorqueDriveState) -> DriveOutputs {
+        drive_outputs(
+            &self.params,
+            &self.command,
+            self.sprocket_speed,
+            [y[0], y[1]],
+        )
+    }
+}
+
+impl OdeSystem<N_TORQUE_DRIVE_STATES> for TorqueDrive {
+    fn rhs(&self, _t: f64, y: &TorqueDriveState, dy: &mut TorqueDriveState) {
+        let out = self.outputs(y);
+        for i in 0..2 {
+            dy[i] = out.side[i].integral_rate(&self.params);
+        }
+    }
+
+    fn time_derivative(
+        &self,
+        _t: f64,
+        _y: &TorqueDriveState,
+        _f0: &TorqueDriveState,
+        dfdt: &mut TorqueDriveState,
     ) -> u32 {
         dfdt.fill(0.0);
         0
@@ -248,15 +322,11 @@ mod tests {
 
     #[test]
     fn commanded_speeds_follow_eqs_17_20() {
-        let d = Drive {
-            params: DriveParams::default(),
-            inputs: DriveInputs {
-                speed_command: 3.0,
-                steer_ratio: 1.69,
-                ..Default::default()
-            },
+        let c = Command {
+            speed: 3.0,
+            steer_ratio: 1.69,
         };
-        let (l, r) = d.omega_commands();
+        let [l, r] = c.omegas(0.3);
         assert!((l / r - 1.69).abs() < 1e-12 && ((l + r) / 2.0 * 0.3 - 3.0).abs() < 1e-12);
     }
 }

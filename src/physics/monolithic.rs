@@ -4,6 +4,7 @@
 use super::drive::{controller, DriveOutputs, DriveParams};
 use super::torque_vehicle::{TorqueState, TorqueVehicle, N_TORQUE_STATES, OMEGA_L, OMEGA_R};
 use super::{sprocket_speeds, Params};
+use crate::integrator::jacobian::central_difference;
 use crate::integrator::OdeSystem;
 use nalgebra::{SMatrix, SVector};
 
@@ -70,6 +71,7 @@ impl OdeSystem<N_MONOLITHIC> for Monolithic {
         jac: &mut SMatrix<f64, N_MONOLITHIC, N_MONOLITHIC>,
     ) -> u32 {
         let eps = self.vehicle.slip_regularization;
+        let omega_floor = 0.1 * eps / self.vehicle.sprocket_radius;
         let floors = [
             1.0,
             1.0,
@@ -77,20 +79,14 @@ impl OdeSystem<N_MONOLITHIC> for Monolithic {
             0.1 * eps,
             0.1 * eps,
             0.1 * eps,
-            0.1 * eps / self.vehicle.sprocket_radius,
-            0.1 * eps / self.vehicle.sprocket_radius,
+            omega_floor,
+            omega_floor,
             1e-4,
             1e-4,
         ];
-        for j in 0..N_MONOLITHIC {
-            let h = f64::EPSILON.cbrt() * y[j].abs().max(floors[j]);
-            let (mut yp, mut ym) = (*y, *y);
-            yp[j] += h;
-            ym[j] -= h;
-            let d = (self.evaluate(&yp).0 - self.evaluate(&ym).0) / (2.0 * h);
-            jac.set_column(j, &d);
-        }
-        2 * N_MONOLITHIC as u32
+        let all: [usize; N_MONOLITHIC] = std::array::from_fn(|i| i);
+        let f = |y: &MonolithicState| self.evaluate(y).0;
+        central_difference(f, y, &all, &all, &floors, jac)
     }
 
     fn time_derivative(

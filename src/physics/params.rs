@@ -27,8 +27,6 @@ pub struct Params {
     pub weight_transfer: bool,
     /// Regularising sliding velocity `eps` in `|V_s| = sqrt(u_s^2 + v_s^2 + eps^2)` [m/s].
     pub slip_regularization: f64,
-    /// Relative error tolerance of the integrator inside each communication step [1].
-    pub relative_tolerance: f64,
 }
 
 /// Most sections a track may have; beyond this the cost grows with no gain in accuracy.
@@ -50,7 +48,6 @@ impl Default for Params {
             // 1 mm/s: forces within ~1e-6 of pure Coulomb at turning slip speeds, time
             // constant eps/(mu g) ~ 0.1 ms in straight running (stiff, handled by the integrator).
             slip_regularization: 1e-3,
-            relative_tolerance: 1e-6,
         }
     }
 }
@@ -58,24 +55,91 @@ impl Default for Params {
 /// A parameter outside its allowed range.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParamError {
-    /// The parameter's name as in modelDescription.xml.
-    pub name: &'static str,
+    /// The field of [`Params`] (or the drive's parameters).
+    pub field: &'static str,
     pub value: f64,
-    /// The allowed range, in words.
-    pub allowed: &'static str,
+    pub range: Range,
 }
 
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "parameter {} = {} is invalid: must be {}",
-            self.name, self.value, self.allowed
+            "{} = {:?} must be {}",
+            self.field, self.value, self.range
         )
     }
 }
 
 impl std::error::Error for ParamError {}
+
+/// A closed interval `[min, max]` of allowed values: what an FMU declares as `min`/`max` is
+/// exactly what it accepts (FMI bounds are inclusive). NaN is in no range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Range {
+    pub const fn new(min: f64, max: f64) -> Self {
+        Range { min, max }
+    }
+
+    /// `[-limit, limit]`.
+    pub const fn symmetric(limit: f64) -> Self {
+        Range::new(-limit, limit)
+    }
+
+    pub fn contains(&self, x: f64) -> bool {
+        x >= self.min && x <= self.max
+    }
+
+    /// `Err` in words, for the one log line of a refused value.
+    pub fn check(&self, x: f64) -> Result<(), String> {
+        if self.contains(x) {
+            Ok(())
+        } else {
+            Err(format!("must be {self}"))
+        }
+    }
+
+    fn check_field(&self, field: &'static str, value: f64) -> Result<(), ParamError> {
+        if self.contains(value) {
+            Ok(())
+        } else {
+            Err(ParamError {
+                field,
+                value,
+                range: *self,
+            })
+        }
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "in [{:e}, {:e}]", self.min, self.max)
+    }
+}
+
+/// The allowed ranges: physically generous, but finite so that no product of parameters
+/// overflows (`mass * gravity`, `mu * cgHeight / trackGauge`), and with a positive lower bound
+/// where zero has no meaning (a massless vehicle, a track without length).
+pub mod ranges {
+    use super::{Range, MAX_SECTIONS};
+    pub const MASS: Range = Range::new(1e-3, 1e9);
+    pub const YAW_INERTIA: Range = Range::new(1e-6, 1e12);
+    pub const TRACK_GAUGE: Range = Range::new(1e-3, 100.0);
+    pub const CONTACT_LENGTH: Range = Range::new(1e-3, 100.0);
+    pub const CG_HEIGHT: Range = Range::new(0.0, 100.0);
+    pub const MU: Range = Range::new(1e-3, 10.0);
+    pub const SPROCKET_RADIUS: Range = Range::new(1e-3, 10.0);
+    pub const GRAVITY: Range = Range::new(1e-3, 1000.0);
+    pub const N_SECTIONS: Range = Range::new(0.0, MAX_SECTIONS as f64);
+    /// Not below 1e-9: eps^2 must not underflow, or a track sliding nowhere divides 0 by 0.
+    pub const SLIP_REGULARIZATION: Range = Range::new(1e-9, 10.0);
+}
 
 impl Params {
     /// `C`, half the track gauge [m].
@@ -88,113 +152,26 @@ impl Params {
         0.5 * self.contact_length
     }
 
-    /// Checks every parameter against [`RANGES`]; the error names the first bad one, its value
-    /// and the range.
+    /// Checks every parameter against [`ranges`]; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let values = [
-            self.mass,
-            self.yaw_inertia,
-            self.track_gauge,
-            self.contact_length,
-            self.cg_height,
-            self.mu,
-            self.sprocket_radius,
-            self.gravity,
-            self.n_sections as f64,
-            self.slip_regularization,
-            self.relative_tolerance,
-        ];
-        for (range, value) in RANGES.iter().zip(values) {
-            range.check(value)?;
-        }
-        Ok(())
+        use ranges::*;
+        MASS.check_field("mass", self.mass)?;
+        YAW_INERTIA.check_field("yaw_inertia", self.yaw_inertia)?;
+        TRACK_GAUGE.check_field("track_gauge", self.track_gauge)?;
+        CONTACT_LENGTH.check_field("contact_length", self.contact_length)?;
+        CG_HEIGHT.check_field("cg_height", self.cg_height)?;
+        MU.check_field("mu", self.mu)?;
+        SPROCKET_RADIUS.check_field("sprocket_radius", self.sprocket_radius)?;
+        GRAVITY.check_field("gravity", self.gravity)?;
+        N_SECTIONS.check_field("n_sections", self.n_sections as f64)?;
+        SLIP_REGULARIZATION.check_field("slip_regularization", self.slip_regularization)
     }
 }
 
-/// The allowed range of a numeric parameter: physically generous, but finite so that no product
-/// of parameters can overflow (`mass * gravity`, `mu * cgHeight / trackGauge`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Range {
-    pub name: &'static str,
-    pub min: f64,
-    /// Whether `min` itself is allowed (`false`: the value must be strictly greater).
-    pub min_inclusive: bool,
-    pub max: f64,
-    pub max_inclusive: bool,
-    pub allowed: &'static str,
+/// Checks `value` against `range`, naming `field` (for parameter structs beside [`Params`]).
+pub fn check_field(range: Range, field: &'static str, value: f64) -> Result<(), ParamError> {
+    range.check_field(field, value)
 }
-
-impl Range {
-    pub fn check(&self, value: f64) -> Result<(), ParamError> {
-        let above = if self.min_inclusive {
-            value >= self.min
-        } else {
-            value > self.min
-        };
-        let below = if self.max_inclusive {
-            value <= self.max
-        } else {
-            value < self.max
-        };
-        if above && below {
-            Ok(())
-        } else {
-            Err(ParamError {
-                name: self.name,
-                value,
-                allowed: self.allowed,
-            })
-        }
-    }
-}
-
-/// A range closed at `max`.
-const fn range(
-    name: &'static str,
-    min: f64,
-    min_inclusive: bool,
-    max: f64,
-    allowed: &'static str,
-) -> Range {
-    Range {
-        name,
-        min,
-        min_inclusive,
-        max,
-        max_inclusive: true,
-        allowed,
-    }
-}
-
-/// Ranges of the numeric parameters, in the order [`Params::validate`] checks them. NaN fails
-/// every comparison and so every range.
-pub const RANGES: [Range; 11] = [
-    range("mass", 0.0, false, 1e9, "in (0, 1e9] kg"),
-    range("yawInertia", 0.0, false, 1e12, "in (0, 1e12] kg.m2"),
-    range("trackGauge", 0.0, false, 100.0, "in (0, 100] m"),
-    range("contactLength", 0.0, false, 100.0, "in (0, 100] m"),
-    range("cgHeight", 0.0, true, 100.0, "in [0, 100] m"),
-    range("mu", 0.0, false, 10.0, "in (0, 10]"),
-    range("sprocketRadius", 0.0, false, 10.0, "in (0, 10] m"),
-    range("gravity", 0.0, false, 1000.0, "in (0, 1000] m/s2"),
-    range(
-        "nSections",
-        0.0,
-        true,
-        MAX_SECTIONS as f64,
-        "0 (continuous limit) to 100000",
-    ),
-    // Not below 1e-9: eps^2 must not underflow, or a track sliding nowhere divides 0 by 0.
-    range("slipRegularization", 1e-9, true, 10.0, "in [1e-9, 10] m/s"),
-    Range {
-        name: "relativeTolerance",
-        min: 0.0,
-        min_inclusive: false,
-        max: 0.1,
-        max_inclusive: false,
-        allowed: "in (0, 0.1)",
-    },
-];
 
 #[cfg(test)]
 mod tests {
@@ -213,28 +190,35 @@ mod tests {
     #[test]
     fn each_bad_parameter_is_named_with_its_value() {
         type Spoil = fn(&mut Params);
-        let cases: [(Spoil, &str); 13] = [
+        let cases: [(Spoil, &str); 12] = [
             (|p| p.mass = f64::NAN, "mass"),
-            (|p| p.yaw_inertia = 0.0, "yawInertia"),
-            (|p| p.track_gauge = -1.0, "trackGauge"),
-            (|p| p.contact_length = f64::INFINITY, "contactLength"),
-            (|p| p.sprocket_radius = 0.0, "sprocketRadius"),
+            (|p| p.yaw_inertia = 0.0, "yaw_inertia"),
+            (|p| p.track_gauge = -1.0, "track_gauge"),
+            (|p| p.contact_length = f64::INFINITY, "contact_length"),
+            (|p| p.sprocket_radius = 0.0, "sprocket_radius"),
             (|p| p.gravity = -9.81, "gravity"),
             (|p| p.mu = 0.0, "mu"),
-            (|p| p.slip_regularization = 0.0, "slipRegularization"),
-            (|p| p.cg_height = -0.1, "cgHeight"),
-            (|p| p.n_sections = MAX_SECTIONS + 1, "nSections"),
-            (|p| p.relative_tolerance = 0.1, "relativeTolerance"),
+            (|p| p.slip_regularization = 0.0, "slip_regularization"),
+            (|p| p.cg_height = -0.1, "cg_height"),
+            (|p| p.n_sections = MAX_SECTIONS + 1, "n_sections"),
             (|p| p.mass = 1e300, "mass"),
             // Found by the C-API fuzzer: eps^2 underflowed and a resting track gave 0/0.
-            (|p| p.slip_regularization = 1e-300, "slipRegularization"),
+            (|p| p.slip_regularization = 1e-300, "slip_regularization"),
         ];
         for (spoil, name) in cases {
             let mut p = Params::default();
             spoil(&mut p);
             let err = p.validate().unwrap_err();
-            assert_eq!(err.name, name);
+            assert_eq!(err.field, name);
             assert!(err.to_string().contains(name));
         }
+    }
+
+    #[test]
+    fn ranges_are_closed_intervals() {
+        let r = ranges::MASS;
+        assert!(r.contains(r.min) && r.contains(r.max));
+        assert!(!r.contains(r.min.next_down()) && !r.contains(r.max.next_up()));
+        assert!(!r.contains(f64::NAN));
     }
 }

@@ -5,6 +5,7 @@
 //! omegaRight]`. The forces are exactly those of [`Vehicle`] at the sprocket speeds of the state.
 
 use super::{idx, Forces, Inputs, Params, State, Vehicle, N_STATES};
+use crate::integrator::jacobian::central_difference;
 use crate::integrator::OdeSystem;
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -31,6 +32,16 @@ pub struct TorqueVehicle {
     pub sprocket_inertia: f64,
     /// Drive torques `(left, right)` [N.m], held over a step.
     pub drive_torque: (f64, f64),
+}
+
+impl Default for TorqueVehicle {
+    fn default() -> Self {
+        TorqueVehicle {
+            params: Params::default(),
+            sprocket_inertia: DEFAULT_SPROCKET_INERTIA,
+            drive_torque: (0.0, 0.0),
+        }
+    }
 }
 
 impl TorqueVehicle {
@@ -88,25 +99,12 @@ impl OdeSystem<N_TORQUE_STATES> for TorqueVehicle {
         jac.fill(0.0);
         super::vehicle::kinematic_jacobian(y[PSI], y[U], y[V], jac);
         let floor = 1e-1 * self.params.slip_regularization;
-        for j in [U, V, R, OMEGA_L, OMEGA_R] {
-            let scale = if j >= OMEGA_L {
-                floor / self.params.sprocket_radius
-            } else {
-                floor
-            };
-            let h = f64::EPSILON.cbrt() * y[j].abs().max(scale);
-            let (mut yp, mut ym) = (*y, *y);
-            yp[j] += h;
-            ym[j] -= h;
-            let (hi, lo) = (
-                self.derivatives_and_forces(&yp).0,
-                self.derivatives_and_forces(&ym).0,
-            );
-            for i in [U, V, R, OMEGA_L, OMEGA_R] {
-                jac[(i, j)] = (hi[i] - lo[i]) / (2.0 * h);
-            }
-        }
-        10
+        let mut floors = [floor; N_TORQUE_STATES];
+        floors[OMEGA_L] = floor / self.params.sprocket_radius;
+        floors[OMEGA_R] = floors[OMEGA_L];
+        let vars = [U, V, R, OMEGA_L, OMEGA_R];
+        let f = |y: &TorqueState| self.derivatives_and_forces(y).0;
+        central_difference(f, y, &vars, &vars, &floors, jac)
     }
 
     fn time_derivative(

@@ -2,6 +2,7 @@
 //! kinematics (eq. 21), as a pure function of state, inputs and parameters.
 use super::params::Params;
 use super::track::{coefficients, ForceCoefficients, Sliding};
+use crate::integrator::jacobian::central_difference;
 use crate::integrator::OdeSystem;
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -84,7 +85,7 @@ pub struct Outputs {
 pub const MAX_TURN_RADIUS: f64 = 1e6;
 
 /// The vehicle with its parameters and current inputs: the ODE the integrator advances.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Vehicle {
     pub params: Params,
     pub inputs: Inputs,
@@ -244,8 +245,7 @@ impl OdeSystem<N_STATES> for Vehicle {
     }
 
     /// Central differences in `(u, v, r)` only (the forces do not depend on `X, Y, psi`); the
-    /// kinematic rows are exact. Central, not forward: the stencil is symmetric, so mirrored
-    /// states get mirrored Jacobians and a mirrored manoeuvre stays a mirror image to the bit.
+    /// kinematic rows are exact.
     fn jacobian(
         &self,
         _t: f64,
@@ -257,22 +257,9 @@ impl OdeSystem<N_STATES> for Vehicle {
         jac.fill(0.0);
         kinematic_jacobian(y[PSI], y[U], y[V], jac);
         // Perturbation below the regularisation scale eps, where the forces bend.
-        let floor = 1e-1 * self.params.slip_regularization;
-        let w = [y[U], y[V], y[R]];
-        for j in 0..3 {
-            let h = f64::EPSILON.cbrt() * w[j].abs().max(floor);
-            let accel = |dw: f64| {
-                let mut p = w;
-                p[j] += dw;
-                let f = self.forces(p[0], p[1], p[2]);
-                self.accelerations(p[0], p[1], p[2], &f)
-            };
-            let (hi, lo) = (accel(h), accel(-h));
-            jac[(U, U + j)] = (hi.0 - lo.0) / (2.0 * h);
-            jac[(V, U + j)] = (hi.1 - lo.1) / (2.0 * h);
-            jac[(R, U + j)] = (hi.2 - lo.2) / (2.0 * h);
-        }
-        6
+        let floor = [1e-1 * self.params.slip_regularization; N_STATES];
+        let f = |y: &State| self.derivatives_and_forces(y).0;
+        central_difference(f, y, &[U, V, R], &[U, V, R], &floor, jac)
     }
 
     /// The equations do not depend on time (inputs are held over a step).

@@ -1,0 +1,271 @@
+//! The one integration shell every FMU of this library is: an ODE system with its inputs and
+//! parameters inside ([`OdeFmu`]), its state vector, the integrator, the tolerance policy,
+//! bounds checks, discrete events (a track lifting off), stepping over communication points
+//! and the checks of a restored FMU state. An FMU supplies only its system and its variable
+//! table; everything here is written once.
+//!
+//! The whole [`Shell`] value is the FMU state: fmi2GetFMUstate clones it, fmi2SetFMUstate
+//! clones it back, and serde writes it out.
+
+use crate::fmi::model::{Context, DefaultExperiment, FmuModel, StepFailure, Unit, Variable};
+use crate::integrator::{OdeSystem, Rosenbrock};
+use crate::physics::params::Range;
+use nalgebra::SVector;
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use std::fmt::Debug;
+
+/// An integrator step may cover at most this many communication steps.
+pub const STEP_OVER: f64 = 100.0;
+
+/// The relative tolerance a `relativeTolerance` parameter accepts, and the range
+/// fmi2SetupExperiment's tolerance is clamped to.
+pub const TOLERANCE: Range = Range::new(1e-12, 1e-2);
+/// `relativeTolerance`'s start value.
+pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+
+/// What an FMU supplies: its ODE system (parameters and held inputs inside), how its state is
+/// scaled and bounded, what it outputs and which discrete conditions it reports.
+pub trait OdeFmu<const N: usize>:
+    OdeSystem<N> + Clone + Debug + Default + Serialize + DeserializeOwned + 'static
+{
+    /// Everything computed from the system at a state (outputs, forces), recomputed lazily.
+    type Outputs: Default;
+
+    const MODEL_IDENTIFIER: &'static str;
+    const DESCRIPTION: &'static str;
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 20.0,
+        tolerance: DEFAULT_TOLERANCE,
+        step_size: 0.01,
+    };
+    /// Absolute-tolerance scales: `atol = rtol * scale`.
+    const ATOL_SCALE: [f64; N];
+    /// The variable table, in the order of `<ModelVariables>`.
+    fn variables() -> &'static [Variable<Shell<Self, N>>];
+    fn units() -> &'static [Unit] {
+        &super::units::SI
+    }
+
+    /// Checks parameters and inputs (at the end of initialization and on a restored state).
+    fn validate(&self) -> Result<(), String>;
+    /// The integrator's work bound for one fmi2DoStep (step attempts).
+    fn max_steps(&self) -> u64;
+    fn outputs(&self, y: &SVector<f64, N>) -> Self::Outputs;
+    /// Discrete conditions at `y`, one bit each (bit `i` named by `CONDITIONS[i]`); a change
+    /// over a step is logged in `logEvents`. Default: none.
+    fn conditions(&self, _y: &SVector<f64, N>) -> u32 {
+        0
+    }
+    /// `(when set, when cleared)` messages of each condition bit.
+    const CONDITIONS: &'static [(&'static str, &'static str)] = &[];
+}
+
+/// The integrator's tolerance: `relativeTolerance` when set explicitly, else the experiment's
+/// (clamped to [`TOLERANCE`]), else the default.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Tolerance {
+    pub relative: f64,
+    pub set_explicitly: bool,
+    pub experiment: Option<f64>,
+}
+
+impl Tolerance {
+    pub fn effective(&self) -> f64 {
+        match (self.set_explicitly, self.experiment) {
+            (false, Some(tol)) => tol.clamp(TOLERANCE.min, TOLERANCE.max),
+            _ => self.relative,
+        }
+    }
+}
+
+/// One FMU: system, state, integrator and the bookkeeping around them.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct Shell<S: OdeFmu<N>, const N: usize> {
+    pub system: S,
+    pub state: SVector<f64, N>,
+    integrator: Rosenbrock<N>,
+    pub tolerance: Tolerance,
+    /// [`OdeFmu::conditions`] at the last communication point.
+    conditions: u32,
+    events: Vec<String>,
+}
+
+impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
+    fn atol(rtol: f64) -> SVector<f64, N> {
+        SVector::from(S::ATOL_SCALE) * rtol
+    }
+
+    /// The system changed: the Jacobian is stale and the work bound may have changed.
+    fn system_changed(&mut self) {
+        self.integrator.invalidate_jacobian();
+        // Keeps max_steps a function of the system at all times (check_restored relies on it).
+        self.integrator.set_max_steps(self.system.max_steps());
+    }
+
+    /// Sets a parameter of the system after checking `x` against `range`.
+    pub fn set_param(
+        &mut self,
+        range: Range,
+        x: f64,
+        apply: fn(&mut S, f64),
+    ) -> Result<(), String> {
+        range.check(x)?;
+        apply(&mut self.system, x);
+        self.system_changed();
+        Ok(())
+    }
+
+    /// Sets a Boolean or integer parameter already known to be valid.
+    pub fn set_with(&mut self, apply: impl FnOnce(&mut S)) -> Result<(), String> {
+        apply(&mut self.system);
+        self.system_changed();
+        Ok(())
+    }
+
+    /// Sets an input after checking `x` against `range`. Hosts set every input before every
+    /// step; only a new value stales the Jacobian (and drops the step in flight).
+    pub fn set_input(
+        &mut self,
+        range: Range,
+        x: f64,
+        get: fn(&S) -> f64,
+        apply: fn(&mut S, f64),
+    ) -> Result<(), String> {
+        range.check(x)?;
+        if get(&self.system) != x {
+            apply(&mut self.system, x);
+            self.integrator.invalidate_jacobian();
+        }
+        Ok(())
+    }
+
+    /// Sets state `i` (an initial condition) after checking it against `range`.
+    pub fn set_state(&mut self, range: Range, i: usize, x: f64) -> Result<(), String> {
+        range.check(x)?;
+        self.state[i] = x;
+        self.integrator.reset();
+        Ok(())
+    }
+
+    pub fn set_relative_tolerance(&mut self, x: f64) -> Result<(), String> {
+        TOLERANCE.check(x)?;
+        self.tolerance.relative = x;
+        self.tolerance.set_explicitly = true;
+        Ok(())
+    }
+
+    fn log_condition_changes(&mut self, now: u32) {
+        let changed = self.conditions ^ now;
+        for (bit, (set, cleared)) in S::CONDITIONS.iter().enumerate() {
+            if changed & (1 << bit) != 0 {
+                let message = if now & (1 << bit) != 0 { set } else { cleared };
+                self.events.push((*message).to_string());
+            }
+        }
+        self.conditions = now;
+    }
+}
+
+impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
+    type Outputs = S::Outputs;
+
+    const MODEL_IDENTIFIER: &'static str = S::MODEL_IDENTIFIER;
+    const DESCRIPTION: &'static str = S::DESCRIPTION;
+    const DEFAULT_EXPERIMENT: DefaultExperiment = S::DEFAULT_EXPERIMENT;
+
+    fn variables() -> &'static [Variable<Self>] {
+        S::variables()
+    }
+
+    fn units() -> &'static [Unit] {
+        S::units()
+    }
+
+    fn instantiate(_ctx: &Context) -> Self {
+        let system = S::default();
+        let mut integrator = Rosenbrock::new(DEFAULT_TOLERANCE, Self::atol(DEFAULT_TOLERANCE));
+        integrator.set_max_steps(system.max_steps());
+        Shell {
+            system,
+            state: SVector::zeros(),
+            integrator,
+            tolerance: Tolerance {
+                relative: DEFAULT_TOLERANCE,
+                set_explicitly: false,
+                experiment: None,
+            },
+            conditions: 0,
+            events: Vec::new(),
+        }
+    }
+
+    fn setup_experiment(&mut self, tolerance: Option<f64>) {
+        self.tolerance.experiment = tolerance;
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        self.system.validate()?;
+        let rtol = self.tolerance.effective();
+        self.integrator.set_tolerances(rtol, Self::atol(rtol));
+        self.integrator.set_max_steps(self.system.max_steps());
+        self.integrator.reset();
+        self.conditions = self.system.conditions(&self.state);
+        Ok(())
+    }
+
+    fn calculate(&self) -> S::Outputs {
+        self.system.outputs(&self.state)
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepFailure> {
+        let mut y = self.state;
+        // Steps run over communication points (up to STEP_OVER of them) and y(t + h) is
+        // interpolated: with unchanged inputs the cost is what the accuracy needs, not one
+        // step per point. A set of an input, state or parameter drops the step in flight.
+        self.integrator
+            .advance_dense(&self.system, t, &mut y, t + h, STEP_OVER * h)
+            .map_err(|e| StepFailure {
+                message: e.to_string(),
+            })?;
+        self.state = y;
+        let now = self.system.conditions(&y);
+        if now != self.conditions {
+            self.log_condition_changes(now);
+        }
+        Ok(())
+    }
+
+    fn take_events(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.events)
+    }
+
+    fn check_restored(&self) -> Result<(), String> {
+        // The setters keep every parameter and input in range; the integrator never accepts a
+        // non-finite state.
+        self.system.validate()?;
+        if !self.state.iter().all(|x| x.is_finite()) {
+            return Err("a state is not finite".to_string());
+        }
+        let t = &self.tolerance;
+        if !TOLERANCE.contains(t.relative)
+            || t.experiment.is_some_and(|t| !(t.is_finite() && t > 0.0))
+        {
+            return Err("a tolerance is out of range".to_string());
+        }
+        self.integrator.check_restored(self.system.max_steps())
+    }
+}
+
+/// The `relativeTolerance` row every FMU has.
+pub fn relative_tolerance<S: OdeFmu<N>, const N: usize>() -> Variable<Shell<S, N>> {
+    super::table::parameter(
+        "relativeTolerance",
+        "1",
+        TOLERANCE,
+        "Relative tolerance of the integrator inside each communication step (set explicitly, it overrides fmi2SetupExperiment's tolerance)",
+        |m: &Shell<S, N>, _| m.tolerance.relative,
+        |m: &mut Shell<S, N>, x| m.set_relative_tolerance(x),
+    )
+}

@@ -1,0 +1,168 @@
+//! Tests every FMU of the registry passes alike.
+use super::drivetrain::{Drivetrain, DrivetrainTorque};
+use super::tracked_vehicle::TrackedVehicle;
+use super::tracked_vehicle_torque::TrackedVehicleTorque;
+use super::vehicle::can_lift_off;
+use crate::fmi::model::{Access, Causality, Context, FmuModel, Initial, Variable};
+use crate::fmi::xml::check_table;
+use crate::physics::{Inputs, Params, Vehicle};
+use std::collections::BTreeSet;
+
+fn xorshift(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn table_is_consistent<M: FmuModel>() {
+    let problems = check_table::<M>();
+    assert!(
+        problems.is_empty(),
+        "{}: {problems:#?}",
+        M::MODEL_IDENTIFIER
+    );
+}
+
+#[test]
+fn every_table_is_consistent() {
+    table_is_consistent::<TrackedVehicle>();
+    table_is_consistent::<TrackedVehicleTorque>();
+    table_is_consistent::<Drivetrain>();
+    table_is_consistent::<DrivetrainTorque>();
+}
+
+/// Perturbs Known `k` of `m` a little (Real: relative and absolute, Integer: +3, Boolean: not).
+fn perturb<M: FmuModel>(m: &mut M, k: &Variable<M>) {
+    let base = m.calculate();
+    let ok = match &k.access {
+        Access::Real {
+            get,
+            set: Some(set),
+        } => {
+            let x = get(m, &base);
+            let y = (x * (1.0 + 1e-4) + 1e-4).min(k.max.unwrap_or(f64::MAX));
+            set(m, if y == x { x * (1.0 - 1e-4) - 1e-4 } else { y })
+        }
+        Access::Integer {
+            get,
+            set: Some(set),
+        } => {
+            let x = get(m, &base);
+            set(m, x + 3)
+        }
+        Access::Boolean {
+            get,
+            set: Some(set),
+        } => {
+            let x = get(m, &base);
+            set(m, !x)
+        }
+        _ => unreachable!("{} is a Known", k.name),
+    };
+    ok.unwrap_or_else(|e| panic!("{}: {e}", k.name));
+}
+
+/// `<ModelStructure>` is exact: every declared dependency of a Real output is a real one, and
+/// there is no other, found by perturbing each Known at generic points (inputs and states set
+/// to random values of each order in `scales`: the union over points where a limit is active
+/// and points where none is).
+fn declared_dependencies_are_the_actual_ones<M: FmuModel>(scales: &[f64]) {
+    let vars = M::variables();
+    let knowns: Vec<&Variable<M>> = vars
+        .iter()
+        .filter(|v| {
+            v.causality != Causality::Output || v.effective_initial() == Some(Initial::Exact)
+        })
+        .collect();
+    let mut rnd = xorshift(0x2545_f491_4f6c_dd1d);
+    let mut found: Vec<BTreeSet<&str>> = vec![BTreeSet::new(); vars.len()];
+    for &scale in scales.iter().cycle().take(4 * scales.len()) {
+        let mut m = M::instantiate(&Context::default());
+        for v in vars {
+            let generic = v.causality == Causality::Input || v.causality == Causality::Output;
+            if let (true, Access::Real { set: Some(set), .. }) = (generic, &v.access) {
+                set(&mut m, scale * (0.3 + 2.0 * rnd())).unwrap();
+            }
+        }
+        let base = m.calculate();
+        for k in &knowns {
+            let mut p = m.clone();
+            perturb(&mut p, k);
+            let pert = p.calculate();
+            for (i, v) in vars.iter().enumerate() {
+                if let Access::Real { get, set: None } = &v.access {
+                    let (a, b) = (get(&m, &base), get(&p, &pert));
+                    if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
+                        found[i].insert(k.name);
+                    }
+                }
+            }
+        }
+    }
+    for (i, v) in vars.iter().enumerate() {
+        if let Access::Real { set: None, .. } = &v.access {
+            let declared: BTreeSet<&str> = v.depends_on.iter().copied().collect();
+            assert_eq!(
+                declared,
+                found[i],
+                "{}: dependencies of {}",
+                M::MODEL_IDENTIFIER,
+                v.name
+            );
+        }
+    }
+}
+
+#[test]
+fn every_declared_dependency_is_the_actual_one() {
+    declared_dependencies_are_the_actual_ones::<TrackedVehicle>(&[1.0]);
+    declared_dependencies_are_the_actual_ones::<TrackedVehicleTorque>(&[1.0]);
+    declared_dependencies_are_the_actual_ones::<Drivetrain>(&[1e-3, 1.0, 10.0]);
+    declared_dependencies_are_the_actual_ones::<DrivetrainTorque>(&[1e-3, 1.0, 10.0]);
+}
+
+#[test]
+fn no_load_reaches_zero_where_can_lift_off_says_it_cannot() {
+    // The bound behind skipping the lift-off check in do_step: over random states and
+    // sprocket speeds, with mu H just below C and with the defaults, no track lifts.
+    let base = Params::default();
+    assert!(!can_lift_off(&base));
+    let edge = Params {
+        cg_height: 0.999 * base.half_gauge() / base.mu,
+        ..base
+    };
+    let lifts = Params {
+        cg_height: 3.0,
+        ..base
+    };
+    assert!(!can_lift_off(&edge) && can_lift_off(&lifts));
+    let mut u01 = xorshift(0x2545_f491_4f6c_dd1d);
+    let mut rnd = |scale: f64| scale * (u01() * 2.0 - 1.0);
+    let mut lifted = 0;
+    for i in 0..20_000 {
+        let n_sections = [0, 1, 10][i % 3];
+        let inputs = Inputs {
+            omega_left: rnd(40.0),
+            omega_right: rnd(40.0),
+        };
+        let (u, v, r) = (rnd(12.0), rnd(12.0), rnd(8.0));
+        for p in [base, edge] {
+            let p = Params { n_sections, ..p };
+            let f = Vehicle::new(p, inputs).forces(u, v, r);
+            assert!(!f.lift_off, "{p:?} {inputs:?} {u} {v} {r}");
+            assert!(f.left.fz > 0.0 && f.right.fz > 0.0);
+        }
+        let p = Params {
+            n_sections,
+            ..lifts
+        };
+        lifted += Vehicle::new(p, inputs).forces(u, v, r).lift_off as u32;
+    }
+    assert!(
+        lifted > 100,
+        "the high centre of mass lifts a track: {lifted}"
+    );
+}

@@ -1,0 +1,446 @@
+//! What the two vehicle FMUs (TrackedVehicle, TrackedVehicleTorque) share: the body states,
+//! every motion and track output, lift-off, the vehicle parameters and the work bound. Each
+//! vehicle FMU is then only its ODE system and the rows that differ.
+
+use super::shell::{OdeFmu, Shell};
+use super::table::{boolean_parameter, flag, integer_parameter, output, tunable};
+use crate::fmi::model::{FmuModel, Variable};
+use crate::physics::params::{ranges, Range};
+use crate::physics::{idx, Outputs, Params, Vehicle};
+use nalgebra::SVector;
+
+/// Largest velocity state (u, v [m/s], r [rad/s]) and position state (X, Y [m], psi [rad]) that
+/// an FMU accepts as an initial condition: beyond them the forces' products overflow.
+pub const VELOCITY: Range = Range::symmetric(1e7);
+pub const POSE: Range = Range::symmetric(1e15);
+/// Sprocket speeds an input or initial state accepts [rad/s] (1e5 rad/s is some 1e6 rpm: far
+/// beyond any drive, yet every product in the force model stays finite).
+pub const SPROCKET_SPEED: Range = Range::symmetric(1e5);
+
+/// Work bound of one `fmi2DoStep`: integrator step attempts allowed, from the cost of one.
+/// Measured (release, this project's 2-core machine): about 0.9 us per step attempt in the
+/// continuous limit, plus about 27 ns per section and track pair (2.7 ms at 100000 sections).
+/// The budget is 0.15 s of work, so a step the integrator cannot finish (a 1e300 s step, a
+/// stiff transient at 100000 sections) ends in fmi2Discard within a second even on a shared
+/// machine several times slower than the one measured.
+pub fn max_steps(n_sections: u32) -> u64 {
+    const BUDGET_SECONDS: f64 = 0.15;
+    let step_seconds = 0.9e-6 + 27e-9 * n_sections as f64;
+    (BUDGET_SECONDS / step_seconds).clamp(20.0, 1e7) as u64
+}
+
+/// A system that is the vehicle at some sprocket speeds.
+pub trait VehicleSystem<const N: usize>: OdeFmu<N, Outputs = Outputs> {
+    fn params(&self) -> &Params;
+    fn params_mut(&mut self) -> &mut Params;
+    /// The plain vehicle at the sprocket speeds state `y` implies.
+    fn vehicle(&self, y: &SVector<f64, N>) -> Vehicle;
+}
+
+/// Lift-off messages, in the bit order of [`lift_off_conditions`].
+pub const LIFT_OFF: &[(&str, &str)] = &[
+    (
+        "the left track lifts off (its load is 0)",
+        "the left track is on the ground again",
+    ),
+    (
+        "the right track lifts off (its load is 0)",
+        "the right track is on the ground again",
+    ),
+];
+
+/// Bit 0: the left track has lifted off; bit 1: the right one.
+pub fn lift_off_conditions<const N: usize>(v: &Vehicle, y: &SVector<f64, N>) -> u32 {
+    // Only where a track can lift at all: the forces cost a fifth of a step otherwise.
+    if !can_lift_off(&v.params) {
+        return 0;
+    }
+    let f = v.forces(y[idx::U], y[idx::V], y[idx::R]);
+    let (l, r) = lift_flags(&f);
+    l as u32 | (r as u32) << 1
+}
+
+fn lift_flags(f: &crate::physics::Forces) -> (bool, bool) {
+    (
+        f.lift_off && f.left.fz <= 0.0,
+        f.lift_off && f.right.fz <= 0.0,
+    )
+}
+
+/// Whether a track can lift off at all with these parameters. Each track's lateral force
+/// coefficient has |phi| < 1 (Coulomb: |Fy| < mu Fz), so with k = H / 2C the loads of eqs.
+/// 14-15, `Fz_r (1 - a) = W (1/2 - mu k phi_l)`, `|a| = mu k |phi_l - phi_r| < 2 mu k`,
+/// stay above `W (1/2 - mu k) / (1 + 2 mu k)` > 0 whenever `mu k < 1/2`, i.e. `mu H < C`
+/// (the CVR(T): 0.81 m < 0.858 m). The margin keeps rounding far from the boundary.
+pub fn can_lift_off(p: &Params) -> bool {
+    p.weight_transfer && p.mu * p.cg_height / p.track_gauge >= 0.5 * (1.0 - 1e-6)
+}
+
+/// Knowns that every track force depends on (besides mass, for the forces themselves).
+macro_rules! force_deps {
+    ($($extra:literal),*) => {
+        &["omegaLeft", "omegaRight", "u", "v", "r", "trackGauge", "contactLength", "cgHeight",
+          "mu", "sprocketRadius", "gravity", "nSections", "weightTransfer", "slipRegularization"
+          $(, $extra)*]
+    };
+}
+
+/// `X, Y, psi, u, v, r`: the first six states of every vehicle FMU.
+pub fn body_states<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
+    type Fmu<S, const N: usize> = Shell<S, N>;
+    macro_rules! body_state {
+        ($name:literal, $unit:literal, $display:expr, $range:expr, $desc:literal, $i:expr) => {
+            super::table::state::<Fmu<S, N>>(
+                $name,
+                $unit,
+                $display,
+                $range,
+                $desc,
+                |m, _| m.state[$i],
+                |m, x| m.set_state($range, $i, x),
+            )
+        };
+    }
+    vec![
+        body_state!(
+            "X",
+            "m",
+            None,
+            POSE,
+            "Earth-fixed position of the centre of mass, X axis",
+            idx::X
+        ),
+        body_state!(
+            "Y",
+            "m",
+            None,
+            POSE,
+            "Earth-fixed position of the centre of mass, Y axis (to the right of X)",
+            idx::Y
+        ),
+        body_state!(
+            "psi",
+            "rad",
+            Some("deg"),
+            POSE,
+            "Heading, from X toward Y (clockwise seen from above)",
+            idx::PSI
+        ),
+        body_state!(
+            "u",
+            "m/s",
+            Some("km/h"),
+            VELOCITY,
+            "Forward velocity of the centre of mass (body x axis)",
+            idx::U
+        ),
+        body_state!(
+            "v",
+            "m/s",
+            None,
+            VELOCITY,
+            "Lateral velocity of the centre of mass (body y axis, to the right)",
+            idx::V
+        ),
+        body_state!(
+            "r",
+            "rad/s",
+            Some("deg/s"),
+            VELOCITY,
+            "Yaw rate (positive clockwise seen from above: a right turn)",
+            idx::R
+        ),
+    ]
+}
+
+/// Every output computed from the vehicle's [`Outputs`]: motion, both tracks, lift-off.
+pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs>>() -> Vec<Variable<M>> {
+    macro_rules! track {
+        ($side:literal, $f:ident, $u_t:literal, $deps_slip:expr) => {
+            vec![
+                output::<M>(
+                    concat!("Fx", $side),
+                    "N",
+                    None,
+                    concat!($side, " track: longitudinal ground force"),
+                    force_deps!("mass"),
+                    |_, o| o.forces.$f.fx,
+                ),
+                output::<M>(
+                    concat!("Fy", $side),
+                    "N",
+                    None,
+                    concat!($side, " track: lateral ground force"),
+                    force_deps!("mass"),
+                    |_, o| o.forces.$f.fy,
+                ),
+                output::<M>(
+                    concat!("Mz", $side),
+                    "N.m",
+                    None,
+                    concat!($side, " track: yaw moment about its contact-patch centre"),
+                    force_deps!("mass"),
+                    |_, o| o.forces.$f.mz,
+                ),
+                output::<M>(
+                    concat!("Fz", $side),
+                    "N",
+                    None,
+                    concat!($side, " track: normal load (with lateral weight transfer)"),
+                    force_deps!("mass"),
+                    |_, o| o.forces.$f.fz,
+                ),
+                output::<M>(
+                    concat!("slip", $side),
+                    "m/s",
+                    None,
+                    concat!(
+                        $side,
+                        " track: longitudinal sliding velocity ",
+                        $u_t,
+                        " - Rs omega",
+                        $side
+                    ),
+                    $deps_slip,
+                    |_, o| o.forces.$f.slip,
+                ),
+                output::<M>(
+                    concat!("sprocketTorque", $side),
+                    "N.m",
+                    None,
+                    concat!(
+                        $side,
+                        " track: load torque of the ground on the sprocket, Rs Fx",
+                        $side,
+                        " (what the drivetrain must deliver)"
+                    ),
+                    force_deps!("mass"),
+                    |_, o| o.forces.$f.sprocket_torque,
+                ),
+                output::<M>(
+                    concat!("sprocketPower", $side),
+                    "W",
+                    None,
+                    concat!(
+                        $side,
+                        " track: power delivered through the sprocket, Rs Fx",
+                        $side,
+                        " omega",
+                        $side
+                    ),
+                    force_deps!("mass"),
+                    |_, o| o.forces.$f.sprocket_power,
+                ),
+                output::<M>(
+                    concat!("slidingPower", $side),
+                    "W",
+                    None,
+                    concat!($side, " track: power dissipated by sliding"),
+                    force_deps!("mass"),
+                    |_, o| o.forces.$f.sliding_power,
+                ),
+            ]
+        };
+    }
+    let mut rows = vec![
+        output::<M>(
+            "speed",
+            "m/s",
+            Some("km/h"),
+            "Speed of the centre of mass, sqrt(u^2 + v^2)",
+            &["u", "v"],
+            |_, o| o.speed,
+        ),
+        output::<M>(
+            "sideslip",
+            "rad",
+            Some("deg"),
+            "Sideslip angle atan2(v, u)",
+            &["u", "v"],
+            |_, o| o.sideslip,
+        ),
+        output::<M>(
+            "latac",
+            "m/s2",
+            Some("g"),
+            "Lateral acceleration of the centre of mass, dv/dt + u r",
+            force_deps!(),
+            |_, o| o.latac,
+        ),
+        output::<M>(
+            "longac",
+            "m/s2",
+            Some("g"),
+            "Longitudinal acceleration of the centre of mass, du/dt - v r",
+            force_deps!(),
+            |_, o| o.longac,
+        ),
+        output::<M>(
+            "VX",
+            "m/s",
+            None,
+            "Earth-fixed velocity, X component",
+            &["psi", "u", "v"],
+            |_, o| o.vx,
+        ),
+        output::<M>(
+            "VY",
+            "m/s",
+            None,
+            "Earth-fixed velocity, Y component",
+            &["psi", "u", "v"],
+            |_, o| o.vy,
+        ),
+        output::<M>(
+            "curvature",
+            "1/m",
+            None,
+            "Path curvature r / speed (0 at rest)",
+            &["u", "v", "r"],
+            |_, o| o.curvature,
+        ),
+        output::<M>(
+            "turnRadius",
+            "m",
+            None,
+            "Turn radius speed / r, saturated at +-1e6 m",
+            &["u", "v", "r"],
+            |_, o| o.turn_radius,
+        ),
+    ];
+    rows.extend(track!(
+        "Left",
+        left,
+        "u + C r",
+        &["omegaLeft", "u", "r", "trackGauge", "sprocketRadius"]
+    ));
+    rows.extend(track!(
+        "Right",
+        right,
+        "u - C r",
+        &["omegaRight", "u", "r", "trackGauge", "sprocketRadius"]
+    ));
+    rows.extend([
+        output::<M>(
+            "slidingPower",
+            "W",
+            None,
+            "Power dissipated by sliding, both tracks",
+            force_deps!("mass"),
+            |_, o| o.sliding_power,
+        ),
+        flag::<M>(
+            "liftOff",
+            "A track has lifted off: its load would be negative and is held at zero",
+            force_deps!(),
+            |_, o| o.forces.lift_off,
+        ),
+        flag::<M>(
+            "liftOffLeft",
+            "The left track has lifted off (carries no load)",
+            force_deps!(),
+            |_, o| lift_flags(&o.forces).0,
+        ),
+        flag::<M>(
+            "liftOffRight",
+            "The right track has lifted off (carries no load)",
+            force_deps!(),
+            |_, o| lift_flags(&o.forces).1,
+        ),
+    ]);
+    rows
+}
+
+/// The vehicle parameters (defaults: the CVR(T), Table 1); `mu` is tunable between steps.
+pub fn vehicle_parameters<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
+    type Fmu<S, const N: usize> = Shell<S, N>;
+    macro_rules! param {
+        ($name:literal, $unit:literal, $range:expr, $desc:literal, $field:ident) => {
+            super::table::parameter::<Fmu<S, N>>(
+                $name,
+                $unit,
+                $range,
+                $desc,
+                |m, _| m.system.params().$field,
+                |m, x| m.set_param($range, x, |s, x| s.params_mut().$field = x),
+            )
+        };
+    }
+    use ranges::*;
+    vec![
+        param!("mass", "kg", MASS, "Vehicle mass m_v", mass),
+        param!(
+            "yawInertia",
+            "kg.m2",
+            YAW_INERTIA,
+            "Yaw moment of inertia about the centre of mass I_z",
+            yaw_inertia
+        ),
+        param!(
+            "trackGauge",
+            "m",
+            TRACK_GAUGE,
+            "Distance between the track centre lines 2C",
+            track_gauge
+        ),
+        param!(
+            "contactLength",
+            "m",
+            CONTACT_LENGTH,
+            "Length of each track in contact with the ground 2L",
+            contact_length
+        ),
+        param!(
+            "cgHeight",
+            "m",
+            CG_HEIGHT,
+            "Height of the centre of mass above the ground H",
+            cg_height
+        ),
+        tunable(param!(
+            "mu",
+            "1",
+            MU,
+            "Coulomb friction coefficient between track and ground (tunable between steps)",
+            mu
+        )),
+        param!(
+            "sprocketRadius",
+            "m",
+            SPROCKET_RADIUS,
+            "Sprocket pitch radius R_s (not given in the paper: an assumption)",
+            sprocket_radius
+        ),
+        param!(
+            "gravity",
+            "m/s2",
+            GRAVITY,
+            "Acceleration due to gravity g",
+            gravity
+        ),
+        integer_parameter::<Fmu<S, N>>(
+            "nSections",
+            N_SECTIONS,
+            "Sections per track (0 = the continuous limit)",
+            |m, _| m.system.params().n_sections as i32,
+            |m, x| {
+                N_SECTIONS.check(x as f64)?;
+                m.set_with(|s| s.params_mut().n_sections = x as u32)
+            },
+        ),
+        boolean_parameter::<Fmu<S, N>>(
+            "weightTransfer",
+            "Lateral weight transfer (eqs. 14-15) on or off",
+            |m, _| m.system.params().weight_transfer,
+            |m, x| m.set_with(|s| s.params_mut().weight_transfer = x),
+        ),
+        param!(
+            "slipRegularization",
+            "m/s",
+            SLIP_REGULARIZATION,
+            "Regularising sliding velocity eps in |V_s| = sqrt(u_s^2 + v_s^2 + eps^2)",
+            slip_regularization
+        ),
+        super::shell::relative_tolerance::<S, N>(),
+    ]
+}
