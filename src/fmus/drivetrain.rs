@@ -11,7 +11,7 @@
 //! Both share the command inputs, the controller outputs and the parameters.
 
 use super::shell::{OdeFmu, Shell};
-use super::table::{flag, output};
+use super::table::{flag, output, WithParams};
 use crate::fmi::model::Variable;
 use crate::physics::drive::{
     ranges, Command, DriveOutputs, DriveParams, SpeedDrive, SpeedDriveState, TorqueDrive,
@@ -27,9 +27,9 @@ const MAX_STEPS: u64 = 200_000;
 const INTEGRAL: Range = Range::symmetric(1e9);
 
 /// A drive in either causality: what the shared rows read and write.
-pub trait DriveSystem<const N: usize>: OdeFmu<N, Outputs = DriveOutputs> {
-    fn params(&self) -> &DriveParams;
-    fn params_mut(&mut self) -> &mut DriveParams;
+pub trait DriveSystem<const N: usize>:
+    OdeFmu<N, Outputs = DriveOutputs> + WithParams<Params = DriveParams>
+{
     fn command(&self) -> &Command;
     fn command_mut(&mut self) -> &mut Command;
 }
@@ -37,12 +37,6 @@ pub trait DriveSystem<const N: usize>: OdeFmu<N, Outputs = DriveOutputs> {
 macro_rules! drive_system {
     ($t:ty, $n:expr) => {
         impl DriveSystem<$n> for $t {
-            fn params(&self) -> &DriveParams {
-                &self.params
-            }
-            fn params_mut(&mut self) -> &mut DriveParams {
-                &mut self.params
-            }
             fn command(&self) -> &Command {
                 &self.command
             }
@@ -132,41 +126,14 @@ struct SideNames {
 
 /// The command inputs.
 fn command_inputs<S: DriveSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
-    type Fmu<S, const N: usize> = Shell<S, N>;
     vec![
         Variable {
             display_unit: Some("km/h"),
-            ..super::table::input::<Fmu<S, N>>(
-                "speedCommand",
-                "m/s",
-                ranges::SPEED,
-                "Commanded straight-running speed Vn (sprocket speed Vn / Rs at steer ratio 1)",
-                |m, _| m.system.command().speed,
-                |m, x| {
-                    m.set_input(
-                        ranges::SPEED,
-                        x,
-                        |s| s.command().speed,
-                        |s, x| s.command_mut().speed = x,
-                    )
-                },
-            )
+            ..crate::input!(Shell<S, N>; "speedCommand", "m/s", ranges::SPEED, "Commanded straight-running speed Vn (sprocket speed Vn / Rs at steer ratio 1)",
+                |s| s.command().speed, |s, x| s.command_mut().speed = x)
         },
-        super::table::input::<Fmu<S, N>>(
-            "steerRatio",
-            "1",
-            ranges::STEER_RATIO,
-            "Commanded steer ratio n = omegaLeft / omegaRight (1 straight, > 1 turns right)",
-            |m, _| m.system.command().steer_ratio,
-            |m, x| {
-                m.set_input(
-                    ranges::STEER_RATIO,
-                    x,
-                    |s| s.command().steer_ratio,
-                    |s, x| s.command_mut().steer_ratio = x,
-                )
-            },
-        ),
+        crate::input!(Shell<S, N>; "steerRatio", "1", ranges::STEER_RATIO, "Commanded steer ratio n = omegaLeft / omegaRight (1 straight, > 1 turns right)",
+            |s| s.command().steer_ratio, |s, x| s.command_mut().steer_ratio = x),
     ]
 }
 
@@ -254,152 +221,70 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             names.torque[1],
             |_, o: &DriveOutputs| o.side[1].limited,
         ),
+        crate::param_field!(Fmu<S, N>; "sprocketRadius", "m", ranges::SPROCKET_RADIUS, "Sprocket pitch radius Rs (converts speedCommand into sprocket speeds)", sprocket_radius),
     ];
-    macro_rules! param {
-        ($name:literal, $unit:literal, $range:expr, $desc:literal, $field:ident) => {
-            super::table::parameter::<Fmu<S, N>>(
-                $name,
-                $unit,
-                $range,
-                $desc,
-                |m, _| m.system.params().$field,
-                |m, x| m.set_param($range, x, |s, x| s.params_mut().$field = x),
-            )
-        };
-    }
-    rows.push(param!(
-        "sprocketRadius",
-        "m",
-        ranges::SPROCKET_RADIUS,
-        "Sprocket pitch radius Rs (converts speedCommand into sprocket speeds)",
-        sprocket_radius
-    ));
     if with_inertia {
-        rows.push(param!("driveInertia", "kg.m2", ranges::INERTIA, "Inertia of one side referred to the sprocket J (track, sprocket, reduction, motor rotor)", inertia));
+        rows.push(crate::param_field!(Fmu<S, N>; "driveInertia", "kg.m2", ranges::INERTIA, "Inertia of one side referred to the sprocket J (track, sprocket, reduction, motor rotor)", inertia));
     }
     rows.extend([
-        param!(
-            "torqueLimit",
-            "N.m",
-            ranges::TORQUE_LIMIT,
-            "Torque limit per side at the sprocket",
-            torque_limit
-        ),
-        param!(
-            "powerLimit",
-            "W",
-            ranges::POWER_LIMIT,
-            "Power limit per side",
-            power_limit
-        ),
-        param!(
-            "speedGain",
-            "N.m.s/rad",
-            ranges::KP,
-            "Proportional gain Kp of the speed controller",
-            kp
-        ),
-        param!(
-            "integralGain",
-            "N.m/rad",
-            ranges::KI,
-            "Integral gain Ki of the speed controller",
-            ki
-        ),
-        param!(
-            "antiWindupGain",
-            "1/s",
-            ranges::ANTI_WINDUP,
-            "Back-calculation anti-windup gain Kaw: dI/dt = e + Kaw (T - T_raw) / Ki",
-            anti_windup
-        ),
+        crate::param_field!(Fmu<S, N>; "torqueLimit", "N.m", ranges::TORQUE_LIMIT, "Torque limit per side at the sprocket", torque_limit),
+        crate::param_field!(Fmu<S, N>; "powerLimit", "W", ranges::POWER_LIMIT, "Power limit per side", power_limit),
+        crate::param_field!(Fmu<S, N>; "speedGain", "N.m.s/rad", ranges::KP, "Proportional gain Kp of the speed controller", kp),
+        crate::param_field!(Fmu<S, N>; "integralGain", "N.m/rad", ranges::KI, "Integral gain Ki of the speed controller", ki),
+        crate::param_field!(Fmu<S, N>; "antiWindupGain", "1/s", ranges::ANTI_WINDUP, "Back-calculation anti-windup gain Kaw: dI/dt = e + Kaw (T - T_raw) / Ki", anti_windup),
         super::shell::relative_tolerance::<S, N>(),
     ]);
     rows
 }
 
-static SPEED_VARIABLES: LazyLock<Vec<Variable<Shell<SpeedDrive, N_SPEED_DRIVE_STATES>>>> =
-    LazyLock::new(|| {
-        type Fmu = Shell<SpeedDrive, N_SPEED_DRIVE_STATES>;
-        let mut rows = command_inputs();
-        rows.extend([
-            crate::input!("loadTorqueLeft", "N.m", ranges::TORQUE, "Load torque of the left sprocket (the vehicle's sprocketTorqueLeft)", load_torque[0]),
-            crate::input!("loadTorqueRight", "N.m", ranges::TORQUE, "Load torque of the right sprocket (the vehicle's sprocketTorqueRight)", load_torque[1]),
-            Variable { display_unit: Some("rpm"), ..crate::state!("omegaLeft", "rad/s", None, ranges::SPROCKET_SPEED, "Left sprocket speed (a state: J domega/dt = driveTorqueLeft - loadTorqueLeft)", 0) },
-            Variable { display_unit: Some("rpm"), ..crate::state!("omegaRight", "rad/s", None, ranges::SPROCKET_SPEED, "Right sprocket speed (a state: J domega/dt = driveTorqueRight - loadTorqueRight)", 1) },
-            crate::state!("controllerIntegralLeft", "rad", None, INTEGRAL, "Left speed controller: integral of the speed error I (with anti-windup)", 2),
-            crate::state!("controllerIntegralRight", "rad", None, INTEGRAL, "Right speed controller: integral of the speed error I (with anti-windup)", 3),
-        ]);
-        let names = SideNames {
-            torque: [
-                torque_deps!("omegaLeft", "controllerIntegralLeft"),
-                torque_deps!("omegaRight", "controllerIntegralRight"),
-            ],
-            bound: [
-                &["omegaLeft", "torqueLimit", "powerLimit"],
-                &["omegaRight", "torqueLimit", "powerLimit"],
-            ],
-        };
-        rows.extend(drive_rows(names, true));
-        super::table::numbered(rows)
-    });
-
-static TORQUE_VARIABLES: LazyLock<Vec<Variable<Shell<TorqueDrive, N_TORQUE_DRIVE_STATES>>>> =
-    LazyLock::new(|| {
-        type Fmu = Shell<TorqueDrive, N_TORQUE_DRIVE_STATES>;
-        let mut rows = command_inputs();
-        rows.extend([
-            Variable {
-                display_unit: Some("rpm"),
-                ..crate::input!(
-                    "sprocketSpeedLeft",
-                    "rad/s",
-                    ranges::SPROCKET_SPEED,
-                    "Left sprocket speed measured on the vehicle (its omegaLeft)",
-                    sprocket_speed[0]
-                )
-            },
-            Variable {
-                display_unit: Some("rpm"),
-                ..crate::input!(
-                    "sprocketSpeedRight",
-                    "rad/s",
-                    ranges::SPROCKET_SPEED,
-                    "Right sprocket speed measured on the vehicle (its omegaRight)",
-                    sprocket_speed[1]
-                )
-            },
-            crate::state!(
-                "controllerIntegralLeft",
-                "rad",
-                None,
-                INTEGRAL,
-                "Left speed controller: integral of the speed error I (with anti-windup)",
-                0
-            ),
-            crate::state!(
-                "controllerIntegralRight",
-                "rad",
-                None,
-                INTEGRAL,
-                "Right speed controller: integral of the speed error I (with anti-windup)",
-                1
-            ),
-        ]);
-        let names = SideNames {
-            torque: [
-                torque_deps!("sprocketSpeedLeft", "controllerIntegralLeft"),
-                torque_deps!("sprocketSpeedRight", "controllerIntegralRight"),
-            ],
-            bound: [
-                &["sprocketSpeedLeft", "torqueLimit", "powerLimit"],
-                &["sprocketSpeedRight", "torqueLimit", "powerLimit"],
-            ],
-        };
-        rows.extend(drive_rows(names, false));
-        super::table::numbered(rows)
-    });
-
 /// The drive FMUs' types.
 pub type Drivetrain = Shell<SpeedDrive, N_SPEED_DRIVE_STATES>;
 pub type DrivetrainTorque = Shell<TorqueDrive, N_TORQUE_DRIVE_STATES>;
+
+static SPEED_VARIABLES: LazyLock<Vec<Variable<Drivetrain>>> = LazyLock::new(|| {
+    type Fmu = Drivetrain;
+    let mut rows = command_inputs();
+    rows.extend([
+        crate::input!(Fmu; "loadTorqueLeft", "N.m", ranges::TORQUE, "Load torque of the left sprocket (the vehicle's sprocketTorqueLeft)", |s| s.load_torque[0], |s, x| s.load_torque[0] = x),
+        crate::input!(Fmu; "loadTorqueRight", "N.m", ranges::TORQUE, "Load torque of the right sprocket (the vehicle's sprocketTorqueRight)", |s| s.load_torque[1], |s, x| s.load_torque[1] = x),
+        crate::state!(Fmu; "omegaLeft", "rad/s", Some("rpm"), ranges::SPROCKET_SPEED, "Left sprocket speed (a state: J domega/dt = driveTorqueLeft - loadTorqueLeft)", 0),
+        crate::state!(Fmu; "omegaRight", "rad/s", Some("rpm"), ranges::SPROCKET_SPEED, "Right sprocket speed (a state: J domega/dt = driveTorqueRight - loadTorqueRight)", 1),
+        crate::state!(Fmu; "controllerIntegralLeft", "rad", None, INTEGRAL, "Left speed controller: integral of the speed error I (with anti-windup)", 2),
+        crate::state!(Fmu; "controllerIntegralRight", "rad", None, INTEGRAL, "Right speed controller: integral of the speed error I (with anti-windup)", 3),
+    ]);
+    let names = SideNames {
+        torque: [
+            torque_deps!("omegaLeft", "controllerIntegralLeft"),
+            torque_deps!("omegaRight", "controllerIntegralRight"),
+        ],
+        bound: [
+            &["omegaLeft", "torqueLimit", "powerLimit"],
+            &["omegaRight", "torqueLimit", "powerLimit"],
+        ],
+    };
+    rows.extend(drive_rows(names, true));
+    super::table::numbered(rows)
+});
+
+static TORQUE_VARIABLES: LazyLock<Vec<Variable<DrivetrainTorque>>> = LazyLock::new(|| {
+    type Fmu = DrivetrainTorque;
+    let mut rows = command_inputs();
+    rows.extend([
+        Variable { display_unit: Some("rpm"), ..crate::input!(Fmu; "sprocketSpeedLeft", "rad/s", ranges::SPROCKET_SPEED, "Left sprocket speed measured on the vehicle (its omegaLeft)", |s| s.sprocket_speed[0], |s, x| s.sprocket_speed[0] = x) },
+        Variable { display_unit: Some("rpm"), ..crate::input!(Fmu; "sprocketSpeedRight", "rad/s", ranges::SPROCKET_SPEED, "Right sprocket speed measured on the vehicle (its omegaRight)", |s| s.sprocket_speed[1], |s, x| s.sprocket_speed[1] = x) },
+        crate::state!(Fmu; "controllerIntegralLeft", "rad", None, INTEGRAL, "Left speed controller: integral of the speed error I (with anti-windup)", 0),
+        crate::state!(Fmu; "controllerIntegralRight", "rad", None, INTEGRAL, "Right speed controller: integral of the speed error I (with anti-windup)", 1),
+    ]);
+    let names = SideNames {
+        torque: [
+            torque_deps!("sprocketSpeedLeft", "controllerIntegralLeft"),
+            torque_deps!("sprocketSpeedRight", "controllerIntegralRight"),
+        ],
+        bound: [
+            &["sprocketSpeedLeft", "torqueLimit", "powerLimit"],
+            &["sprocketSpeedRight", "torqueLimit", "powerLimit"],
+        ],
+    };
+    rows.extend(drive_rows(names, false));
+    super::table::numbered(rows)
+});

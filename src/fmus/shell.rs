@@ -92,6 +92,15 @@ pub struct Shell<S: OdeFmu<N>, const N: usize> {
     events: Vec<String>,
 }
 
+/// Names the system type of an FMU type (for the table macros).
+pub trait HasSystem {
+    type System;
+}
+
+impl<S: OdeFmu<N>, const N: usize> HasSystem for Shell<S, N> {
+    type System = S;
+}
+
 impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
     fn atol(rtol: f64) -> SVector<f64, N> {
         SVector::from(S::ATOL_SCALE) * rtol

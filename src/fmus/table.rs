@@ -17,31 +17,63 @@ pub fn numbered<M: FmuModel>(mut rows: Vec<Variable<M>>) -> Vec<Variable<M>> {
     rows
 }
 
-fn real<M: FmuModel>(
+/// A row with no unit, bounds or dependencies (the builders add what their kind has).
+fn row<M: FmuModel>(
     name: &'static str,
-    unit: &'static str,
     description: &'static str,
-    causality: Causality,
-    variability: Variability,
-    initial: Option<Initial>,
-    access: (Get<M>, Option<Set<M>>),
+    kind: (Causality, Variability, Option<Initial>),
+    access: Access<M>,
 ) -> Variable<M> {
     Variable {
         name,
         vr: 0,
         description,
-        causality,
-        variability,
-        initial,
-        unit: Some(unit),
+        causality: kind.0,
+        variability: kind.1,
+        initial: kind.2,
+        unit: None,
         display_unit: None,
         min: None,
         max: None,
         depends_on: &[],
-        access: Access::Real {
-            get: access.0,
-            set: access.1,
-        },
+        access,
+    }
+}
+
+const INPUT: (Causality, Variability, Option<Initial>) =
+    (Causality::Input, Variability::Continuous, None);
+const STATE: (Causality, Variability, Option<Initial>) = (
+    Causality::Output,
+    Variability::Continuous,
+    Some(Initial::Exact),
+);
+const OUTPUT: (Causality, Variability, Option<Initial>) = (
+    Causality::Output,
+    Variability::Continuous,
+    Some(Initial::Calculated),
+);
+const EVENT_OUTPUT: (Causality, Variability, Option<Initial>) = (
+    Causality::Output,
+    Variability::Discrete,
+    Some(Initial::Calculated),
+);
+const PARAMETER: (Causality, Variability, Option<Initial>) = (
+    Causality::Parameter,
+    Variability::Fixed,
+    Some(Initial::Exact),
+);
+
+fn real<M: FmuModel>(
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    kind: (Causality, Variability, Option<Initial>),
+    get: Get<M>,
+    set: Option<Set<M>>,
+) -> Variable<M> {
+    Variable {
+        unit: Some(unit),
+        ..row(name, description, kind, Access::Real { get, set })
     }
 }
 
@@ -62,15 +94,7 @@ pub fn input<M: FmuModel>(
     get: Get<M>,
     set: Set<M>,
 ) -> Variable<M> {
-    let v = real(
-        name,
-        unit,
-        description,
-        Causality::Input,
-        Variability::Continuous,
-        None,
-        (get, Some(set)),
-    );
+    let v = real(name, unit, description, INPUT, get, Some(set));
     bounded(v, range)
 }
 
@@ -84,15 +108,7 @@ pub fn state<M: FmuModel>(
     get: Get<M>,
     set: Set<M>,
 ) -> Variable<M> {
-    let v = real(
-        name,
-        unit,
-        description,
-        Causality::Output,
-        Variability::Continuous,
-        Some(Initial::Exact),
-        (get, Some(set)),
-    );
+    let v = real(name, unit, description, STATE, get, Some(set));
     Variable {
         display_unit,
         ..bounded(v, range)
@@ -108,15 +124,7 @@ pub fn output<M: FmuModel>(
     depends_on: &'static [&'static str],
     get: Get<M>,
 ) -> Variable<M> {
-    let v = real(
-        name,
-        unit,
-        description,
-        Causality::Output,
-        Variability::Continuous,
-        Some(Initial::Calculated),
-        (get, None),
-    );
+    let v = real(name, unit, description, OUTPUT, get, None);
     Variable {
         display_unit,
         depends_on,
@@ -132,18 +140,13 @@ pub fn flag<M: FmuModel>(
     get: fn(&M, &M::Outputs) -> bool,
 ) -> Variable<M> {
     Variable {
-        name,
-        vr: 0,
-        description,
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        initial: Some(Initial::Calculated),
-        unit: None,
-        display_unit: None,
-        min: None,
-        max: None,
         depends_on,
-        access: Access::Boolean { get, set: None },
+        ..row(
+            name,
+            description,
+            EVENT_OUTPUT,
+            Access::Boolean { get, set: None },
+        )
     }
 }
 
@@ -156,15 +159,7 @@ pub fn parameter<M: FmuModel>(
     get: Get<M>,
     set: Set<M>,
 ) -> Variable<M> {
-    let v = real(
-        name,
-        unit,
-        description,
-        Causality::Parameter,
-        Variability::Fixed,
-        Some(Initial::Exact),
-        (get, Some(set)),
-    );
+    let v = real(name, unit, description, PARAMETER, get, Some(set));
     bounded(v, range)
 }
 
@@ -184,23 +179,11 @@ pub fn integer_parameter<M: FmuModel>(
     get: fn(&M, &M::Outputs) -> i32,
     set: fn(&mut M, i32) -> SetResult,
 ) -> Variable<M> {
-    Variable {
-        name,
-        vr: 0,
-        description,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        unit: None,
-        display_unit: None,
-        min: Some(range.min),
-        max: Some(range.max),
-        depends_on: &[],
-        access: Access::Integer {
-            get,
-            set: Some(set),
-        },
-    }
+    let access = Access::Integer {
+        get,
+        set: Some(set),
+    };
+    bounded(row(name, description, PARAMETER, access), range)
 }
 
 /// A fixed Boolean parameter.
@@ -210,61 +193,59 @@ pub fn boolean_parameter<M: FmuModel>(
     get: fn(&M, &M::Outputs) -> bool,
     set: fn(&mut M, bool) -> SetResult,
 ) -> Variable<M> {
-    Variable {
+    row(
         name,
-        vr: 0,
         description,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        unit: None,
-        display_unit: None,
-        min: None,
-        max: None,
-        depends_on: &[],
-        access: Access::Boolean {
+        PARAMETER,
+        Access::Boolean {
             get,
             set: Some(set),
         },
-    }
+    )
 }
 
-/// A Real parameter of the system at `$($field).+`, checked against `$range`. Expands to a
-/// row of the table of `Fmu` (the type alias at the call site).
+/// A Real parameter of FMU type `$fmu` read by `$get: fn(&System) -> f64` and written by
+/// `$set: fn(&mut System, f64)`, checked against `$range`.
 #[macro_export]
 macro_rules! parameter {
-    ($name:literal, $unit:literal, $range:expr, $desc:literal, $($field:ident).+) => {
-        $crate::fmus::table::parameter::<Fmu>(
+    ($fmu:ty; $name:literal, $unit:literal, $range:expr, $desc:literal, $get:expr, $set:expr) => {
+        $crate::fmus::table::parameter::<$fmu>(
             $name,
             $unit,
             $range,
             $desc,
-            |m, _| m.system.$($field).+,
-            |m, x| m.set_param($range, x, |s, x| s.$($field).+ = x),
+            |m, _| {
+                let get: fn(&<$fmu as $crate::fmus::shell::HasSystem>::System) -> f64 = $get;
+                get(&m.system)
+            },
+            |m, x| m.set_param($range, x, $set),
         )
     };
 }
 
-/// A continuous input of the system at `$($field).+`, checked against `$range`.
+/// A continuous input of FMU type `$fmu`, read and written as in [`parameter!`].
 #[macro_export]
 macro_rules! input {
-    ($name:literal, $unit:literal, $range:expr, $desc:literal, $($field:tt)+) => {
-        $crate::fmus::table::input::<Fmu>(
+    ($fmu:ty; $name:literal, $unit:literal, $range:expr, $desc:literal, $get:expr, $set:expr) => {
+        $crate::fmus::table::input::<$fmu>(
             $name,
             $unit,
             $range,
             $desc,
-            |m, _| m.system.$($field)+,
-            |m, x| m.set_input($range, x, |s| s.$($field)+, |s, x| s.$($field)+ = x),
+            |m, _| {
+                let get: fn(&<$fmu as $crate::fmus::shell::HasSystem>::System) -> f64 = $get;
+                get(&m.system)
+            },
+            |m, x| m.set_input($range, x, $get, $set),
         )
     };
 }
 
-/// State `$i` of the state vector, accepting `$range` as an initial value.
+/// State `$i` of FMU type `$fmu`, accepting `$range` as an initial value.
 #[macro_export]
 macro_rules! state {
-    ($name:literal, $unit:literal, $display:expr, $range:expr, $desc:literal, $i:expr) => {
-        $crate::fmus::table::state::<Fmu>(
+    ($fmu:ty; $name:literal, $unit:literal, $display:expr, $range:expr, $desc:literal, $i:expr) => {
+        $crate::fmus::table::state::<$fmu>(
             $name,
             $unit,
             $display,
@@ -273,5 +254,43 @@ macro_rules! state {
             |m, _| m.state[$i],
             |m, x| m.set_state($range, $i, x),
         )
+    };
+}
+
+/// A system whose parameters are one struct (the vehicle's, the drive's).
+pub trait WithParams {
+    type Params;
+    fn params(&self) -> &Self::Params;
+    fn params_mut(&mut self) -> &mut Self::Params;
+}
+
+/// [`WithParams`] for systems whose parameters are their field `params`.
+macro_rules! with_params {
+    ($($t:ty => $p:ty),* $(,)?) => {$(
+        impl $crate::fmus::table::WithParams for $t {
+            type Params = $p;
+            fn params(&self) -> &$p {
+                &self.params
+            }
+            fn params_mut(&mut self) -> &mut $p {
+                &mut self.params
+            }
+        }
+    )*};
+}
+with_params!(
+    crate::physics::Vehicle => crate::physics::Params,
+    crate::physics::torque_vehicle::TorqueVehicle => crate::physics::Params,
+    crate::physics::drive::SpeedDrive => crate::physics::drive::DriveParams,
+    crate::physics::drive::TorqueDrive => crate::physics::drive::DriveParams,
+);
+
+/// A Real parameter that is field `$field` of the system's [`WithParams::Params`].
+#[macro_export]
+macro_rules! param_field {
+    ($fmu:ty; $name:literal, $unit:literal, $range:expr, $desc:literal, $field:ident) => {
+        $crate::parameter!($fmu; $name, $unit, $range, $desc,
+            |s| $crate::fmus::table::WithParams::params(s).$field,
+            |s, x| $crate::fmus::table::WithParams::params_mut(s).$field = x)
     };
 }

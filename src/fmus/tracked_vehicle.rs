@@ -7,7 +7,7 @@ use super::vehicle::{
 };
 use crate::fmi::model::Variable;
 use crate::physics::vehicle::ATOL_SCALE;
-use crate::physics::{Outputs, Params, State, Vehicle, N_STATES};
+use crate::physics::{Outputs, State, Vehicle, N_STATES};
 use std::sync::LazyLock;
 
 /// The FMU: the vehicle in the integration shell.
@@ -15,12 +15,6 @@ pub type TrackedVehicle = Shell<Vehicle, N_STATES>;
 type Fmu = TrackedVehicle;
 
 impl VehicleSystem<N_STATES> for Vehicle {
-    fn params(&self) -> &Params {
-        &self.params
-    }
-    fn params_mut(&mut self) -> &mut Params {
-        &mut self.params
-    }
     fn vehicle(&self, _y: &State) -> Vehicle {
         *self
     }
@@ -54,20 +48,8 @@ impl OdeFmu<N_STATES> for Vehicle {
 
 static VARIABLES: LazyLock<Vec<Variable<Fmu>>> = LazyLock::new(|| {
     let mut rows = vec![
-        crate::input!(
-            "omegaLeft",
-            "rad/s",
-            SPROCKET_SPEED,
-            "Left sprocket angular speed (positive drives forward)",
-            inputs.omega_left
-        ),
-        crate::input!(
-            "omegaRight",
-            "rad/s",
-            SPROCKET_SPEED,
-            "Right sprocket angular speed (positive drives forward)",
-            inputs.omega_right
-        ),
+        crate::input!(Fmu; "omegaLeft", "rad/s", SPROCKET_SPEED, "Left sprocket angular speed (positive drives forward)", |s| s.inputs.omega_left, |s, x| s.inputs.omega_left = x),
+        crate::input!(Fmu; "omegaRight", "rad/s", SPROCKET_SPEED, "Right sprocket angular speed (positive drives forward)", |s| s.inputs.omega_right, |s, x| s.inputs.omega_right = x),
     ];
     rows.extend(body_states());
     rows.extend(vehicle_outputs());

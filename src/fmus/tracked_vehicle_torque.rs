@@ -6,7 +6,7 @@
 //! (docs/cosim.md).
 
 use super::shell::{OdeFmu, Shell};
-use super::table::{output, parameter};
+use super::table::output;
 use super::vehicle::{
     body_states, lift_off_conditions, max_steps, vehicle_outputs, vehicle_parameters,
     VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
@@ -17,7 +17,7 @@ use crate::physics::torque_vehicle::{
     TorqueState, TorqueVehicle, N_TORQUE_STATES, OMEGA_L, OMEGA_R,
 };
 use crate::physics::vehicle::ATOL_SCALE;
-use crate::physics::{Outputs, Params, Vehicle};
+use crate::physics::{Outputs, Vehicle};
 use std::sync::LazyLock;
 
 /// The FMU: the torque-driven vehicle in the integration shell.
@@ -30,12 +30,6 @@ pub const DRIVE_TORQUE: Range = Range::symmetric(1e9);
 pub const SPROCKET_INERTIA: Range = Range::new(1e-6, 1e6);
 
 impl VehicleSystem<N_TORQUE_STATES> for TorqueVehicle {
-    fn params(&self) -> &Params {
-        &self.params
-    }
-    fn params_mut(&mut self) -> &mut Params {
-        &mut self.params
-    }
     fn vehicle(&self, y: &TorqueState) -> Vehicle {
         TorqueVehicle::vehicle(self, y)
     }
@@ -79,44 +73,18 @@ impl OdeFmu<N_TORQUE_STATES> for TorqueVehicle {
 
 static VARIABLES: LazyLock<Vec<Variable<Fmu>>> = LazyLock::new(|| {
     let mut rows = vec![
-        crate::input!(
-            "driveTorqueLeft",
-            "N.m",
-            DRIVE_TORQUE,
-            "Torque the left drive applies to the left sprocket (positive drives forward)",
-            drive_torque.0
-        ),
-        crate::input!(
-            "driveTorqueRight",
-            "N.m",
-            DRIVE_TORQUE,
-            "Torque the right drive applies to the right sprocket (positive drives forward)",
-            drive_torque.1
-        ),
+        crate::input!(Fmu; "driveTorqueLeft", "N.m", DRIVE_TORQUE, "Torque the left drive applies to the left sprocket (positive drives forward)", |s| s.drive_torque.0, |s, x| s.drive_torque.0 = x),
+        crate::input!(Fmu; "driveTorqueRight", "N.m", DRIVE_TORQUE, "Torque the right drive applies to the right sprocket (positive drives forward)", |s| s.drive_torque.1, |s, x| s.drive_torque.1 = x),
     ];
     rows.extend(body_states());
     rows.extend([
-        crate::state!(
-            "omegaLeft",
-            "rad/s",
-            Some("rpm"),
-            SPROCKET_SPEED,
-            "Left sprocket angular speed (a state: J domega/dt = driveTorque - sprocketTorque)",
-            OMEGA_L
-        ),
-        crate::state!(
-            "omegaRight",
-            "rad/s",
-            Some("rpm"),
-            SPROCKET_SPEED,
-            "Right sprocket angular speed (a state: J domega/dt = driveTorque - sprocketTorque)",
-            OMEGA_R
-        ),
+        crate::state!(Fmu; "omegaLeft", "rad/s", Some("rpm"), SPROCKET_SPEED, "Left sprocket angular speed (a state: J domega/dt = driveTorque - sprocketTorque)", OMEGA_L),
+        crate::state!(Fmu; "omegaRight", "rad/s", Some("rpm"), SPROCKET_SPEED, "Right sprocket angular speed (a state: J domega/dt = driveTorque - sprocketTorque)", OMEGA_R),
     ]);
     rows.extend(vehicle_outputs());
     rows.extend([
         output("kineticEnergy", "J", None, "Kinetic energy of hull (translation, yaw) and both drives (J omega^2 / 2 each)", &["u", "v", "r", "omegaLeft", "omegaRight", "mass", "yawInertia", "sprocketInertia"], |m: &Fmu, _| m.system.kinetic_energy(&m.state)),
-        parameter::<Fmu>("sprocketInertia", "kg.m2", SPROCKET_INERTIA, "Inertia of each side (track, sprocket, final drive, motor rotor) referred to the sprocket J", |m, _| m.system.sprocket_inertia, |m, x| m.set_param(SPROCKET_INERTIA, x, |s, x| s.sprocket_inertia = x)),
+        crate::parameter!(Fmu; "sprocketInertia", "kg.m2", SPROCKET_INERTIA, "Inertia of each side (track, sprocket, final drive, motor rotor) referred to the sprocket J", |s| s.sprocket_inertia, |s, x| s.sprocket_inertia = x),
     ]);
     rows.extend(vehicle_parameters());
     super::table::numbered(rows)

@@ -3,7 +3,7 @@
 //! vehicle FMU is then only its ODE system and the rows that differ.
 
 use super::shell::{OdeFmu, Shell};
-use super::table::{boolean_parameter, flag, integer_parameter, output, tunable};
+use super::table::{boolean_parameter, flag, integer_parameter, output, tunable, WithParams};
 use crate::fmi::model::{FmuModel, Variable};
 use crate::physics::params::{ranges, Range};
 use crate::physics::{idx, Outputs, Params, Vehicle};
@@ -30,9 +30,9 @@ pub fn max_steps(n_sections: u32) -> u64 {
 }
 
 /// A system that is the vehicle at some sprocket speeds.
-pub trait VehicleSystem<const N: usize>: OdeFmu<N, Outputs = Outputs> {
-    fn params(&self) -> &Params;
-    fn params_mut(&mut self) -> &mut Params;
+pub trait VehicleSystem<const N: usize>:
+    OdeFmu<N, Outputs = Outputs> + WithParams<Params = Params>
+{
     /// The plain vehicle at the sprocket speeds state `y` implies.
     fn vehicle(&self, y: &SVector<f64, N>) -> Vehicle;
 }
@@ -87,69 +87,13 @@ macro_rules! force_deps {
 
 /// `X, Y, psi, u, v, r`: the first six states of every vehicle FMU.
 pub fn body_states<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
-    type Fmu<S, const N: usize> = Shell<S, N>;
-    macro_rules! body_state {
-        ($name:literal, $unit:literal, $display:expr, $range:expr, $desc:literal, $i:expr) => {
-            super::table::state::<Fmu<S, N>>(
-                $name,
-                $unit,
-                $display,
-                $range,
-                $desc,
-                |m, _| m.state[$i],
-                |m, x| m.set_state($range, $i, x),
-            )
-        };
-    }
     vec![
-        body_state!(
-            "X",
-            "m",
-            None,
-            POSE,
-            "Earth-fixed position of the centre of mass, X axis",
-            idx::X
-        ),
-        body_state!(
-            "Y",
-            "m",
-            None,
-            POSE,
-            "Earth-fixed position of the centre of mass, Y axis (to the right of X)",
-            idx::Y
-        ),
-        body_state!(
-            "psi",
-            "rad",
-            Some("deg"),
-            POSE,
-            "Heading, from X toward Y (clockwise seen from above)",
-            idx::PSI
-        ),
-        body_state!(
-            "u",
-            "m/s",
-            Some("km/h"),
-            VELOCITY,
-            "Forward velocity of the centre of mass (body x axis)",
-            idx::U
-        ),
-        body_state!(
-            "v",
-            "m/s",
-            None,
-            VELOCITY,
-            "Lateral velocity of the centre of mass (body y axis, to the right)",
-            idx::V
-        ),
-        body_state!(
-            "r",
-            "rad/s",
-            Some("deg/s"),
-            VELOCITY,
-            "Yaw rate (positive clockwise seen from above: a right turn)",
-            idx::R
-        ),
+        crate::state!(Shell<S, N>; "X", "m", None, POSE, "Earth-fixed position of the centre of mass, X axis", idx::X),
+        crate::state!(Shell<S, N>; "Y", "m", None, POSE, "Earth-fixed position of the centre of mass, Y axis (to the right of X)", idx::Y),
+        crate::state!(Shell<S, N>; "psi", "rad", Some("deg"), POSE, "Heading, from X toward Y (clockwise seen from above)", idx::PSI),
+        crate::state!(Shell<S, N>; "u", "m/s", Some("km/h"), VELOCITY, "Forward velocity of the centre of mass (body x axis)", idx::U),
+        crate::state!(Shell<S, N>; "v", "m/s", None, VELOCITY, "Lateral velocity of the centre of mass (body y axis, to the right)", idx::V),
+        crate::state!(Shell<S, N>; "r", "rad/s", Some("deg/s"), VELOCITY, "Yaw rate (positive clockwise seen from above: a right turn)", idx::R),
     ]
 }
 
@@ -356,14 +300,7 @@ pub fn vehicle_parameters<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable
     type Fmu<S, const N: usize> = Shell<S, N>;
     macro_rules! param {
         ($name:literal, $unit:literal, $range:expr, $desc:literal, $field:ident) => {
-            super::table::parameter::<Fmu<S, N>>(
-                $name,
-                $unit,
-                $range,
-                $desc,
-                |m, _| m.system.params().$field,
-                |m, x| m.set_param($range, x, |s, x| s.params_mut().$field = x),
-            )
+            crate::param_field!(Fmu<S, N>; $name, $unit, $range, $desc, $field)
         };
     }
     use ranges::*;
