@@ -15,6 +15,7 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 mod dense;
+pub mod jacobian;
 mod lu;
 mod pose;
 mod rosenbrock;
