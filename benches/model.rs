@@ -2,6 +2,7 @@
 //! runs; machines here are shared, so read the figures beside each other, not as absolutes.
 use std::hint::black_box;
 use std::time::Instant;
+use tracked_vehicle::integrator::lu::Lu;
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock};
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
 
@@ -70,6 +71,62 @@ fn run_60s(vehicle: &Vehicle, vn: f64, dense: bool) -> (f64, Rosenbrock<6>) {
     (secs, last)
 }
 
+/// The iteration matrix `I/(h gamma) - J` of a Fig. 11 state: factorise, then 4 solves (one
+/// Rosenbrock step's use), by the crate's LU (kept as the explicit inverse: solves are
+/// mat-vecs) and by nalgebra's fixed-size `LU` (triangular solves). Returns ns per (factorise
+/// + 4 solves) and per solve, and the largest difference between the two solutions.
+fn lu_compare(vehicle: &Vehicle) -> ([(f64, f64); 2], f64) {
+    let y = State::new(1.0, 2.0, 0.3, 4.0, -0.3, 0.7);
+    let mut f0 = State::zeros();
+    vehicle.rhs(0.0, &y, &mut f0);
+    let mut jac = nalgebra::SMatrix::<f64, 6, 6>::zeros();
+    vehicle.jacobian(0.0, &y, &f0, &mut jac);
+    let m = nalgebra::SMatrix::<f64, 6, 6>::identity() / (0.05 * 0.435_866_521_508_459) - jac;
+    let n = 100_000;
+    let b = f0;
+    let ns = |secs: f64| secs / n as f64 * 1e9;
+    let hand = ns(median_secs(15, || {
+        for _ in 0..n {
+            let lu = Lu::new(black_box(m)).unwrap();
+            let mut x = b;
+            for _ in 0..4 {
+                lu.solve_mut(&mut x);
+            }
+            black_box(&x);
+        }
+    }));
+    let nalg = ns(median_secs(15, || {
+        for _ in 0..n {
+            let lu = black_box(m).lu();
+            let mut x = b;
+            for _ in 0..4 {
+                lu.solve_mut(&mut x);
+            }
+            black_box(&x);
+        }
+    }));
+    let (lu_h, lu_n) = (Lu::new(m).unwrap(), m.lu());
+    let hand_solve = ns(median_secs(15, || {
+        let mut x = b;
+        for _ in 0..n {
+            lu_h.solve_mut(black_box(&mut x));
+        }
+        black_box(&x);
+    }));
+    let nalg_solve = ns(median_secs(15, || {
+        let mut x = b;
+        for _ in 0..n {
+            lu_n.solve_mut(black_box(&mut x));
+        }
+        black_box(&x);
+    }));
+    let (mut xh, mut xn) = (b, b);
+    lu_h.solve_mut(&mut xh);
+    lu_n.solve_mut(&mut xn);
+    let diff = (xh - xn).amax() / xn.amax();
+    ([(hand, hand_solve), (nalg, nalg_solve)], diff)
+}
+
 fn main() {
     if std::env::args().any(|a| a == "--list") {
         return;
@@ -112,4 +169,9 @@ fn main() {
             );
         }
     }
+    let ([(hf, hs), (nf, ns)], diff) = lu_compare(&fig11);
+    println!("  6x6 iteration matrix, factorise + 4 solves (one step's use) / one solve:");
+    println!("    crate's LU (explicit inverse)  : {hf:7.1} ns / {hs:5.1} ns");
+    println!("    nalgebra's fixed-size LU       : {nf:7.1} ns / {ns:5.1} ns");
+    println!("    solutions differ by {diff:.1e} (relative): not bit-identical; neither allocates");
 }

@@ -26,6 +26,7 @@ See docs/benchmarks.md.
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import statistics
@@ -35,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import bench_doc
 from . import reference as ref
 from .kinematics import sprocket_speeds
 from .slave import fmu_default_path
@@ -420,14 +422,15 @@ def print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=sys
     w("  counts: from the crate's integrator driven with the FMU's exact advance() calls in the "
       "same harness (the FMU does not\n  expose them), shown only where that run ended in "
       "the FMU's final state to the last bit (else marked unverified).\n")
-    d = [capi_run(capi, c, 0.01, hl) for c in ("fig11",) for hl in ("dostep", "dostep+get9",
-                                                                    "set2+dostep+get9")]
-    if all(d):
-        n = 6000
-        w(f"  per call (Fig. 11, 10 ms): fmi2DoStep {d[0]['capi_ms'] / n * 1e3:.2f} us "
-          f"(integrator alone {d[0]['direct_ms'] / n * 1e3:.2f} us), "
-          f"fmi2GetReal(9) {(d[1]['capi_ms'] - d[0]['capi_ms']) / n * 1e3:.2f} us, "
-          f"fmi2SetReal(2) {(d[2]['capi_ms'] - d[1]['capi_ms']) / n * 1e3:.2f} us\n")
+    d = capi_run(capi, "fig11", 0.01, "dostep")
+    pc = capi.get("per_call_us")
+    if d and pc:
+        # Each call timed on its own (a difference of two loops' medians would be noise).
+        q = {k: f"{v[0]:.3f} ({v[1]:.3f}-{v[2]:.3f})" for k, v in pc.items()}
+        w(f"  per call (Fig. 11, 10 ms): fmi2DoStep {d['capi_ms'] / 6000 * 1e3:.2f} us "
+          f"(integrator alone {d['direct_ms'] / 6000 * 1e3:.2f} us); each call timed on its own, "
+          f"median (quartiles) [us]:\n    fmi2GetReal(9) first after a step {q['get9_first']}, "
+          f"again {q['get9_again']}; fmi2SetReal(2) {q['set2']}; the clock alone {q['clock']}\n")
 
     # 3. fmpy
     w(line + "3. the same runs through fmpy                       fmpy        C API dostep+get9   "
@@ -562,18 +565,42 @@ def main(argv=None):
     ap.add_argument("--fmu", default=str(fmu_default_path()), help="the FMU (default: %(default)s)")
     ap.add_argument("--json", default=None, help="also write every figure to this JSON file")
     ap.add_argument("--no-sweep", action="store_true", help="skip the dask sweep")
+    ap.add_argument("--peer", default=None,
+                    help="text and JSON stem written by the CVODE peer (target/bench/cvode_peer)")
+    ap.add_argument("--doc", default=None,
+                    help="write the table into this Markdown file between its generated markers")
     a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+
+    def stage(what):
+        print(f"tvfmu.bench: [{time.perf_counter() - t0:5.1f} s] {what}", file=sys.stderr, flush=True)
+
     capi = json.loads(Path(a.capi).read_text())
     meta = {"when": time.strftime("%Y-%m-%d %H:%M"), "cores": os.cpu_count(), "quick": a.quick,
             "load_start": "%.1f" % os.getloadavg()[0]}
     sections = [10] if a.quick else [10, 100]
     rhs_sections = sorted(r["n_sections"] for r in capi["rhs"])
+    stage("SciPy rhs evaluations")
     rhs_py = scipy_rhs_us(rhs_sections, 3 if a.quick else 5)
+    stage("fmpy runs (simulate_fmu, FMU2Slave, tvfmu.FMUSlave)")
     fmpy_rows = fmpy_section(capi, a.fmu, a.quick)
+    if not a.no_sweep:
+        stage("Fig. 9 sweep, serial and on a dask LocalCluster")
     sweep = None if a.no_sweep else sweep_section(a.fmu, a.quick)
+    stage("SciPy peer (LSODA scan and reference)")
     scipy_rows, cosim = scipy_section(capi, a.fmu, a.quick, sections)
     meta["load_end"] = "%.1f" % os.getloadavg()[0]
-    verdicts = print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta)
+    stage("table")
+    buf = io.StringIO()
+    verdicts = print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=buf)
+    table = buf.getvalue()
+    peer = bench_doc.read_peer(a.peer) if a.peer else None
+    if peer:
+        table += bench_doc.peer_section(peer)
+    sys.stdout.write(table)
+    if a.doc:
+        bench_doc.write_doc(Path(a.doc), table, peer)
+        stage(f"wrote {a.doc}")
     if a.json:
         Path(a.json).write_text(json.dumps({"meta": meta, "capi": capi, "fmpy": fmpy_rows,
                                             "sweep": sweep, "scipy": scipy_rows, "cosim": cosim,

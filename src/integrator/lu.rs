@@ -9,7 +9,7 @@ use nalgebra::{SMatrix, SVector};
 
 /// The inverse of a matrix, computed through `P A = L U`.
 #[derive(Clone, Debug)]
-pub(crate) struct Lu<const N: usize> {
+pub struct Lu<const N: usize> {
     inv: SMatrix<f64, N, N>,
 }
 
@@ -22,7 +22,7 @@ struct Factors<const N: usize> {
 
 impl<const N: usize> Lu<N> {
     /// Factorises and inverts `a`; `None` if it is singular (a zero pivot) or not finite.
-    pub(crate) fn new(a: SMatrix<f64, N, N>) -> Option<Self> {
+    pub fn new(a: SMatrix<f64, N, N>) -> Option<Self> {
         let f = Factors::new(a)?;
         let mut inv = SMatrix::<f64, N, N>::identity();
         for j in 0..N {
@@ -35,7 +35,7 @@ impl<const N: usize> Lu<N> {
 
     /// Overwrites `b` with `A^-1 b`.
     #[inline]
-    pub(crate) fn solve_mut(&self, b: &mut SVector<f64, N>) {
+    pub fn solve_mut(&self, b: &mut SVector<f64, N>) {
         *b = self.inv * *b;
     }
 }

@@ -16,7 +16,9 @@ use serde::{Deserialize, Serialize};
 
 mod dense;
 pub mod jacobian;
-mod lu;
+/// Public for the benchmark that compares it with nalgebra's LU (benches/model.rs).
+#[doc(hidden)]
+pub mod lu;
 mod pose;
 mod rosenbrock;
 mod tableau;

@@ -223,7 +223,7 @@ fn main() {
                     });
                 }
             }
-            print_case(&case, h, ref_gap, &points, &mut json, &mut first);
+            print_case(&case, h, &reference, ref_gap, &points, &mut json, &mut first);
         }
     }
     json.push_str("]}\n");
@@ -232,13 +232,24 @@ fn main() {
     }
 }
 
-fn print_case(case: &Case, h: f64, ref_gap: f64, points: &[Point], json: &mut String, first: &mut bool) {
+fn print_case(
+    case: &Case,
+    h: f64,
+    reference: &State,
+    ref_gap: f64,
+    points: &[Point],
+    json: &mut String,
+    first: &mut bool,
+) {
     println!();
     println!(
-        "{} h = {} ms   (reference check: FMU at rtol 1e-12 differs by {ref_gap:.1e})",
+        "{} h = {} ms   (u0 = {} m/s; reference check: FMU at rtol 1e-12 differs by {ref_gap:.1e})",
         case.name,
-        h * 1e3
+        h * 1e3,
+        case.u0
     );
+    let r: Vec<String> = reference.iter().map(|x| format!("{x:e}")).collect();
+    println!("  reference final state [X, Y, psi, u, v, r]: [{}]", r.join(", "));
     println!(
         "  {:<20} {:>7} {:>10} {:>9}  {:<26} {:>22}",
         "solver", "rtol", "time", "error", "counts", "CVODE/FMU at equal error"
