@@ -65,7 +65,7 @@ impl OdeFmu<N_SPEED_DRIVE_STATES> for SpeedDrive {
     const ATOL_SCALE: [f64; N_SPEED_DRIVE_STATES] = [1e-2; N_SPEED_DRIVE_STATES];
 
     fn variables() -> &'static [Variable<Shell<Self, N_SPEED_DRIVE_STATES>>] {
-        &SPEED_VARIABLES
+        &*SPEED_VARIABLES
     }
     fn validate(&self) -> Result<(), String> {
         validate_drive(self, self.load_torque.map(|x| (ranges::TORQUE, x)))
@@ -85,7 +85,7 @@ impl OdeFmu<N_TORQUE_DRIVE_STATES> for TorqueDrive {
     const ATOL_SCALE: [f64; N_TORQUE_DRIVE_STATES] = [1e-2; N_TORQUE_DRIVE_STATES];
 
     fn variables() -> &'static [Variable<Shell<Self, N_TORQUE_DRIVE_STATES>>] {
-        &TORQUE_VARIABLES
+        &*TORQUE_VARIABLES
     }
     fn validate(&self) -> Result<(), String> {
         validate_drive(
@@ -241,7 +241,7 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
 pub type Drivetrain = Shell<SpeedDrive, N_SPEED_DRIVE_STATES>;
 pub type DrivetrainTorque = Shell<TorqueDrive, N_TORQUE_DRIVE_STATES>;
 
-static SPEED_VARIABLES: LazyLock<Vec<Variable<Drivetrain>>> = LazyLock::new(|| {
+static SPEED_VARIABLES: LazyLock<[Variable<Drivetrain>; 26]> = LazyLock::new(|| {
     type Fmu = Drivetrain;
     let mut rows = command_inputs();
     rows.extend([
@@ -266,7 +266,7 @@ static SPEED_VARIABLES: LazyLock<Vec<Variable<Drivetrain>>> = LazyLock::new(|| {
     super::table::numbered(rows)
 });
 
-static TORQUE_VARIABLES: LazyLock<Vec<Variable<DrivetrainTorque>>> = LazyLock::new(|| {
+static TORQUE_VARIABLES: LazyLock<[Variable<DrivetrainTorque>; 23]> = LazyLock::new(|| {
     type Fmu = DrivetrainTorque;
     let mut rows = command_inputs();
     rows.extend([

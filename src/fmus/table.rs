@@ -9,12 +9,15 @@ use crate::physics::params::Range;
 type Get<M> = fn(&M, &<M as FmuModel>::Outputs) -> f64;
 type Set<M> = fn(&mut M, f64) -> SetResult;
 
-/// The rows with value references `0..n` in table order.
-pub fn numbered<M: FmuModel>(mut rows: Vec<Variable<M>>) -> Vec<Variable<M>> {
+/// The rows with value references `0..K` in table order, as an array: a table lives inline in
+/// its static (no heap block that would outlive a host's `dlclose`).
+pub fn numbered<M: FmuModel, const K: usize>(mut rows: Vec<Variable<M>>) -> [Variable<M>; K] {
     for (i, v) in rows.iter_mut().enumerate() {
         v.vr = i as u32;
     }
-    rows
+    let n = rows.len();
+    rows.try_into()
+        .unwrap_or_else(|_| panic!("{}: {n} rows, {K} declared", M::MODEL_IDENTIFIER))
 }
 
 /// A row with no unit, bounds or dependencies (the builders add what their kind has).

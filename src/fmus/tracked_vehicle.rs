@@ -28,7 +28,7 @@ impl OdeFmu<N_STATES> for Vehicle {
     const CONDITIONS: &'static [(&'static str, &'static str)] = LIFT_OFF;
 
     fn variables() -> &'static [Variable<Fmu>] {
-        &VARIABLES
+        &*VARIABLES
     }
     fn validate(&self) -> Result<(), String> {
         self.params.validate().map_err(|e| e.to_string())?;
@@ -46,7 +46,7 @@ impl OdeFmu<N_STATES> for Vehicle {
     }
 }
 
-static VARIABLES: LazyLock<Vec<Variable<Fmu>>> = LazyLock::new(|| {
+static VARIABLES: LazyLock<[Variable<Fmu>; 48]> = LazyLock::new(|| {
     let mut rows = vec![
         crate::input!(Fmu; "omegaLeft", "rad/s", SPROCKET_SPEED, "Left sprocket angular speed (positive drives forward)", |s| s.inputs.omega_left, |s, x| s.inputs.omega_left = x),
         crate::input!(Fmu; "omegaRight", "rad/s", SPROCKET_SPEED, "Right sprocket angular speed (positive drives forward)", |s| s.inputs.omega_right, |s, x| s.inputs.omega_right = x),

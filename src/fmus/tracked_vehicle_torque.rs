@@ -52,7 +52,7 @@ impl OdeFmu<N_TORQUE_STATES> for TorqueVehicle {
     const CONDITIONS: &'static [(&'static str, &'static str)] = LIFT_OFF;
 
     fn variables() -> &'static [Variable<Fmu>] {
-        &VARIABLES
+        &*VARIABLES
     }
     fn validate(&self) -> Result<(), String> {
         self.params.validate().map_err(|e| e.to_string())?;
@@ -71,7 +71,7 @@ impl OdeFmu<N_TORQUE_STATES> for TorqueVehicle {
     }
 }
 
-static VARIABLES: LazyLock<Vec<Variable<Fmu>>> = LazyLock::new(|| {
+static VARIABLES: LazyLock<[Variable<Fmu>; 52]> = LazyLock::new(|| {
     let mut rows = vec![
         crate::input!(Fmu; "driveTorqueLeft", "N.m", DRIVE_TORQUE, "Torque the left drive applies to the left sprocket (positive drives forward)", |s| s.drive_torque.0, |s, x| s.drive_torque.0 = x),
         crate::input!(Fmu; "driveTorqueRight", "N.m", DRIVE_TORQUE, "Torque the right drive applies to the right sprocket (positive drives forward)", |s| s.drive_torque.1, |s, x| s.drive_torque.1 = x),
