@@ -10,22 +10,25 @@ Modules: ``kinematics`` (eqs. 16-20), ``slave`` (the FMU through fmpy; the refer
 behind the same interface), ``manoeuvre`` (fixed-steer runs to steady state), ``constant_radius``
 (Fig. 12: closed-loop driver, secant steady-state search), ``sweep`` (serial or dask sweeps),
 ``reference`` (NumPy/SciPy implementation of the model), ``paper`` (the paper's numbers),
-``plots`` and ``validate`` (the whole validation: ``python -m tvfmu.validate``).
+``plots`` and ``validate`` (the whole validation: ``python -m tvfmu.validate``); ``fmu`` (where
+the FMUs are, and the one fmpy wrapper every runner uses).
 """
 
-from .kinematics import low_speed_radius, low_speed_steer_ratio, sprocket_speeds, steer_ratio
-from .manoeuvre import SteadyResult, run_fixed_steer
-from .slave import FMUSlave, ReferenceSlave, cached_slave, fmu_default_path
+import importlib
 
-__all__ = [
-    "FMUSlave",
-    "ReferenceSlave",
-    "SteadyResult",
-    "cached_slave",
-    "fmu_default_path",
-    "low_speed_radius",
-    "low_speed_steer_ratio",
-    "run_fixed_steer",
-    "sprocket_speeds",
-    "steer_ratio",
-]
+# Imported on first use, so that ``python -m tvfmu.<module> --help`` answers at once.
+_EXPORTS = {
+    "FMU": "fmu", "FMUError": "fmu", "fmu_path": "fmu",
+    "FMUSlave": "slave", "ReferenceSlave": "slave", "cached_slave": "slave",
+    "fmu_default_path": "slave",
+    "SteadyResult": "manoeuvre", "run_fixed_steer": "manoeuvre",
+    "low_speed_radius": "kinematics", "low_speed_steer_ratio": "kinematics",
+    "sprocket_speeds": "kinematics", "steer_ratio": "kinematics",
+}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    raise AttributeError(f"module 'tvfmu' has no attribute {name!r}")

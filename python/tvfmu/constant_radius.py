@@ -38,8 +38,10 @@ import numpy as np
 
 from .kinematics import low_speed_steer_ratio, sprocket_speeds
 from .manoeuvre import run_fixed_steer
+from .slave import DEFAULT_CHANNELS
+from .units import PAPER_GRAVITY
 
-CHANNELS = ("X", "Y", "psi", "u", "v", "r", "speed", "latac", "curvature", "VX", "VY")
+CHANNELS = (*DEFAULT_CHANNELS, "VX", "VY")  # the six states first
 
 
 @dataclass
@@ -90,7 +92,7 @@ class ConstantRadiusResult:
 
     @property
     def latac_g(self):
-        return self.latac / 9.81
+        return self.latac / PAPER_GRAVITY
 
     def table(self, every=1):
         return np.column_stack([self.t, self.Vn, self.n, self.latac, self.latac_g, self.speed,
@@ -107,9 +109,9 @@ def constant_radius_test(slave, radius=5.22, params=None, dt=0.01, Vn0=0.5, acce
     ``settle`` seconds, then ramps Vn at ``accel`` [m/s2] up to ``Vn_max``.
     """
     params = dict(params or {})
-    Rs = params.get("sprocketRadius", 0.3)
-    C = 0.5 * params.get("trackGauge", 1.716)
-    L = 0.5 * params.get("contactLength", 2.62)
+    Rs = slave.start_value("sprocketRadius", params)
+    C = 0.5 * slave.start_value("trackGauge", params)
+    L = 0.5 * slave.start_value("contactLength", params)
     drv = driver or Driver(radius=radius, C=C, L=L)
     slave.set_channels(CHANNELS)
     n = drv.n_ff

@@ -17,9 +17,8 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .kinematics import sprocket_speeds
-
-CHANNELS = ("X", "Y", "psi", "u", "v", "r", "speed", "latac", "curvature")
-G = 9.81
+from .slave import DEFAULT_CHANNELS as CHANNELS  # X, Y first (the circle fit)
+from .units import PAPER_GRAVITY
 
 
 @dataclass
@@ -41,7 +40,7 @@ class SteadyResult:
 
     @property
     def latac_g(self):
-        return self.latac / G
+        return self.latac / PAPER_GRAVITY  # the paper's g: see tvfmu.units
 
     def row(self):
         d = asdict(self)
@@ -77,7 +76,7 @@ def run_fixed_steer(slave, n, Vn, params=None, dt=0.01, t_max=300.0, window=2.0,
     values are still those at the time steady state was first detected (``t_end``).
     """
     params = dict(params or {})
-    Rs = params.get("sprocketRadius", 0.3)
+    Rs = slave.start_value("sprocketRadius", params)
     wl, wr = sprocket_speeds(n, Vn, Rs)
     slave.set_channels(CHANNELS)
     st = {"X": 0.0, "Y": 0.0, "psi": 0.0, "u": Vn, "v": 0.0, "r": 0.0}

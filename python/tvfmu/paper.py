@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-G = 9.81
+from .units import PAPER_GRAVITY as G  # latac in g as in the paper (tvfmu.units)
 
 # Purdy & Wormell (2003), CVR(T), mu = 0.9, n = 1.69 unless said.
 PAPER = {

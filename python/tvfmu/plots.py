@@ -9,8 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .paper import PAPER  # noqa: E402
-
-G = 9.81
+from .units import PAPER_GRAVITY as G  # noqa: E402  (the paper's g: tvfmu.units)
 
 
 def _g_axis(ax):

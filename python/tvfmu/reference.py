@@ -30,6 +30,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .kinematics import sprocket_speeds
+from .units import PAPER_GRAVITY
+
 __all__ = [
     "Params",
     "track_phi",
@@ -53,7 +56,7 @@ class Params:
     cgHeight: float = 0.9
     mu: float = 0.9
     sprocketRadius: float = 0.3
-    gravity: float = 9.81
+    gravity: float = PAPER_GRAVITY
     nSections: int = 0
     weightTransfer: bool = True
     slipRegularization: float = 1e-3
@@ -244,13 +247,6 @@ def outputs(t, y, omega_l, omega_r, p: Params):
         "curvature": r / speed if speed > 0 else 0.0,
         "turnRadius": np.clip(speed / r, -1e6, 1e6) if r != 0 else 1e6,
     }
-
-
-def sprocket_speeds(n, Vn, Rs=0.3):
-    """Eqs. 17-20: (omega_left, omega_right) for steer ratio n at nominal speed Vn."""
-    wn = Vn / Rs
-    dw = wn * (n - 1.0) / (n + 1.0)
-    return wn + dw, wn - dw
 
 
 @dataclass

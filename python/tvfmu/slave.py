@@ -16,109 +16,92 @@ allocate on every call), so the Python side costs a few microseconds per step.
 
 from __future__ import annotations
 
-import atexit
-import ctypes
 import os
-import shutil
 import threading
-from pathlib import Path
 
 import numpy as np
 
-DEFAULT_CHANNELS = ("X", "Y", "psi", "u", "v", "r", "speed", "latac", "curvature")
+from .fmu import FMU, FMUError, fmu_path
+
+SlaveError = FMUError  # the name this module used before tvfmu.fmu
+# What the manoeuvres record: the states, then speed, lateral acceleration and path curvature.
 STATES = ("X", "Y", "psi", "u", "v", "r")
-INPUTS = ("omegaLeft", "omegaRight")
-
-
-class SlaveError(RuntimeError):
-    pass
+DEFAULT_CHANNELS = (*STATES, "speed", "latac", "curvature")
 
 
 class FMUSlave:
-    """One instance of the TrackedVehicle FMU, reused across runs via ``fmi2Reset``."""
+    """The TrackedVehicle FMU (sprocket speeds in) reused across runs via ``fmi2Reset``.
+
+    Its inputs are the FMU's two inputs, in modelDescription.xml's order; a run that fails
+    (a refused parameter, a Discard) leaves the instance unusable, so the next :meth:`reset`
+    starts from a new instance: one bad run never spoils the next.
+    """
 
     def __init__(self, fmu_path, instance_name="tvfmu", channels=DEFAULT_CHANNELS, logging=False):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
-
         self.path = str(fmu_path)
-        self.md = read_model_description(self.path)
-        self.unzipdir = extract(self.path)
-        atexit.register(shutil.rmtree, self.unzipdir, True)
-        self.variables = {v.name: v for v in self.md.modelVariables}
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=instance_name)
-        self.fmu.instantiate(loggingOn=logging)
-        self._f = self.fmu._functions  # raw ctypes functions
-        self._c = self.fmu.component
+        self._name, self._logging = instance_name, logging
+        self._open()
+        self.inputs = tuple(self.f.names("input"))
+        missing = [n for n in STATES if self.f.var(n).initial != "exact"]
+        if len(self.inputs) != 2 or missing:
+            raise FMUError(f"{self.path}: not a TrackedVehicle FMU (inputs {self.inputs}, "
+                           f"no settable state {missing})")
+        self._in_vr, self._in_val = self.f.real_buffer(self.inputs)
+        self.set_channels(channels)
+
+    def _open(self):
+        self.f = FMU(self.path, self._name, self._logging)
+        self.md, self.variables = self.f.md, self.f.variables
+        self._f, self._c = self.f.raw, self.f.component  # raw ctypes functions, the instance
         self._state = "instantiated"
         self.time = 0.0
-        missing = [n for n in (*INPUTS, *STATES) if n not in self.variables]
-        if missing:
-            raise SlaveError(f"{self.path}: variables missing from modelDescription: {missing}")
-        self._in_vr = (ctypes.c_uint * 2)(*[self.vr(n) for n in INPUTS])
-        self._in_val = (ctypes.c_double * 2)()
-        self.set_channels(channels)
 
     # -- variables --------------------------------------------------------------------------
     def vr(self, name):
-        try:
-            return self.variables[name].valueReference
-        except KeyError:
-            raise SlaveError(f"no variable {name!r} in {self.path}") from None
+        return self.f.vr(name)
+
+    def start_value(self, name, params=None):
+        """``params[name]`` if given, else the FMU's start value (modelDescription.xml)."""
+        return (params or {}).get(name, self.f.start(name))
 
     def set_channels(self, names):
         self.channels = tuple(names)
         n = len(self.channels)
-        self._ch_vr = (ctypes.c_uint * n)(*[self.vr(c) for c in self.channels])
-        self._ch_val = (ctypes.c_double * n)()
-        self._ch_np = np.frombuffer(self._ch_val, dtype=np.float64)
-
-    def _set(self, name, value):
-        var = self.variables.get(name)
-        if var is None:
-            raise SlaveError(f"no variable {name!r} in {self.path}")
-        t = var.type
-        if t == "Real":
-            self.fmu.setReal([var.valueReference], [float(value)])
-        elif t in ("Integer", "Enumeration"):
-            self.fmu.setInteger([var.valueReference], [int(value)])
-        elif t == "Boolean":
-            self.fmu.setBoolean([var.valueReference], [bool(value)])
-        else:
-            self.fmu.setString([var.valueReference], [str(value)])
+        self._ch_vr, self._ch_val = self.f.real_buffer(self.channels)
+        self._ch_np = np.frombuffer(self._ch_val, dtype=np.float64, count=n)
 
     def get(self, names):
         """Values of any variables (Real, Integer, Boolean) by name, as a dict."""
-        out = {}
-        for name in names:
-            var = self.variables[name]
-            if var.type == "Real":
-                out[name] = self.fmu.getReal([var.valueReference])[0]
-            elif var.type == "Boolean":
-                out[name] = bool(self.fmu.getBoolean([var.valueReference])[0])
-            else:
-                out[name] = self.fmu.getInteger([var.valueReference])[0]
-        return out
+        return self.f.get(names)
 
     # -- run control ----------------------------------------------------------------------------
     def reset(self, params=None, start=None, inputs=(0.0, 0.0), tolerance=None):
         """Return to t = 0 with the given parameters and state start values; initialise."""
-        if self._state != "instantiated":
-            if self._state == "stepping":
-                self.fmu.terminate()
-            self.fmu.reset()
-            self._state = "instantiated"
-        for k, v in (params or {}).items():
-            self._set(k, v)
-        for k, v in (start or {}).items():
-            self._set(k, v)
-        self.fmu.setupExperiment(tolerance=tolerance, startTime=0.0)
-        self.fmu.enterInitializationMode()
-        self._state = "init"
-        self.set_inputs(*inputs)
-        self.fmu.exitInitializationMode()
+        if self._state == "failed":
+            self.f.close()
+            self._open()
+            self.set_channels(self.channels)
+            self._in_vr, self._in_val = self.f.real_buffer(self.inputs)
+        try:
+            if self._state != "instantiated":
+                if self._state == "stepping":
+                    self.f.call("fmi2Terminate", self.f.fmu.terminate)
+                self.f.call("fmi2Reset", self.f.fmu.reset)
+                self._state = "instantiated"
+            for k, v in (params or {}).items():
+                self.f.set(k, v)
+            for k, v in (start or {}).items():
+                if k not in STATES:
+                    raise FMUError(f"{k!r} is not a state of {self.f.model} (states: {', '.join(STATES)})")
+                self.f.set(k, v)
+            self.f.call("fmi2SetupExperiment", self.f.fmu.setupExperiment, tolerance, 0.0)
+            self.f.call("fmi2EnterInitializationMode", self.f.fmu.enterInitializationMode)
+            self._state = "init"
+            self.set_inputs(*inputs)
+            self.f.call("fmi2ExitInitializationMode", self.f.fmu.exitInitializationMode)
+        except Exception:
+            self._state = "failed"
+            raise
         self._state = "stepping"
         self.time = 0.0
 
@@ -127,29 +110,32 @@ class FMUSlave:
         self._in_val[1] = omega_right
         st = self._f["fmi2SetReal"](self._c, self._in_vr, 2, self._in_val)
         if st > 1:
-            raise SlaveError(f"fmi2SetReal(inputs) returned status {st}")
+            self._state = "failed"
+            self.f.check(f"fmi2SetReal({self.inputs[0]} = {omega_left!r}, "
+                         f"{self.inputs[1]} = {omega_right!r})", st)
 
     def do_step(self, h):
         st = self._f["fmi2DoStep"](self._c, self.time, h, 1)
         if st > 1:
-            raise SlaveError(f"fmi2DoStep at t = {self.time} returned status {st}")
+            self._state = "failed"
+            self.f.check(f"fmi2DoStep at t = {self.time!r} s, h = {h!r} s", st)
         self.time += h
 
     def read(self):
         """Current values of ``self.channels`` (a view: copy before keeping)."""
         st = self._f["fmi2GetReal"](self._c, self._ch_vr, len(self.channels), self._ch_val)
         if st > 1:
-            raise SlaveError(f"fmi2GetReal returned status {st}")
+            self._state = "failed"
+            self.f.check("fmi2GetReal", st)
         return self._ch_np
 
     def close(self):
         try:
             if self._state == "stepping":
-                self.fmu.terminate()
-            self.fmu.freeInstance()
+                self.f.fmu.terminate()
+            self.f.close()
         finally:
             self._state = "closed"
-            shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
 class ReferenceSlave:
@@ -169,6 +155,10 @@ class ReferenceSlave:
 
     def set_channels(self, names):
         self.channels = tuple(names)
+
+    def start_value(self, name, params=None):
+        """``params[name]`` if given, else the reference model's default."""
+        return (params or {}).get(name, getattr(self.base, name))
 
     def reset(self, params=None, start=None, inputs=(0.0, 0.0), tolerance=None):
         self.p = self.base.replace(**{k: v for k, v in (params or {}).items()
@@ -221,7 +211,10 @@ _cache_lock = threading.Lock()
 def cached_slave(fmu_path) -> FMUSlave:
     """The FMUSlave for this file in this thread, created on first use (keyed by mtime too)."""
     p = os.path.abspath(str(fmu_path))
-    key = (p, os.stat(p).st_mtime_ns, threading.get_ident())
+    try:
+        key = (p, os.stat(p).st_mtime_ns, threading.get_ident())
+    except FileNotFoundError:
+        raise FMUError(f"no FMU at {p}") from None
     with _cache_lock:
         s = _cache.get(key)
         if s is None:
@@ -230,9 +223,6 @@ def cached_slave(fmu_path) -> FMUSlave:
     return s
 
 
-def fmu_default_path() -> Path:
-    """$TRACKED_VEHICLE_FMU, else target/fmu/TrackedVehicle.fmu of this repository."""
-    env = os.environ.get("TRACKED_VEHICLE_FMU")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[2] / "target" / "fmu" / "TrackedVehicle.fmu"
+def fmu_default_path():
+    """The TrackedVehicle FMU where :func:`tvfmu.fmu.fmu_path` says it is."""
+    return fmu_path("TrackedVehicle")

@@ -25,7 +25,7 @@ from .slave import FMUSlave, fmu_default_path
 from .sweep import _fmt as _csv
 from .sweep import fig9_cases, fig9_speeds, run_sweep, write_csv
 
-G = 9.81
+from .units import PAPER_GRAVITY as G  # the paper's g (tvfmu.units)
 ACCEL = 0.01  # Fig. 12 speed ramp [m/s2]
 
 

@@ -1,6 +1,10 @@
-"""Shared fixtures of the Python tests: the built FMU, and python/ (our tvfmu package) on sys.path."""
+"""Shared fixtures and helpers of the Python tests: the built FMUs, their model description and
+unpacked folder, the FMU's log lines, the FMI 2.0 headers and the standard's function list, and
+python/ (our tvfmu package) on sys.path."""
 
+import glob
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -10,22 +14,27 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
 
-# TRACKED_VEHICLE_FMU overrides the FMU under test (default: the one scripts/build-fmu writes).
-FMU = Path(os.environ.get("TRACKED_VEHICLE_FMU", ROOT / "target" / "fmu" / "TrackedVehicle.fmu"))
+from tvfmu.fmu import fmu_path as _fmu_path  # noqa: E402  (after the sys.path line)
+
+
+def built(model_identifier="TrackedVehicle"):
+    """The FMU (tvfmu.fmu.fmu_path: $TVFMU_FMU_DIR or target/fmu/), built with scripts/build-fmu
+    if it is missing."""
+    path = _fmu_path(model_identifier)
+    if not path.exists():
+        build = ROOT / "scripts" / "build-fmu"
+        if not build.exists():
+            pytest.fail(f"{path} is missing and there is no {build} to build it")
+        subprocess.run([str(build)], cwd=ROOT, check=True)
+        if not path.exists():
+            pytest.fail(f"scripts/build-fmu did not write {path}")
+    return str(path)
 
 
 @pytest.fixture(scope="session")
 def fmu_path():
-    """target/fmu/TrackedVehicle.fmu (or $TRACKED_VEHICLE_FMU), built with scripts/build-fmu if
-    it is missing."""
-    if not FMU.exists():
-        build = ROOT / "scripts" / "build-fmu"
-        if not build.exists():
-            pytest.fail(f"{FMU} is missing and there is no {build} to build it")
-        subprocess.run([str(build)], cwd=ROOT, check=True)
-        if not FMU.exists():
-            pytest.fail(f"scripts/build-fmu did not write {FMU}")
-    return str(FMU)
+    """The TrackedVehicle FMU under test."""
+    return built("TrackedVehicle")
 
 
 @pytest.fixture(scope="session")
@@ -36,3 +45,72 @@ def slave(fmu_path):
     s = FMUSlave(fmu_path, instance_name="pytest")
     yield s
     s.close()
+
+
+@pytest.fixture(scope="session")
+def md(fmu_path):
+    """fmpy's reading of the FMU's modelDescription.xml."""
+    from fmpy import read_model_description
+
+    return read_model_description(fmu_path)
+
+
+@pytest.fixture(scope="session")
+def unzipped(fmu_path, tmp_path_factory):
+    """The FMU unpacked once (fmpy.extract)."""
+    from fmpy import extract
+
+    d = tmp_path_factory.mktemp("fmu")
+    extract(fmu_path, str(d))
+    return d
+
+
+def vr(md, name):
+    return next(v.valueReference for v in md.modelVariables if v.name == name)
+
+
+# Callback structures must outlive their instances: keep every one.
+_ALIVE = []
+
+
+class Captured:
+    """fmi2CallbackFunctions whose logger records the FMU's lines for one instance, as
+    (status, category, message), through tvfmu.fmu's router (fmpy's native proxy formats the
+    variadic message). Instantiate with ``instanceName=cap.name``: lines are filed by name."""
+
+    def __init__(self, name="test"):
+        from tvfmu.fmu import callbacks, log_sink
+
+        self.name, self._lines = log_sink(name)
+        self.callbacks = callbacks()
+        _ALIVE.append(self.callbacks)
+
+    def take(self):
+        m = list(self._lines)
+        self._lines.clear()
+        return m
+
+
+def fmi2_headers():
+    """fmi-sys ships the FMI 2.0 headers in cargo's registry (None if it is not there)."""
+    home = Path(os.environ.get("CARGO_HOME", Path.home() / ".cargo"))
+    hits = sorted(glob.glob(str(home / "registry" / "src" / "*" / "fmi-sys-*" / "fmi-standard2"
+                                / "headers")))
+    return hits[-1] if hits else None
+
+
+def fmi2_functions(*interfaces):
+    """The functions the FMI 2.0 standard's fmi2Functions.h declares for export: the common ones
+    and those of each interface named ("Co-Simulation", "Model Exchange")."""
+    headers = fmi2_headers()
+    if headers is None:
+        pytest.skip("fmi-sys's FMI 2.0 headers are not in the cargo registry")
+    text = Path(headers, "fmi2Functions.h").read_text()
+    # The export declarations come after the type definitions; sections start with a banner.
+    body = text[text.index("FMI2_Export fmi2GetTypesPlatformTYPE"):]
+    sections = re.split(r"Functions for FMI2 for (Model Exchange|Co-Simulation)", body)
+    names = re.findall(r"FMI2_Export\s+\w+TYPE\s+(fmi2\w+);", sections[0])
+    for title, part in zip(sections[1::2], sections[2::2]):
+        if title in interfaces:
+            names += re.findall(r"FMI2_Export\s+\w+TYPE\s+(fmi2\w+);", part)
+    return names

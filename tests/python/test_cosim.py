@@ -125,7 +125,7 @@ def test_libcosim_runs_in_a_subprocess_and_matches_monolithic_and_our_master(cos
 def test_libcosim_load_failure_is_an_error_not_a_crash(cosim, tmp_path, monkeypatch):
     from tvfmu.cosim import libcosim_master
 
-    monkeypatch.setenv("TRACKED_VEHICLE_FMU_DIR", str(tmp_path))  # no FMUs there
+    monkeypatch.setenv("TVFMU_FMU_DIR", str(tmp_path))  # no FMUs there
     with pytest.raises(RuntimeError, match="libcosim run failed"):
         libcosim_master.run(cosim.System("torque"), 0.1, 0.01, SCHEDULE, timeout=60)
 

@@ -13,76 +13,17 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from conftest import ROOT, Captured, fmi2_functions, vr
+
 VENV_BIN = Path(sys.executable).parent
-
-
-def fmi2_exports():
-    """The FMI 2.0 common + CS function list, read from src/fmi/exports.rs (one list)."""
-    text = (ROOT / "src" / "fmi" / "exports.rs").read_text()
-    names = re.findall(r'"(fmi2\w+)"', text)
-    assert len(names) == 34
-    return names
-
-
-@pytest.fixture(scope="module")
-def md(fmu_path):
-    from fmpy import read_model_description
-
-    return read_model_description(fmu_path)
-
-
-@pytest.fixture(scope="module")
-def unzipped(fmu_path, tmp_path_factory):
-    from fmpy import extract
-
-    d = tmp_path_factory.mktemp("fmu")
-    extract(fmu_path, str(d))
-    return d
-
-
-def vr(md, name):
-    return next(v.valueReference for v in md.modelVariables if v.name == name)
-
-
-# fmpy's addLoggerProxy keeps the last Python logger in one native global, which every instance
-# using the proxy calls: a collected logger there crashes the process. Keep them all alive.
-_LIVE_LOGGERS = []
-
-
-class Captured:
-    """fmi2CallbackFunctions whose logger records (status, category, message), with fmpy's
-    native proxy formatting the variadic message."""
-
-    def __init__(self):
-        _LIVE_LOGGERS.append(self)
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-        from fmpy.logging import addLoggerProxy
-
-        self.messages = []
-        self.callbacks = fmi2CallbackFunctions()
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self.callbacks))
-
-    def _log(self, env, name, status, category, message):
-        self.messages.append((status, category.decode(), message.decode()))
-
-    def take(self):
-        m, self.messages = self.messages, []
-        return m
 
 
 def slave(md, unzipped, guid=None, logging_on=False):
     from fmpy.fmi2 import FMU2Slave
 
-    cap = Captured()
+    cap = Captured("misuse")
     fmu = FMU2Slave(guid=guid or md.guid, unzipDirectory=str(unzipped),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="misuse")
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=cap.name)
     fmu.instantiate(callbacks=cap.callbacks, loggingOn=logging_on)
     return fmu, cap
 
@@ -157,7 +98,7 @@ def test_model_description_matches_spec(md):
     assert deps["X"] == set() and deps["speed"] == set()
 
 
-def test_exported_symbols_are_exactly_the_fmi2_cs_api(unzipped):
+def test_exported_symbols_are_exactly_the_fmi2_cs_api(md, unzipped):
     nm = shutil.which("nm")
     if nm is None:
         pytest.skip("nm (binutils) is not installed")
@@ -165,7 +106,10 @@ def test_exported_symbols_are_exactly_the_fmi2_cs_api(unzipped):
     out = subprocess.run([nm, "-D", "--defined-only", str(so)], capture_output=True, text=True,
                          check=True).stdout
     symbols = sorted(line.split()[-1] for line in out.splitlines() if line.strip())
-    assert symbols == sorted(fmi2_exports())
+    # The standard's own list (its header), for the interfaces modelDescription.xml declares.
+    interfaces = [name for name, declared in (("Co-Simulation", md.coSimulation),
+                                              ("Model Exchange", md.modelExchange)) if declared]
+    assert symbols == sorted(fmi2_functions(*interfaces))
 
 
 def test_packing_is_reproducible(fmu_path, tmp_path):
@@ -258,9 +202,9 @@ def test_wrong_guid_fails_instantiation_with_one_line(md, unzipped):
 def test_wrong_guid_logs_why(md, unzipped):
     from fmpy.fmi2 import FMU2Slave
 
-    cap = Captured()
+    cap = Captured("wrong")
     fmu = FMU2Slave(guid="{not-this-one}", unzipDirectory=str(unzipped),
-                    modelIdentifier="TrackedVehicle", instanceName="wrong")
+                    modelIdentifier="TrackedVehicle", instanceName=cap.name)
     with pytest.raises(Exception):
         fmu.instantiate(callbacks=cap.callbacks)
     msgs = cap.take()
@@ -275,10 +219,10 @@ def test_resource_locations_hosts_send(md, unzipped):
     res = Path(unzipped) / "resources"
     for loc in [res.as_uri(), "file:////" + str(res).lstrip("/"), "file:" + str(res),
                 "file:///no%20such%20folder", None]:
-        cap = Captured()
+        cap = Captured("loc")
         fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
-                        modelIdentifier="TrackedVehicle", instanceName="loc")
-        c = fmu.fmi2Instantiate(b"loc", 1, md.guid.encode(), None if loc is None else loc.encode(),
+                        modelIdentifier="TrackedVehicle", instanceName=cap.name)
+        c = fmu.fmi2Instantiate(cap.name.encode(), 1, md.guid.encode(), None if loc is None else loc.encode(),
                                 byref(cap.callbacks), 0, 0)
         assert c, loc
         fmu.component = c

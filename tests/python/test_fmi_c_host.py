@@ -8,18 +8,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def fmi2_headers():
-    """fmi-sys ships the FMI 2.0 headers in cargo's registry."""
-    import glob
-    import os
-
-    home = Path(os.environ.get("CARGO_HOME", Path.home() / ".cargo"))
-    hits = sorted(glob.glob(str(home / "registry" / "src" / "*" / "fmi-sys-*" / "fmi-standard2"
-                                / "headers")))
-    return hits[-1] if hits else None
+from conftest import ROOT, fmi2_headers
 
 
 @pytest.fixture(scope="module")

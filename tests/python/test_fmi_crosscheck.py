@@ -13,16 +13,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from conftest import ROOT
+from tvfmu.kinematics import sprocket_speeds
+
 # The scenario of tests/fmi_import.rs: steer ratio 1.69 from 2 m/s, 300 steps of 0.01 s.
 OUTPUTS = ["X", "Y", "psi", "u", "v", "r", "latac", "FxLeft", "sprocketTorqueRight"]
 N, H, VN = 300, 0.01, 2.0
-
-
-def sprocket_speeds(n, vn, rs=0.3):
-    wn = vn / rs
-    dw = wn * (n - 1.0) / (n + 1.0)
-    return wn + dw, wn - dw
 
 
 @pytest.fixture(scope="module")

@@ -10,66 +10,18 @@ from ctypes import byref, c_size_t, create_string_buffer
 
 import pytest
 
+from conftest import Captured, vr
+
 OUTPUTS = ["X", "Y", "psi", "u", "v", "r", "latac", "longac", "FxLeft", "FyRight",
            "sprocketTorqueLeft", "slidingPower"]
-
-
-def vr(md, name):
-    return next(v.valueReference for v in md.modelVariables if v.name == name)
-
-
-@pytest.fixture(scope="module")
-def md(fmu_path):
-    from fmpy import read_model_description
-
-    return read_model_description(fmu_path)
-
-
-@pytest.fixture(scope="module")
-def unzipped(fmu_path, tmp_path_factory):
-    from fmpy import extract
-
-    d = tmp_path_factory.mktemp("fmu_state")
-    extract(fmu_path, str(d))
-    return d
-
-
-# fmpy's addLoggerProxy keeps the last Python logger in one native global: once that logger's
-# callbacks are garbage collected, any later message from any instance calls freed memory (a
-# segfault in a later test). So every Log lives until the end of the session.
-_ALIVE = []
-
-
-class Log:
-    """A logger recording (status, message), with fmpy's proxy formatting the message."""
-
-    def __init__(self):
-        _ALIVE.append(self)
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-        from fmpy.logging import addLoggerProxy
-
-        self.lines = []
-        self.callbacks = fmi2CallbackFunctions()
-        self._logger = fmi2CallbackLoggerTYPE(
-            lambda env, name, status, cat, msg: self.lines.append((status, msg.decode())))
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self.callbacks))
-
-    def take(self):
-        lines, self.lines = self.lines, []
-        return lines
 
 
 def instance(md, unzipped, init=True, inputs=(8.45, 5.0)):
     from fmpy.fmi2 import FMU2Slave
 
-    log = Log()
+    log = Captured("state")
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="state")
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=log.name)
     fmu.instantiate(callbacks=log.callbacks)
     if init:
         fmu.setupExperiment(tolerance=1e-6, startTime=0.0)
@@ -183,7 +135,7 @@ def test_a_discarded_step_is_rolled_back(md, unzipped):
     fmu, log = started()
     state = fmu.getFMUstate()
     assert status_of(fmu.doStep, 0.0, 1e300) == 2  # fmi2Discard
-    assert [s for s, _ in log.take()] == [2]
+    assert [s for s, _, _ in log.take()] == [2]
     assert status_of(fmu.doStep, 0.0, 0.01) == 3  # stepFailed: no step without a restore
     log.take()
     fmu.setFMUstate(state)
@@ -220,7 +172,7 @@ def test_bad_bytes_are_one_error_and_change_nothing(md, unzipped, case):
                        byref(target))
     assert status == 3  # fmi2Error
     lines = log.take()
-    assert len(lines) == 1 and lines[0][0] == 3 and "fmi2DeSerializeFMUstate" in lines[0][1], lines
+    assert len(lines) == 1 and lines[0][0] == 3 and "fmi2DeSerializeFMUstate" in lines[0][2], lines
     assert not target.value  # no state made
     assert fmu.getReal([vr(md, o) for o in OUTPUTS]) == before
     fmu.setFMUstate(state)  # a good state brings the instance back from `error`

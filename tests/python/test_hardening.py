@@ -11,17 +11,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def fmi2_headers():
-    import glob
-    import os
-
-    home = Path(os.environ.get("CARGO_HOME", Path.home() / ".cargo"))
-    hits = sorted(glob.glob(str(home / "registry" / "src" / "*" / "fmi-sys-*" / "fmi-standard2"
-                                / "headers")))
-    return hits[-1] if hits else None
+from conftest import ROOT, Captured, fmi2_headers, vr
 
 
 @pytest.fixture(scope="module")
@@ -57,28 +47,16 @@ def test_c_host_under_address_sanitizer(library):
     assert "AddressSanitizer" not in p.stderr and "LeakSanitizer" not in p.stderr, p.stderr[-5000:]
 
 
-def vr(md, name):
-    return next(v.valueReference for v in md.modelVariables if v.name == name)
-
-
-@pytest.fixture(scope="module")
-def md(fmu_path):
-    from fmpy import read_model_description
-
-    return read_model_description(fmu_path)
-
-
 @pytest.mark.parametrize("omega", [(1000.0, -1000.0), (1000.0, 1000.0), (-1000.0, 200.0)])
 @pytest.mark.parametrize("h", [1e-9, 1e-3, 1.0, 100.0, 1e300])
 def test_every_step_returns_within_a_second_and_never_nan(md, fmu_path, library, omega, h):
     from fmpy.fmi1 import FMICallException
     from fmpy.fmi2 import FMU2Slave
-    from test_fmu_state import Log  # kept alive: see the note there
 
     d, _, _ = library
-    log = Log()
+    log = Captured("extreme")
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(d), modelIdentifier="TrackedVehicle",
-                    instanceName="extreme")
+                    instanceName=log.name)
     fmu.instantiate(callbacks=log.callbacks)
     fmu.setReal([vr(md, "u")], [3.0])
     fmu.setupExperiment(tolerance=1e-6, startTime=0.0)
@@ -99,7 +77,7 @@ def test_every_step_returns_within_a_second_and_never_nan(md, fmu_path, library,
         values = fmu.getReal(outputs)
         assert all(math.isfinite(x) for x in values), values
         if status == 2:
-            assert [s for s, _ in log.take()] == [2]  # the discard says why, in one line
+            assert [s for s, _, _ in log.take()] == [2]  # the discard says why, in one line
             break
         t += h
     fmu.freeInstance()

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .fmpy_master import Instance
+from ..fmu import FMU
 from .systems import DRIVE_CHANNELS, VEHICLE_CHANNELS, System, fmu_path, schedule_at
 
 
@@ -33,7 +33,7 @@ def make_container(system: System, h, directory, sequential=False) -> Path:
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    drive, vehicle = "Drivetrain.fmu", f"{system.vehicle_id}.fmu"
+    drive, vehicle = f"{system.drive_id}.fmu", f"{system.vehicle_id}.fmu"
     for name in (drive, vehicle):
         shutil.copy(fmu_path(Path(name).stem), directory / name)
     key = {"drive": drive, "vehicle": vehicle}
@@ -67,24 +67,23 @@ def make_container(system: System, h, directory, sequential=False) -> Path:
 def run(system: System, t_end, h, schedule, sequential=False, tolerance=1e-6):
     with tempfile.TemporaryDirectory(prefix="tv-container-") as d:
         path = make_container(system, h, d, sequential=sequential)
-        c = Instance(path, f"container-{system.causality}")
+        c = FMU(path, f"container-{system.causality}")
         try:
             n_steps = int(round(t_end / h))
-            c.fmu.setupExperiment(tolerance=tolerance, startTime=0.0, stopTime=n_steps * h)
-            c.fmu.enterInitializationMode()
+            c.setup(tolerance, 0.0, n_steps * h)
             cmd_vr = [c.vr("speedCommand"), c.vr("steerRatio")]
-            c.fmu.setReal(cmd_vr, list(schedule_at(schedule, 0.0)))
-            c.fmu.exitInitializationMode()
+            c.set_reals(cmd_vr, list(schedule_at(schedule, 0.0)))
+            c.exit_initialization()
             names = (*VEHICLE_CHANNELS, *DRIVE_CHANNELS, "controllerIntegralLeft",
                      "controllerIntegralRight", "omegaLeft", "omegaRight")
             rec = [c.vr(n) for n in names]
             rows = [[0.0, *c.get_reals(rec)]]
             for k in range(n_steps):
                 t = k * h
-                c.fmu.setReal(cmd_vr, list(schedule_at(schedule, t)))
-                c.fmu.doStep(t, h)
+                c.set_reals(cmd_vr, list(schedule_at(schedule, t)))
+                c.step(t, h)
                 rows.append([(k + 1) * h, *c.get_reals(rec)])
         finally:
-            c.close()
+            c.close(terminate=True)
     data = np.array(rows)
     return {n: data[:, j] for j, n in enumerate(("time", *names))}

@@ -13,56 +13,14 @@ iterate without it instead of silently not iterating.
 
 from __future__ import annotations
 
-import shutil
-
 import numpy as np
 
+from ..fmu import FMU, read_model_description
 from .systems import DRIVE_CHANNELS, VEHICLE_CHANNELS, System, fmu_path, schedule_at
 
 
-class Instance:
-    """One FMU instance through fmpy, addressed by variable name."""
-
-    def __init__(self, path, name):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
-
-        self.path = str(path)
-        self.md = read_model_description(self.path)
-        self.unzipdir = extract(self.path)
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=name)
-        self.fmu.instantiate()
-
-    def vr(self, name):
-        return self.vars[name].valueReference
-
-    def set(self, name, value):
-        v = self.vars[name]
-        if v.type == "Boolean":
-            self.fmu.setBoolean([v.valueReference], [bool(value)])
-        elif v.type == "Integer":
-            self.fmu.setInteger([v.valueReference], [int(value)])
-        else:
-            self.fmu.setReal([v.valueReference], [float(value)])
-
-    def get_reals(self, vrs):
-        return self.fmu.getReal(vrs)
-
-    def close(self):
-        try:
-            self.fmu.terminate()
-        finally:
-            self.fmu.freeInstance()
-            shutil.rmtree(self.unzipdir, ignore_errors=True)
-
-
 def can_roll_back(path) -> bool:
-    from fmpy import read_model_description
-
-    return bool(read_model_description(str(path)).coSimulation.canGetAndSetFMUstate)
+    return bool(read_model_description(path).coSimulation.canGetAndSetFMUstate)
 
 
 def run(system: System, t_end, h, schedule, algorithm="gauss-seidel", iterations=1,
@@ -72,16 +30,16 @@ def run(system: System, t_end, h, schedule, algorithm="gauss-seidel", iterations
     (from whichever FMU owns them) and ``controllerIntegralLeft/Right``."""
     if algorithm not in ("gauss-seidel", "jacobi"):
         raise ValueError(f"unknown algorithm {algorithm!r}")
-    paths = {"drive": fmu_path("Drivetrain"), "vehicle": fmu_path(system.vehicle_id)}
+    paths = {"drive": fmu_path(system.drive_id), "vehicle": fmu_path(system.vehicle_id)}
     if iterations > 1 and not all(can_roll_back(p) for p in paths.values()):
         raise RuntimeError("step iteration needs canGetAndSetFMUstate = true in both FMUs")
-    inst = {k: Instance(p, f"{k}-{system.causality}") for k, p in paths.items()}
+    inst = {k: FMU(p, f"{k}-{system.causality}") for k, p in paths.items()}
     try:
         return _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance,
                     record_every)
     finally:
         for i in inst.values():
-            i.close()
+            i.close(terminate=True)
 
 
 def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, record_every):
@@ -92,8 +50,7 @@ def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, rec
         veh.set(k, v)
     n_steps = int(round(t_end / h))
     for i in inst.values():
-        i.fmu.setupExperiment(tolerance=tolerance, startTime=0.0, stopTime=n_steps * h)
-        i.fmu.enterInitializationMode()
+        i.setup(tolerance, 0.0, n_steps * h)
     conns = [(inst[c.src], inst[c.src].vr(c.src_var), inst[c.dst], inst[c.dst].vr(c.dst_var),
               c.src) for c in system.connections]
     cmd_vr = [drive.vr("speedCommand"), drive.vr("steerRatio")]
@@ -104,19 +61,19 @@ def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, rec
         for s, svr, d, dvr, key in conns:
             if key == src_key:
                 x = s.get_reals([svr])
-                d.fmu.setReal([dvr], x)
+                d.set_reals([dvr], x)
                 latest[(d, dvr)] = x
 
     def command(t):
         vn, n = schedule_at(schedule, t)
-        drive.fmu.setReal(cmd_vr, [vn, n])
+        drive.set_reals(cmd_vr, [vn, n])
 
     command(0.0)
     propagate("drive")
     propagate("vehicle")
     propagate("drive")
     for i in inst.values():
-        i.fmu.exitInitializationMode()
+        i.exit_initialization()
 
     own, prefix = system.omega_source
     rec_v = [veh.vr(n) for n in VEHICLE_CHANNELS]
@@ -138,24 +95,24 @@ def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, rec
         command(t)
         saved = None
         if iterations > 1:
-            saved = {key: i.fmu.getFMUstate() for key, i in inst.items()}
+            saved = {key: i.call("fmi2GetFMUstate", i.fmu.getFMUstate) for key, i in inst.items()}
         for it in range(iterations):
             if it > 0:
                 # The FMU state holds the inputs too: restore, then pass on the interface
                 # values of the previous pass (those at t + h) and the command again.
                 for key, i in inst.items():
-                    i.fmu.setFMUstate(saved[key])
+                    i.call("fmi2SetFMUstate", i.fmu.setFMUstate, saved[key])
                 for (d, dvr), x in latest.items():
-                    d.fmu.setReal([dvr], x)
+                    d.set_reals([dvr], x)
                 command(t)
             if algorithm == "gauss-seidel":
-                inst[first].fmu.doStep(t, h)
+                inst[first].step(t, h)
                 propagate(first)
-                inst[second].fmu.doStep(t, h)
+                inst[second].step(t, h)
                 propagate(second)
             else:
                 for i in inst.values():
-                    i.fmu.doStep(t, h)
+                    i.step(t, h)
                 propagate("drive")
                 propagate("vehicle")
         if saved:

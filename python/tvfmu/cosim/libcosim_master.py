@@ -47,7 +47,7 @@ def write_osp(system: System, h, directory, schedule=((0.0, 0.0, 1.0),)) -> Path
     vn, n = schedule_at(schedule, 0.0)
     sims = []
     for name, model_id, params in (
-            ("drive", "Drivetrain", {**system.drive_params(), "speedCommand": vn, "steerRatio": n}),
+            ("drive", system.drive_id, {**system.drive_params(), "speedCommand": vn, "steerRatio": n}),
             ("vehicle", system.vehicle_id, system.vehicle_params())):
         src = os.path.relpath(fmu_path(model_id), directory)
         values = "\n".join(_initial_value(k, v) for k, v in params.items())

@@ -29,7 +29,7 @@ def _params(p):
 def write_ssp(system: System, path, step=0.01, t_end=8.0):
     from fmpy import read_model_description
     comps, fmus = [], []
-    for name, mid, params in (("drive", "Drivetrain", system.drive_params()),
+    for name, mid, params in (("drive", system.drive_id, system.drive_params()),
                               ("vehicle", system.vehicle_id, system.vehicle_params())):
         md = read_model_description(str(fmu_path(mid)))
         used = {c.src_var for c in system.connections if c.src == name}

@@ -16,6 +16,7 @@ A *schedule* is a list of ``(t, speedCommand, steerRatio)``: piecewise constant,
 
 from __future__ import annotations
 
+import functools
 import io
 import os
 import subprocess
@@ -24,17 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[3]
-
-
-def target_dir() -> Path:
-    return Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
-
-
-def fmu_path(model_identifier: str) -> Path:
-    """target/fmu/<id>.fmu (TRACKED_VEHICLE_FMU_DIR overrides the folder)."""
-    d = os.environ.get("TRACKED_VEHICLE_FMU_DIR")
-    return (Path(d) if d else target_dir() / "fmu") / f"{model_identifier}.fmu"
+from ..fmu import fmu_path, read_model_description, target_dir  # noqa: F401  (re-exported)
 
 
 def monolithic_binary() -> Path:
@@ -63,16 +54,28 @@ TORQUE_CONNECTIONS = (
     Connection("vehicle", "omegaRight", "drive", "sprocketSpeedRight"),
 )
 
-# Parameters that belong to the vehicle FMU / to the drive FMU, by FMU name.
-VEHICLE_PARAMS = ("mass", "yawInertia", "trackGauge", "contactLength", "cgHeight", "mu",
-                  "sprocketRadius", "gravity", "nSections", "weightTransfer", "slipRegularization")
-DRIVE_PARAMS = ("driveInertia", "torqueLimit", "powerLimit", "speedGain", "integralGain",
-                "antiWindupGain")
+
+@functools.lru_cache(maxsize=None)
+def _parameters(path, mtime_ns):
+    return tuple(v.name for v in read_model_description(path).modelVariables
+                 if v.causality == "parameter")
+
+
+def parameters(model_identifier):
+    """The parameter names of an FMU, from its modelDescription.xml."""
+    p = fmu_path(model_identifier)
+    return _parameters(str(p), p.stat().st_mtime_ns if p.exists() else 0)
+
 
 # Channels every run records (names as in the vehicle FMU; the drive's torque from the drive).
 VEHICLE_CHANNELS = ("X", "Y", "psi", "u", "v", "r", "sprocketTorqueLeft", "sprocketTorqueRight",
                     "slidingPower", "speed")
 DRIVE_CHANNELS = ("driveTorqueLeft", "driveTorqueRight", "omegaCommandLeft", "omegaCommandRight")
+
+
+# One drive inertia J, wherever the system integrates it: the drive (speed causality) or the
+# vehicle's sprockets (torque causality).
+ALIASES = {"driveInertia": "sprocketInertia"}
 
 
 @dataclass
@@ -83,9 +86,21 @@ class System:
     def __post_init__(self):
         if self.causality not in ("speed", "torque"):
             raise ValueError(f"causality must be 'speed' or 'torque', not {self.causality!r}")
-        unknown = set(self.params) - set(VEHICLE_PARAMS) - set(DRIVE_PARAMS)
+        if not self.params:
+            return
+        known = {*parameters(self.vehicle_id), *parameters(self.drive_id), *ALIASES}
+        unknown = set(self.params) - known
         if unknown:
-            raise ValueError(f"unknown parameters {sorted(unknown)}")
+            import difflib
+
+            near = {k: difflib.get_close_matches(k, sorted(known), 2) for k in sorted(unknown)}
+            raise ValueError("unknown parameters: " + "; ".join(
+                f"{k!r}" + (f" (did you mean {', '.join(map(repr, m))}?)" if m else "")
+                for k, m in near.items()))
+
+    @property
+    def drive_id(self):
+        return "Drivetrain"
 
     @property
     def vehicle_id(self):
@@ -95,16 +110,22 @@ class System:
     def connections(self):
         return SPEED_CONNECTIONS if self.causality == "speed" else TORQUE_CONNECTIONS
 
-    def vehicle_params(self):
-        p = {k: v for k, v in self.params.items() if k in VEHICLE_PARAMS}
-        if self.causality == "torque" and "driveInertia" in self.params:
-            p["sprocketInertia"] = self.params["driveInertia"]
+    def _params_of(self, model_identifier):
+        if not self.params:
+            return {}
+        names = parameters(model_identifier)
+        p = {k: v for k, v in self.params.items() if k in names}
+        for alias, target in ALIASES.items():
+            if alias in self.params and target in names and alias not in names:
+                p[target] = self.params[alias]
         return p
 
+    def vehicle_params(self):
+        """The parameters the vehicle FMU declares (e.g. sprocketRadius goes to both FMUs)."""
+        return self._params_of(self.vehicle_id)
+
     def drive_params(self):
-        p = {k: v for k, v in self.params.items() if k in DRIVE_PARAMS}
-        if "sprocketRadius" in self.params:
-            p["sprocketRadius"] = self.params["sprocketRadius"]
+        p = self._params_of(self.drive_id)
         p["torqueCausality"] = self.causality == "torque"
         return p
 
