@@ -19,6 +19,7 @@ import difflib
 import itertools
 import os
 import shutil
+import sys
 import threading
 import zipfile
 from pathlib import Path
@@ -60,12 +61,22 @@ def read_model_description(path):
         raise FMUError(f"{p} is not a readable FMU: {str(e).splitlines()[0] if str(e) else type(e).__name__}") from None
 
 
+def main_guard(prog, main, argv=None):
+    """Runs a command line's ``main``: an :class:`FMUError` (a missing or broken FMU, a
+    misspelt name, a refused value) ends it with one line on stderr and exit code 1."""
+    try:
+        return main(argv)
+    except FMUError as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return 1
+
+
 def closest(name, names, what="variable", where=""):
     """FMUError for an unknown name, naming the closest real ones (difflib)."""
-    near = difflib.get_close_matches(name, list(names), n=3, cutoff=0.6)
-    if not near:
-        low = {n.lower(): n for n in names}
-        near = [low[name.lower()]] if name.lower() in low else []
+    names = list(names)
+    same_but_case = [n for n in names if n.lower() == name.lower()]
+    near = same_but_case + [n for n in difflib.get_close_matches(name, names, n=3, cutoff=0.6)
+                            if n not in same_but_case]
     hint = f"; did you mean {', '.join(repr(n) for n in near)}?" if near else ""
     return FMUError(f"no {what} {name!r}{(' in ' + where) if where else ''}{hint}")
 
@@ -189,13 +200,14 @@ class FMU:
         try:
             return fn(*args)
         except Exception as e:
-            raise FMUError(f"{self.model}: {what} failed ({e}){self.messages(': ')}") from None
+            why = self.messages()  # the FMU's line names the function, variable and value
+            raise FMUError(f"{self.model}: {why}" if why else f"{self.model}: {what}: {e}") from None
 
     def check(self, what, status):
         """A raw call's status: Discard or worse raises with the FMU's message."""
         if status > 1:
-            raise FMUError(f"{self.model}: {what} returned {STATUS[status] if status < 6 else status}"
-                           f"{self.messages(': ')}")
+            raise FMUError(f"{self.model}: {what} returned "
+                           f"{STATUS[status] if status < len(STATUS) else status}{self.messages(': ')}")
         return status
 
     def set(self, name, value):

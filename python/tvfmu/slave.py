@@ -65,10 +65,10 @@ class FMUSlave:
         return (params or {}).get(name, self.f.start(name))
 
     def set_channels(self, names):
-        self.channels = tuple(names)
-        n = len(self.channels)
-        self._ch_vr, self._ch_val = self.f.real_buffer(self.channels)
-        self._ch_np = np.frombuffer(self._ch_val, dtype=np.float64, count=n)
+        names = tuple(names)
+        self._ch_vr, self._ch_val = self.f.real_buffer(names)  # refuses a misspelt name
+        self.channels = names
+        self._ch_np = np.frombuffer(self._ch_val, dtype=np.float64, count=len(names))
 
     def get(self, names):
         """Values of any variables (Real, Integer, Boolean) by name, as a dict."""

@@ -34,17 +34,28 @@ from pathlib import Path
 
 import numpy as np
 
+from .fmu import FMUError, main_guard
 from .manoeuvre import run_fixed_steer
 from .slave import cached_slave, fmu_default_path
 
 RUN_KEYS = ("dt", "t_max", "window", "tol")
 
 
+def describe(case):
+    p = ", ".join(f"{k} = {v!r}" for k, v in (case.get("params") or {}).items())
+    return f"n = {case['n']!r}, Vn = {case['Vn']!r}" + (f", {p}" if p else "")
+
+
 def run_case(case, fmu_path):
-    """One fixed-steer run to steady state on this thread's cached FMU; returns a flat dict."""
+    """One fixed-steer run to steady state on this thread's cached FMU; returns a flat dict.
+    An FMU that refuses the case raises FMUError naming the case and the FMU's message; the
+    next case on this slave starts from a new instance (FMUSlave.reset)."""
     slave = cached_slave(fmu_path)
     kw = {k: case[k] for k in RUN_KEYS if k in case}
-    res = run_fixed_steer(slave, case["n"], case["Vn"], params=case.get("params"), **kw)
+    try:
+        res = run_fixed_steer(slave, case["n"], case["Vn"], params=case.get("params"), **kw)
+    except FMUError as e:
+        raise FMUError(f"case {describe(case)}: {e}") from None
     row = {**{k: v for k, v in case.items() if k != "params"}, **(case.get("params") or {})}
     row.update(res.row())
     return row
@@ -67,7 +78,11 @@ def _worker_fmu_file(fmu_bytes, digest):
 
 
 def _run_case_on_worker(case, fmu_bytes, digest):
-    return run_case(case, _worker_fmu_file(fmu_bytes, digest))
+    # A refused case comes back as a value: dask would log a traceback for a raised one.
+    try:
+        return run_case(case, _worker_fmu_file(fmu_bytes, digest))
+    except FMUError as e:
+        return FMUError(str(e))
 
 
 def _package_zip():
@@ -101,12 +116,33 @@ def make_client(scheduler=None, n_workers=None):
     return Client(cluster), cluster
 
 
+def error_row(case, err):
+    return {**{k: v for k, v in case.items() if k != "params"}, **(case.get("params") or {}),
+            "error": str(err)}
+
+
 def run_sweep(cases, fmu_path=None, scheduler=None, n_workers=None, progress="auto", client=None,
-              desc="sweep"):
+              desc="sweep", errors="raise"):
     """Run cases serially (scheduler="serial") or on dask; results in case order.
 
     progress: "auto" (a tqdm bar when stderr is a terminal), True (always) or False.
+    errors: "raise" (the first case the FMU refuses raises its FMUError) or "row" (that case's
+    row is its parameters and ``error``, the FMU's message; the other cases run on).
     """
+    if errors not in ("raise", "row"):
+        raise ValueError(f"errors must be 'raise' or 'row', not {errors!r}")
+
+    def settle(case, get):
+        try:
+            row = get()
+        except FMUError as e:
+            row = e
+        if not isinstance(row, FMUError):
+            return row
+        if errors == "raise":
+            raise row
+        return error_row(case, row)
+
     fmu_path = str(fmu_path or fmu_default_path())
     cases = list(cases)
     bar = None
@@ -119,7 +155,7 @@ def run_sweep(cases, fmu_path=None, scheduler=None, n_workers=None, progress="au
         if scheduler == "serial":
             out = []
             for c in cases:
-                out.append(run_case(c, fmu_path))
+                out.append(settle(c, lambda: run_case(c, fmu_path)))
                 if bar:
                     bar.update()
             return out
@@ -138,7 +174,8 @@ def run_sweep(cases, fmu_path=None, scheduler=None, n_workers=None, progress="au
             index = {f.key: i for i, f in enumerate(futs)}
             out = [None] * len(cases)
             for f in as_completed(futs):
-                out[index[f.key]] = f.result()
+                i = index[f.key]
+                out[i] = settle(cases[i], f.result)
                 if bar:
                     bar.update()
             return out
@@ -183,6 +220,10 @@ def write_csv(path, rows, extra=()):
 
 
 def _fmt(x):
+    if x is None:
+        return ""
+    if isinstance(x, str):
+        return '"' + x.replace('"', "'") + '"' if ("," in x or '"' in x) else x
     if isinstance(x, (bool, np.bool_)):
         return str(int(x))
     if isinstance(x, (float, np.floating)):
@@ -190,31 +231,84 @@ def _fmt(x):
     return str(x)
 
 
-def main(argv=None):
+def _count(text):
+    n = int(text)
+    if n < 2:
+        raise argparse.ArgumentTypeError(f"needs at least 2 speeds (0.5 and 7 m/s), not {text}")
+    return n
+
+
+def _positive(text):
+    x = float(text)
+    if not (x > 0 and np.isfinite(x)):
+        raise argparse.ArgumentTypeError(f"must be a positive number, not {text}")
+    return x
+
+
+def parser():
     ap = argparse.ArgumentParser(prog="python -m tvfmu.sweep", description=__doc__.split("\n")[0])
-    ap.add_argument("what", choices=["fig9", "mu", "cgHeight", "nSections"],
-                    help="fig9: n = 1.69 speed sweep; otherwise the parameter to vary")
-    ap.add_argument("--values", nargs="+", type=float, help="parameter values")
-    ap.add_argument("--speeds", type=int, default=41, help="nominal speeds from 0.5 to 7 m/s (default 41), plus 9 around the peak")
-    ap.add_argument("--n", type=float, default=1.69, help="steer ratio (default 1.69)")
+    ap.add_argument("what", help="fig9 (the n = 1.69 speed sweep), or the FMU parameter to vary "
+                                 "(mu, cgHeight, nSections, ...) over --values")
+    ap.add_argument("--values", nargs="+", type=float, help="values of the parameter (not for fig9)")
+    ap.add_argument("--speeds", type=_count, default=41,
+                    help="nominal speeds from 0.5 to 7 m/s, at least 2 (default 41), plus 9 around the peak")
+    ap.add_argument("--n", type=_positive, default=1.69,
+                    help="steer ratio omega_left / omega_right (default 1.69)")
     ap.add_argument("--fmu", default=str(fmu_default_path()), help="the FMU (default: %(default)s)")
     ap.add_argument("--scheduler", default=None,
                     help="dask scheduler address (tcp://host:8786); 'serial' for no dask; "
                          "default: a LocalCluster of this machine's cores")
     ap.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: cores)")
     ap.add_argument("--out", default=None, help="CSV file (default: stdout)")
+    return ap
+
+
+def parameter_values(md, name, values):
+    """``values`` as the FMU parameter ``name`` takes them; FMUError if that cannot be."""
+    from .fmu import closest
+
+    params = {v.name: v for v in md.modelVariables if v.causality == "parameter"}
+    if name not in params:
+        raise closest(name, params, "parameter", md.modelName)
+    var = params[name]
+    if var.type in ("Integer", "Enumeration"):
+        bad = [v for v in values if not float(v).is_integer()]
+        if bad:
+            raise FMUError(f"{name} is an Integer parameter; not an integer: {', '.join(map(repr, bad))}")
+        return [int(v) for v in values]
+    if var.type == "Boolean":
+        bad = [v for v in values if v not in (0.0, 1.0)]
+        if bad:
+            raise FMUError(f"{name} is a Boolean parameter (0 or 1), not {', '.join(map(repr, bad))}")
+        return [bool(v) for v in values]
+    return list(values)
+
+
+def main(argv=None):
+    ap = parser()
     a = ap.parse_args(argv)
+    if a.workers is not None and a.workers < 1:
+        ap.error(f"--workers must be at least 1, not {a.workers}")
+    from .fmu import read_model_description
+
+    md = read_model_description(a.fmu)
     speeds = fig9_speeds(a.speeds)
     if a.what == "fig9":
+        if a.values:
+            ap.error("fig9 sweeps the speed only: --values belongs to a parameter sweep")
         cases, extra = fig9_cases(speeds, n=a.n), ()
     else:
         if not a.values:
             ap.error("--values is required for a parameter sweep")
-        vals = [int(v) if a.what == "nSections" else v for v in a.values]
+        vals = parameter_values(md, a.what, a.values)
         cases, extra = parameter_cases(a.what, vals, speeds, n=a.n), (a.what,)
     t0 = time.perf_counter()
-    rows = run_sweep(cases, a.fmu, scheduler=a.scheduler, n_workers=a.workers, desc=a.what)
+    rows = run_sweep(cases, a.fmu, scheduler=a.scheduler, n_workers=a.workers, desc=a.what,
+                     errors="row")
     dt = time.perf_counter() - t0
+    failed = [r for r in rows if "error" in r]
+    if failed:
+        extra = (*extra, "error")
     if a.out:
         write_csv(a.out, rows, extra)
     else:
@@ -222,6 +316,9 @@ def main(argv=None):
     where = a.scheduler or f"LocalCluster({a.workers or os.cpu_count()} workers)"
     print(f"{len(rows)} runs in {dt:.1f} s on {where}" + (f"; wrote {a.out}" if a.out else ""),
           file=sys.stderr)
+    for r in failed:
+        print(f"failed: {r['error']}", file=sys.stderr)
+    return 1 if failed else 0
 
 
 def write_csv_to(f, rows, extra=()):
@@ -232,4 +329,4 @@ def write_csv_to(f, rows, extra=()):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main_guard("python -m tvfmu.sweep", main))

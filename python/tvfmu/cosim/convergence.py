@@ -1,20 +1,29 @@
 """Coupling error against communication step, per causality and algorithm (fmpy master), with
 the monolithic solution as reference; writes a JSON table and a log-log plot.
-Usage: python -m tvfmu.cosim.convergence [out-dir]"""
+
+    python -m tvfmu.cosim.convergence [out-dir]     (default docs/cosim)
+"""
+import argparse
 import json
 import sys
 from pathlib import Path
 
-from . import fmpy_master
-from .systems import System, coupling_error, monolithic
+from ..fmu import ROOT, main_guard
 
 SCHEDULE = [(0.0, 3.0, 1.0), (4.0, 3.0, 1.69)]
 T_END = 8.0
 STEPS = (0.02, 0.01, 0.005, 0.002, 0.001)
 
 
-def main():
-    out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m tvfmu.cosim.convergence",
+                                 description=__doc__.split("\n")[0])
+    ap.add_argument("out", nargs="?", type=Path, default=ROOT / "docs" / "cosim",
+                    help="folder for convergence.json and coupling_error.png (default: %(default)s)")
+    out = ap.parse_args(argv).out
+    from . import fmpy_master
+    from .systems import System, coupling_error, monolithic
+
     out.mkdir(parents=True, exist_ok=True)
     ref = monolithic(T_END, 0.001, SCHEDULE)
     rows = []
@@ -41,7 +50,9 @@ def main():
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "coupling_error.png", dpi=120)
+    print(f"wrote {out / 'convergence.json'} and {out / 'coupling_error.png'}", file=sys.stderr)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main_guard("python -m tvfmu.cosim.convergence", main))

@@ -134,7 +134,8 @@ def _child(osp, out, t_end, h, causality, schedule):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m tvfmu.cosim.libcosim_master",
+                                 description=__doc__.splitlines()[0])
     ap.add_argument("osp")
     ap.add_argument("out")
     ap.add_argument("--t-end", type=float, required=True)

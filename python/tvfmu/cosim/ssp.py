@@ -1,11 +1,15 @@
 """An SSP 1.0 description (.ssp: a zip with SystemStructure.ssd and the FMUs under resources/)
 of the coupled drivetrain + vehicle system, for tools that read SSP (libcosim reads it too:
 ``CosimExecution.from_ssp_file``). Parameters go in as an inline ssv:ParameterSet per component.
-Usage: python -m tvfmu.cosim.ssp {speed|torque} out.ssp"""
+
+    python -m tvfmu.cosim.ssp {speed|torque} out.ssp
+"""
+import argparse
 import sys
 import zipfile
 from xml.sax.saxutils import quoteattr
 
+from ..fmu import main_guard, read_model_description
 from .systems import System, fmu_path
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -27,11 +31,10 @@ def _params(p):
 
 
 def write_ssp(system: System, path, step=0.01, t_end=8.0):
-    from fmpy import read_model_description
     comps, fmus = [], []
     for name, mid, params in (("drive", system.drive_id, system.drive_params()),
                               ("vehicle", system.vehicle_id, system.vehicle_params())):
-        md = read_model_description(str(fmu_path(mid)))
+        md = read_model_description(fmu_path(mid))
         used = {c.src_var for c in system.connections if c.src == name}
         used |= {c.dst_var for c in system.connections if c.dst == name}
         conns = "\n".join(
@@ -76,5 +79,14 @@ def write_ssp(system: System, path, step=0.01, t_end=8.0):
     return path
 
 
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m tvfmu.cosim.ssp", description=__doc__.split("\n")[0])
+    ap.add_argument("causality", choices=("speed", "torque"), help="which pair of FMUs to couple")
+    ap.add_argument("out", help="the .ssp file to write")
+    a = ap.parse_args(argv)
+    print(f"wrote {write_ssp(System(a.causality), a.out)}", file=sys.stderr)
+    return 0
+
+
 if __name__ == "__main__":
-    write_ssp(System(sys.argv[1]), sys.argv[2])
+    sys.exit(main_guard("python -m tvfmu.cosim.ssp", main))

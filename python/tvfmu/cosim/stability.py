@@ -1,29 +1,35 @@
-"""Stability of explicit speed-causality coupling (issue 6, point 4): communication step against
-slip regularisation eps and drive inertia J, Gauss-Seidel with our fmpy master.
+"""Stability of explicit speed-causality coupling: communication step against slip
+regularisation eps and drive inertia J, Gauss-Seidel with our fmpy master.
 
 Manoeuvre: from rest, commanded 3 m/s straight, 3 s: from about 1.5 s the vehicle runs straight
 at constant speed, i.e. at zero slip, where the load torque's sensitivity to sprocket speed is
 largest (Rs^2 mu Fz / eps). A run counts as unstable when it fails (an FMU error or non-finite
 values) or the load torque still oscillates over the last 0.5 s by more than 500 N.m
-peak-to-peak (the steady value is ~0). Usage: python -m tvfmu.cosim.stability [out.json]
+peak-to-peak (the steady value is ~0).
+
+    python -m tvfmu.cosim.stability [--out docs/cosim/stability.json]
 """
+import argparse
 import json
 import sys
+from pathlib import Path
 
-import numpy as np
-
-from . import fmpy_master
-from .systems import System
+from ..fmu import ROOT, FMUError, main_guard
 
 SCHEDULE = [(0.0, 3.0, 1.0)]
 T_END = 3.0
 
 
 def classify(h, eps, inertia, causality="speed"):
+    import numpy as np
+
+    from . import fmpy_master
+    from .systems import System
+
     try:
         r = fmpy_master.run(System(causality, {"slipRegularization": eps, "driveInertia": inertia}),
                             T_END, h, SCHEDULE, record_every=max(1, int(round(0.01 / h))))
-    except Exception as e:  # an FMU error is an instability too
+    except FMUError as e:  # an FMU error is an instability too
         return {"stable": False, "why": str(e).splitlines()[0][:120]}
     tq = r["sprocketTorqueLeft"]
     if not np.all(np.isfinite(tq)):
@@ -33,8 +39,13 @@ def classify(h, eps, inertia, causality="speed"):
     return {"stable": ptp < 500.0, "ptp": ptp, "u_end": float(r["u"][-1])}
 
 
-def main():
-    out = sys.argv[1] if len(sys.argv) > 1 else "stability.json"
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m tvfmu.cosim.stability",
+                                 description=__doc__.split("\n")[0])
+    ap.add_argument("--out", type=Path, default=ROOT / "docs" / "cosim" / "stability.json",
+                    help="the JSON table to write (default: %(default)s)")
+    a = ap.parse_args(argv)
+    a.out.parent.mkdir(parents=True, exist_ok=True)
     rows = []
     for eps in (1e-3, 1e-2, 1e-1):
         for inertia in (3.3, 33.0, 330.0):
@@ -42,9 +53,10 @@ def main():
                 c = classify(h, eps, inertia)
                 rows.append({"eps": eps, "J": inertia, "h": h, **c})
                 print(rows[-1], flush=True)
-    with open(out, "w") as f:
-        json.dump(rows, f, indent=1)
+    a.out.write_text(json.dumps(rows, indent=1))
+    print(f"wrote {a.out}", file=sys.stderr)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main_guard("python -m tvfmu.cosim.stability", main))

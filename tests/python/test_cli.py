@@ -1,0 +1,156 @@
+"""Every command line of tvfmu answers --help at once and writes nothing; arguments are checked
+before any work; a missing or broken FMU, a misspelt name or a refused value is one line, not a
+traceback; the runners raise the FMU's own message; one bad case of a dask sweep spoils no other."""
+
+import re
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT
+
+PYTHON = ROOT / "python"
+
+
+def entry_points():
+    """Every module of tvfmu with a ``__main__`` block, as ``python -m`` names."""
+    mods = []
+    for f in sorted((PYTHON / "tvfmu").rglob("*.py")):
+        if 'if __name__ == "__main__":' in f.read_text():
+            mods.append(".".join(f.relative_to(PYTHON).with_suffix("").parts))
+    return mods
+
+
+def run(args, cwd, timeout=300):
+    return subprocess.run([sys.executable, "-m", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout, env={"PYTHONPATH": str(PYTHON), "PATH": "/usr/bin:/bin"})
+
+
+def snapshot(folder):
+    return {p: p.stat().st_mtime_ns for p in folder.rglob("*") if p.is_file()}
+
+
+def test_the_entry_points_are_found():
+    assert {"tvfmu.validate", "tvfmu.sweep", "tvfmu.cosim.stability", "tvfmu.cosim.convergence",
+            "tvfmu.cosim.ssp"} <= set(entry_points())
+
+
+@pytest.mark.parametrize("module", entry_points())
+def test_help_answers_at_once_and_writes_nothing(module, tmp_path):
+    docs = snapshot(ROOT / "docs")
+    p = run([module, "--help"], tmp_path, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.startswith(f"usage: python -m {module}"), p.stdout
+    assert "Traceback" not in p.stderr, p.stderr
+    assert list(tmp_path.iterdir()) == []  # e.g. no folder named --help
+    assert snapshot(ROOT / "docs") == docs
+
+
+def one_line_error(p):
+    assert p.returncode != 0
+    assert "Traceback" not in p.stderr, p.stderr
+    lines = [line for line in p.stderr.splitlines() if line.strip()]
+    assert lines, p.stderr
+    return lines[-1]
+
+
+@pytest.mark.parametrize("args, says", [
+    (["nSections", "--values", "4.7"], "not an integer: 4.7"),
+    (["fig9", "--values", "3"], "--values belongs to a parameter sweep"),
+    (["fig9", "--speeds", "0"], "at least 2"),
+    (["fig9", "--n", "0"], "positive"),
+    (["mu"], "--values is required"),
+    (["Mu", "--values", "0.5"], "did you mean 'mu'"),
+])
+def test_sweep_refuses_bad_arguments_before_running(fmu_path, tmp_path, args, says):
+    p = run(["tvfmu.sweep", *args, "--fmu", fmu_path, "--scheduler", "serial"], tmp_path)
+    assert says in one_line_error(p)
+    assert p.stdout == ""  # no case ran
+
+
+@pytest.mark.parametrize("module", ["tvfmu.sweep", "tvfmu.validate"])
+def test_a_missing_or_broken_fmu_is_one_line(module, tmp_path):
+    (tmp_path / "broken.fmu").write_bytes(b"not a zip")
+    extra = ["fig9", "--scheduler", "serial"] if module == "tvfmu.sweep" else ["--out", str(tmp_path / "o")]
+    for fmu, says in ((tmp_path / "nope.fmu", "no FMU at"), (tmp_path / "broken.fmu", "not an FMU")):
+        p = run([module, *extra, "--fmu", str(fmu)], tmp_path)
+        last = one_line_error(p)
+        assert says in last and str(fmu) in last, p.stderr
+        assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+
+
+def test_ssp_refuses_an_unknown_causality(tmp_path):
+    p = run(["tvfmu.cosim.ssp", "sped", str(tmp_path / "x.ssp")], tmp_path)
+    assert "invalid choice" in one_line_error(p)
+    assert not (tmp_path / "x.ssp").exists()
+
+
+# -- the runners ------------------------------------------------------------------------------
+@pytest.fixture
+def own_slave(fmu_path):
+    from tvfmu.slave import FMUSlave
+
+    s = FMUSlave(fmu_path, instance_name="cli-test")
+    yield s
+    s.close()
+
+
+@pytest.mark.parametrize("call, near", [
+    (lambda s: s.set_channels(["X", "turnradius"]), "'turnRadius'"),
+    (lambda s: s.reset(params={"omegaleft": 1.0}), "'omegaLeft'"),
+    (lambda s: s.reset(params={"Mu": 0.5}), "'mu'"),
+])
+def test_runners_refuse_misspelt_names_with_the_closest(own_slave, call, near):
+    from tvfmu.fmu import FMUError
+
+    with pytest.raises(FMUError, match=re.escape(near)):
+        call(own_slave)
+    own_slave.reset(inputs=(1.0, 1.0))  # and the slave still works
+    own_slave.do_step(0.01)
+
+
+def test_a_refused_value_raises_the_fmus_message(own_slave):
+    from tvfmu.fmu import FMUError
+
+    with pytest.raises(FMUError, match=r"mu = -1.0 .*rejected"):
+        own_slave.reset(params={"mu": -1.0})
+
+
+def test_a_step_the_fmu_discards_raises_its_message_and_the_next_run_is_clean(own_slave):
+    from tvfmu.fmu import FMUError
+
+    own_slave.reset(start={"u": 3.0}, inputs=(10.0, 5.0))
+    with pytest.raises(FMUError, match=r"fmi2DoStep.*Discard: fmi2DoStep: step from 0.0 by 100000.0"):
+        own_slave.do_step(1e5)
+    own_slave.reset(start={"u": 3.0}, inputs=(10.0, 5.0))
+    own_slave.do_step(0.01)
+    assert own_slave.read()[3] == pytest.approx(3.0, rel=0.05)
+
+
+def test_cosim_system_refuses_a_misspelt_parameter():
+    from tvfmu.cosim import System
+
+    with pytest.raises(ValueError, match="'driveInertia'"):
+        System("speed", {"driveInertai": 33.0})
+
+
+# -- a bad case on a dask worker ----------------------------------------------------------------
+def test_a_bad_case_on_a_dask_worker_spoils_no_other(fmu_path):
+    """One worker runs all cases: the refused one first, then good ones on the same worker."""
+    from distributed import Client, LocalCluster
+
+    from tvfmu.fmu import FMUError
+    from tvfmu.sweep import fig9_cases, run_sweep
+
+    bad = fig9_cases([1.0], params={"mu": -1.0})
+    good = fig9_cases([1.0, 3.0])
+    serial = run_sweep(good, fmu_path, scheduler="serial", progress=False)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as c, \
+            Client(c) as client:
+        rows = run_sweep(bad + good + bad + good, fmu_path, client=client, progress=False, errors="row")
+        with pytest.raises(FMUError, match=r"case n = 1.69, Vn = 1.0, mu = -1.0: .*mu = -1.0"):
+            run_sweep(bad + good, fmu_path, client=client, progress=False)
+    for i in (0, 3):
+        assert "mu = -1.0" in rows[i]["error"] and "illegal call sequence" not in rows[i]["error"]
+    assert rows[1:3] == serial and rows[4:6] == serial
