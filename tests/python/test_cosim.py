@@ -24,7 +24,8 @@ def cosim():
     from tvfmu import cosim
     from tvfmu.cosim import systems
 
-    needed = [systems.fmu_path(m) for m in ("Drivetrain", "TrackedVehicle", "TrackedVehicleTorque")]
+    needed = [systems.fmu_path(m) for m in ("Drivetrain", "DrivetrainTorque", "TrackedVehicle",
+                                            "TrackedVehicleTorque")]
     if not all(p.exists() for p in needed) or not systems.monolithic_binary().exists():
         subprocess.run([str(ROOT / "scripts" / "build-fmu")], cwd=ROOT, check=True)
     return cosim
@@ -35,22 +36,31 @@ def reference(cosim):
     return cosim.monolithic(T_END, 0.001, SCHEDULE)
 
 
-def test_the_fmus_have_the_coupling_interface(cosim):
+def variables(model_identifier):
     from fmpy import read_model_description
 
-    from tvfmu.cosim.systems import SPEED_CONNECTIONS, TORQUE_CONNECTIONS, fmu_path
+    from tvfmu.cosim.systems import fmu_path
 
-    drive = {v.name: v for v in read_model_description(str(fmu_path("Drivetrain"))).modelVariables}
-    for caus, vehicle_id, conns in (("speed", "TrackedVehicle", SPEED_CONNECTIONS),
-                                    ("torque", "TrackedVehicleTorque", TORQUE_CONNECTIONS)):
-        veh = {v.name: v for v in read_model_description(str(fmu_path(vehicle_id))).modelVariables}
-        side = {"drive": drive, "vehicle": veh}
-        for c in conns:
-            assert side[c.src][c.src_var].causality == "output", (caus, c)
-            assert side[c.dst][c.dst_var].causality == "input", (caus, c)
-    assert drive["torqueCausality"].causality == "parameter"
+    return {v.name: v for v in read_model_description(str(fmu_path(model_identifier))).modelVariables}
+
+
+@pytest.mark.parametrize("causality", ["speed", "torque"])
+def test_each_drive_fits_its_own_vehicle_only(cosim, causality):
+    """The model identifiers carry the causality: each connection joins an output to an input
+    of the right FMU pair, and a drive coupled to the other vehicle leaves inputs unconnected."""
+    system = cosim.System(causality)
+    mine = {"drive": variables(system.drive_id), "vehicle": variables(system.vehicle_id)}
+    for c in system.connections:
+        assert mine[c.src][c.src_var].causality == "output", c
+        assert mine[c.dst][c.dst_var].causality == "input", c
     for name in ("speedCommand", "steerRatio"):
-        assert drive[name].causality == "input"
+        assert mine["drive"][name].causality == "input"
+    assert "torqueCausality" not in mine["drive"]
+    other = cosim.System("torque" if causality == "speed" else "speed")
+    wrong_vehicle = variables(other.vehicle_id)
+    feeds = {c.src_var for c in system.connections if c.src == "drive"}
+    assert not any(wrong_vehicle.get(n) is not None and wrong_vehicle[n].causality == "input"
+                   for n in feeds), feeds
 
 
 def test_monolithic_reference_turns_at_the_papers_low_speed_radius(reference):
@@ -101,7 +111,7 @@ def test_rollback_is_refused_without_fmu_state_support(cosim):
     from tvfmu.cosim import fmpy_master
     from tvfmu.cosim.systems import fmu_path
 
-    if fmpy_master.can_roll_back(fmu_path("Drivetrain")) and fmpy_master.can_roll_back(
+    if fmpy_master.can_roll_back(fmu_path("DrivetrainTorque")) and fmpy_master.can_roll_back(
             fmu_path("TrackedVehicleTorque")):
         r = fmpy_master.run(cosim.System("torque"), 1.0, 0.01, SCHEDULE, iterations=2)
         assert np.all(np.isfinite(r["u"]))
@@ -146,31 +156,44 @@ def test_fmucontainer_matches_monolithic_and_our_master(cosim, reference, sequen
 @pytest.mark.parametrize("causality", ["speed", "torque"])
 def test_the_ssp_description_is_valid_ssp_1_0(cosim, tmp_path, causality):
     """The .ssp validates against the SSP 1.0 schemas (fmpy ships them) and names both FMUs,
-    their connections and the parameters our masters use."""
+    their connections, the system's two command inputs and the parameters our masters use."""
     import zipfile
 
     from fmpy.ssp.ssd import read_ssd
     from tvfmu.cosim.ssp import write_ssp
-    from tvfmu.cosim.systems import System
 
-    system = System(causality)
+    system = cosim.System(causality, {"mu": 0.8, "nSections": 4, "speedGain": 2500.0})
     path = write_ssp(system, tmp_path / f"{causality}.ssp")
     ssd = read_ssd(str(path), validate=True)
     assert [e.name for e in ssd.system.elements] == ["drive", "vehicle"]
+    assert [(c.name, c.kind) for c in ssd.system.connectors] == [("speedCommand", "input"),
+                                                                ("steerRatio", "input")]
     pairs = {(c.startElement, c.startConnector, c.endElement, c.endConnector)
              for c in ssd.system.connections}
-    assert pairs == {(c.src, c.src_var, c.dst, c.dst_var) for c in system.connections}
+    assert pairs == {(c.src, c.src_var, c.dst, c.dst_var) for c in system.connections} | {
+        (None, n, "drive", n) for n in ("speedCommand", "steerRatio")}
     with zipfile.ZipFile(path) as z:
-        assert {"resources/Drivetrain.fmu", f"resources/{system.vehicle_id}.fmu"} <= set(z.namelist())
+        assert {f"resources/{system.drive_id}.fmu", f"resources/{system.vehicle_id}.fmu"} <= set(z.namelist())
     for element, params in zip(ssd.system.elements, (system.drive_params(), system.vehicle_params())):
         bound = {p.name: p.value for b in element.parameterBindings
                  for s in b.parameterValues for p in s.parameters}
-        assert set(bound) == set(params)
-    assert bound_causality(ssd) == (causality == "torque")
+        assert set(bound) == set(params) and params, (element.name, bound)
 
 
-def bound_causality(ssd):
-    drive = ssd.system.elements[0]
-    (value,) = [p.value for b in drive.parameterBindings for s in b.parameterValues
-                for p in s.parameters if p.name == "torqueCausality"]
-    return value in (True, "true", 1)
+@pytest.mark.parametrize("causality", ["speed", "torque"])
+def test_the_ssp_runs_in_an_ssp_importer_with_the_commands_as_its_inputs(cosim, reference, tmp_path,
+                                                                           causality):
+    """fmpy's SSP master (Jacobi, the FMUs' defaults) runs the .ssp with the two system inputs
+    set: the vehicle accelerates and turns as the monolithic reference does."""
+    from fmpy.ssp.simulation import simulate_ssp
+
+    from tvfmu.cosim.ssp import write_ssp
+    from tvfmu.cosim.systems import schedule_at
+
+    path = write_ssp(cosim.System(causality), tmp_path / f"{causality}.ssp")
+    r = simulate_ssp(str(path), stop_time=T_END, step_size=0.01,
+                     input={"speedCommand": lambda t: schedule_at(SCHEDULE, t)[0],
+                            "steerRatio": lambda t: schedule_at(SCHEDULE, t)[1]})
+    # The steady turn at the end: measured within 2e-6 (torque) and 9e-4 (speed) of the reference.
+    assert r["vehicle.u"][-1] == pytest.approx(reference["u"][-1], rel=3e-3)
+    assert r["vehicle.r"][-1] == pytest.approx(reference["r"][-1], rel=3e-3)

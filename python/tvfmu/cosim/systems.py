@@ -2,11 +2,14 @@
 
 A *system* names two FMUs, the parameters of each, and the connections between them:
 
-- ``speed`` causality: ``Drivetrain`` (integrates the drive inertia, outputs sprocket speeds)
-  with ``TrackedVehicle`` (sprocket speeds in, load torques ``sprocketTorque*`` out);
-- ``torque`` causality: ``Drivetrain`` with ``torqueCausality = true`` (sprocket speeds in,
-  drive torques out) with ``TrackedVehicleTorque`` (drive torques in, integrates the inertia,
-  outputs the sprocket speeds).
+- ``speed`` causality: ``Drivetrain`` (load torques in, integrates the drive inertia, outputs
+  sprocket speeds) with ``TrackedVehicle`` (sprocket speeds in, load torques ``sprocketTorque*``
+  out);
+- ``torque`` causality: ``DrivetrainTorque`` (sprocket speeds in, drive torques out) with
+  ``TrackedVehicleTorque`` (drive torques in, integrates the inertia, outputs the sprocket
+  speeds).
+
+Each drive FMU fits one vehicle FMU only: the model identifiers say the causality.
 
 Both are the same equations as :func:`monolithic` (the ``drivetrain-monolithic`` binary: one
 ODE, one process), which is what a coupled run converges to as the communication step shrinks.
@@ -100,7 +103,7 @@ class System:
 
     @property
     def drive_id(self):
-        return "Drivetrain"
+        return "Drivetrain" if self.causality == "speed" else "DrivetrainTorque"
 
     @property
     def vehicle_id(self):
@@ -125,9 +128,7 @@ class System:
         return self._params_of(self.vehicle_id)
 
     def drive_params(self):
-        p = self._params_of(self.drive_id)
-        p["torqueCausality"] = self.causality == "torque"
-        return p
+        return self._params_of(self.drive_id)
 
     @property
     def omega_source(self):
