@@ -37,10 +37,10 @@ import numpy as np
 
 from . import reference as ref
 from .kinematics import sprocket_speeds
-from .slave import fmu_default_path
+from .fmu import read_model_description
+from .slave import DEFAULT_CHANNELS as CHANNELS
+from .slave import STATES, fmu_default_path
 
-CHANNELS = ("X", "Y", "psi", "u", "v", "r", "speed", "latac", "curvature")
-STATES = ("X", "Y", "psi", "u", "v", "r")
 SCALE = np.array([1.0, 1.0, 1e-2, 1e-2, 1e-2, 1e-3])
 RTOL = 1e-6
 T_END = 60.0
@@ -93,7 +93,7 @@ class FmpyRunner:
     """The FMU through fmpy: ``simulate_fmu`` as a user calls it, and an ``FMU2Slave`` loop."""
 
     def __init__(self, fmu_path):
-        from fmpy import extract, read_model_description
+        from fmpy import extract
 
         self.path = str(fmu_path)
         self.md = read_model_description(self.path)
