@@ -154,3 +154,20 @@ def test_a_bad_case_on_a_dask_worker_spoils_no_other(fmu_path):
     for i in (0, 3):
         assert "mu = -1.0" in rows[i]["error"] and "illegal call sequence" not in rows[i]["error"]
     assert rows[1:3] == serial and rows[4:6] == serial
+
+
+@pytest.mark.parametrize("flag", ["--help", "-h"])
+def test_scripts_run_help_comes_before_set_up_and_build(tmp_path, flag):
+    """cargo, python3 -m venv and apt-get are stubs that fail: help must not need them."""
+    import os
+
+    for tool in ("cargo", "apt-get", "pip"):
+        (tmp_path / tool).write_text("#!/bin/sh\necho called >> \"$(dirname \"$0\")/called\"\nexit 1\n")
+        (tmp_path / tool).chmod(0o755)
+    env = {**os.environ, "PATH": f"{tmp_path}:/usr/bin:/bin"}
+    p = subprocess.run([str(ROOT / "scripts" / "run"), flag], capture_output=True, text=True,
+                       env=env, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert "usage: python -m tvfmu.validate" in p.stdout and "--out OUT" in p.stdout
+    assert "folder for the plots" in p.stdout  # --out has its help text
+    assert not (tmp_path / "called").exists()
