@@ -94,11 +94,14 @@ _names = itertools.count()
 def _on_log(env, name, status, category, message):
     name = name.decode(errors="replace") if name else ""
     text = message.decode(errors="replace") if message else ""
+    label = STATUS[status].upper() if 0 <= status < len(STATUS) else str(status)
     sink = _lines.get(name)
-    if sink is not None:
-        sink.append((status, category.decode(errors="replace") if category else "", text))
-    else:  # not one of ours: what fmpy's default logger does
-        print(f"[{STATUS[status] if 0 <= status < len(STATUS) else status}] {text}")
+    if sink is None:  # not one of ours: what fmpy's default logger does
+        print(f"[{label}] {text}")
+        return
+    sink.append((status, category.decode(errors="replace") if category else "", text))
+    if status == 1:  # a warning raises nothing: say it (errors go into the exception)
+        print(f"[{label}] {text}", file=sys.stderr)
 
 
 def callbacks():
