@@ -21,7 +21,7 @@ PAPER = {
     "fig12_final_n": 1.55,  # "falls to about 1.55"
 }
 
-# The bands the tests hold us to (issue 4).
+# The bands the tests hold us to (tests/python/test_paper.py, and the table's last column).
 BANDS = {
     "fig10_radius": (5.1, 5.4),
     "fig11_radius": (0.9, 1.15),

@@ -4,7 +4,7 @@ Independent of the Rust FMU: the same equations written the way a scientific-Pyt
 write them, used
 
 1. as a cross-check of the FMU's physics (``tests/python/test_reference.py``), and
-2. as the peer of the performance benchmark (issue 7).
+2. as the peer of the performance benchmark (tvfmu.bench).
 
 Conventions (SPEC section 1): SAE body axes, x forward, y right, z down; ``r > 0`` is a right
 (clockwise) turn; the left track is at ``y = -C``, the right at ``y = +C``.

@@ -1,4 +1,4 @@
-"""Drivetrain + vehicle co-simulation (issue 6): our fmpy master against the monolithic reference.
+"""Drivetrain + vehicle co-simulation: our fmpy master against the monolithic reference.
 
 The manoeuvre: from rest, commanded speed 3 m/s (the drives start on their torque limit), at
 t = 4 s steer ratio 1.69 (the paper's low-speed turn, R ~ 5.6 m); 8 s. The reference is the same

@@ -1,4 +1,4 @@
-"""Co-simulation of the tracked vehicle with the example Drivetrain FMU (issue 6).
+"""Co-simulation of the tracked vehicle with the example drivetrain FMUs, in both causalities.
 
 - :mod:`.systems`: the coupled systems (speed and torque causality) and the monolithic reference;
 - :mod:`.fmpy_master`: our own Gauss-Seidel / Jacobi master on fmpy;
