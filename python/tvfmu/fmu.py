@@ -58,7 +58,8 @@ def read_model_description(path):
     except zipfile.BadZipFile:
         raise FMUError(f"{p} is not an FMU (not a zip archive)") from None
     except Exception as e:  # fmpy raises plain exceptions for a missing or invalid XML
-        raise FMUError(f"{p} is not a readable FMU: {str(e).splitlines()[0] if str(e) else type(e).__name__}") from None
+        why = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise FMUError(f"{p} is not a readable FMU: {why}") from None
 
 
 def main_guard(prog, main, argv=None):
@@ -215,7 +216,8 @@ class FMU:
 
     def set(self, name, value):
         v = self.var(name)
-        if v.causality not in ("parameter", "input") and not (v.initial == "exact" and v.causality == "output"):
+        settable_start = v.causality == "output" and v.initial == "exact"  # a state's start
+        if v.causality not in ("parameter", "input") and not settable_start:
             raise FMUError(f"{self.model}: {name} is a {v.causality} and cannot be set")
         vr = [v.valueReference]
         if v.type == "Real":
