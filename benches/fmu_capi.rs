@@ -1,6 +1,6 @@
 //! `cargo bench --bench fmu_capi -- [--quick] [--json FILE] [--fmu FILE] [--no-callgrind]`
 //!
-//! The FMU's cost through its C API (issue 7): the built `target/fmu/TrackedVehicle.fmu` is
+//! The FMU's cost through its C API: the built `target/fmu/TrackedVehicle.fmu` is
 //! unpacked and its shared library dlopened by the `fmi` crate (a thin Rust host: every call
 //! is one call through a function pointer into the FMU), then run the way a co-simulation
 //! master runs it. Part of `scripts/bench`, which combines this harness's JSON with the fmpy,
@@ -36,6 +36,16 @@ use tracked_vehicle::fmus::vehicle::max_steps;
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock, Stats};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
+
+#[path = "fmu_capi/callgrind.rs"]
+mod callgrind;
+#[path = "fmu_capi/calls.rs"]
+mod calls;
+use callgrind::{callgrind, callgrind_child};
+use calls::per_call_costs;
+#[path = "fmu_capi/rhs.rs"]
+mod rhs;
+use rhs::{rhs_ns, rhs_ns_fixed};
 
 /// What a master reads every step (the tvfmu sweeps read the same nine).
 const CHANNELS: [&str; 9] = [
@@ -234,89 +244,9 @@ fn trajectory(case: &Case) -> Vec<State> {
     out
 }
 
-/// ns per `rhs` over `states` (cycled), median of `reps` sweeps of `n` evaluations.
-fn rhs_ns(vehicle: &Vehicle, states: &[State], n: usize, reps: usize) -> f64 {
-    let mut dy = State::zeros();
-    median_secs(reps, || {
-        for i in 0..n {
-            vehicle.rhs(0.0, black_box(&states[i % states.len()]), &mut dy);
-            black_box(&dy);
-        }
-    }) / n as f64
-        * 1e9
-}
-
-/// As `benches/model.rs`: one state, with u nudged to defeat hoisting.
-fn rhs_ns_fixed(n_sections: u32, n: usize, reps: usize) -> f64 {
-    let vehicle = Vehicle::new(
-        Params {
-            n_sections,
-            ..Params::default()
-        },
-        Inputs {
-            omega_left: 20.0,
-            omega_right: 11.0,
-        },
-    );
-    let y = State::new(1.0, 2.0, 0.3, 4.0, -0.3, 0.7);
-    let mut dy = State::zeros();
-    median_secs(reps, || {
-        let mut yy = y;
-        for i in 0..n {
-            yy[idx::U] = 4.0 + (i & 7) as f64 * 1e-3;
-            vehicle.rhs(0.0, black_box(&yy), &mut dy);
-            black_box(&dy);
-        }
-    }) / n as f64
-        * 1e9
-}
-
 // ---------------------------------------------------------------------------------------------
 // The FMU through its C API
 
-/// Per-call costs timed directly, each call on its own (not as a difference of two loops'
-/// medians, which is noise), on an instance in the Fig. 11 run: fmi2GetReal of the 9 channels
-/// as the first call after a step (the outputs are computed there) and again (cached),
-/// fmi2SetReal of both inputs (their current values), and the clock's own cost (an empty
-/// interval), which every figure includes. [us]: (median, p25, p75) over 2000 calls each.
-fn per_call_costs(fmu: &Fmu, refs: &Refs) -> [(f64, f64, f64); 4] {
-    const CALLS: usize = 2000;
-    let case = Case::fig11(0.01);
-    let mut inst = fmu.instantiate();
-    inst.setup_experiment(None, 0.0, None).unwrap();
-    inst.enter_initialization_mode().unwrap();
-    inst.set_real(&[refs.u, refs.rtol], &[case.vn, RTOL]).unwrap();
-    let inputs = [case.omega.0, case.omega.1];
-    inst.set_real(&refs.inputs, &inputs).unwrap();
-    inst.exit_initialization_mode().unwrap();
-    let mut out = [0.0; 9];
-    let mut samples = [(); 4].map(|_| Vec::with_capacity(CALLS));
-    let timed = |k: usize, samples: &mut [Vec<f64>; 4], f: &mut dyn FnMut()| {
-        let start = Instant::now();
-        f();
-        samples[k].push(start.elapsed().as_secs_f64() * 1e6);
-    };
-    for i in 0..CALLS {
-        inst.do_step(i as f64 * case.h, case.h, true).unwrap();
-        timed(0, &mut samples, &mut || {
-            inst.get_real(&refs.channels, &mut out).unwrap();
-        });
-        timed(1, &mut samples, &mut || {
-            inst.get_real(&refs.channels, &mut out).unwrap();
-        });
-        timed(2, &mut samples, &mut || {
-            inst.set_real(&refs.inputs, black_box(&inputs)).unwrap();
-        });
-        timed(3, &mut samples, &mut || {});
-        black_box(&out);
-    }
-    inst.terminate().unwrap();
-    samples.map(|mut t| {
-        t.sort_by(f64::total_cmp);
-        let q = |p: f64| t[((t.len() - 1) as f64 * p).round() as usize];
-        (q(0.5), q(0.25), q(0.75))
-    })
-}
 
 struct Fmu {
     import: Fmi2Import,
@@ -516,70 +446,6 @@ fn measure(fmu: &Fmu, refs: &Refs, case: Case, host: HostLoop, reps: usize) -> R
     };
     r.print();
     r
-}
-
-// ---------------------------------------------------------------------------------------------
-// Callgrind
-
-/// Child mode: one run through the C API, or the integrator driven directly, nothing else
-/// (under valgrind).
-fn callgrind_child(fmu_path: &PathBuf, case: &str, h: f64, direct: bool) {
-    let case = match case {
-        "fig11" => Case::fig11(h),
-        _ => Case::straight(h),
-    };
-    let y = if direct {
-        run_direct(&case).0
-    } else {
-        let fmu = Fmu::load(fmu_path);
-        let refs = Refs::new(&fmu);
-        capi_run(&fmu, &refs, &case, HostLoop::DoStep).1
-    };
-    println!("final {}", json_vec(y.as_slice()));
-}
-
-/// Instructions executed inside fmi2DoStep (and what it calls) for one run, or inside
-/// `run_direct` (`direct`), or why not.
-fn callgrind(fmu_path: &PathBuf, case: &str, h: f64, direct: bool) -> Result<(u64, u64), String> {
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let out = std::env::temp_dir().join(format!(
-        "tvfmu-callgrind-{}-{case}-{}-{direct}.out",
-        std::process::id(),
-        (h * 1e3) as u32
-    ));
-    let toggle = if direct { "*run_direct*" } else { "fmi2DoStep" };
-    let status = Command::new("valgrind")
-        .arg("--tool=callgrind")
-        .arg(format!("--callgrind-out-file={}", out.display()))
-        .arg("--collect-atstart=no")
-        .arg(format!("--toggle-collect={toggle}"))
-        .arg(&exe)
-        .arg("--callgrind-child")
-        .arg(case)
-        .arg(format!("{h:?}"))
-        .arg(if direct { "direct" } else { "capi" })
-        .arg("--fmu")
-        .arg(fmu_path)
-        .output()
-        .map_err(|e| format!("valgrind: {e}"))?;
-    if !status.status.success() {
-        return Err(format!(
-            "valgrind failed: {}",
-            String::from_utf8_lossy(&status.stderr)
-        ));
-    }
-    let text = std::fs::read_to_string(&out).map_err(|e| e.to_string())?;
-    let _ = std::fs::remove_file(&out);
-    let total = text
-        .lines()
-        .find_map(|l| {
-            l.strip_prefix("totals:")
-                .or_else(|| l.strip_prefix("summary:"))
-        })
-        .and_then(|v| v.split_whitespace().next()?.parse::<u64>().ok())
-        .ok_or("no totals in the callgrind output")?;
-    let steps = (60.0 / h).round() as u64;
-    Ok((total, steps))
 }
 
 // ---------------------------------------------------------------------------------------------

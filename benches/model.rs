@@ -1,4 +1,4 @@
-//! `cargo bench --bench model`: the model core's cost (issue 2). Prints medians over repeated
+//! `cargo bench --bench model`: the model core's cost. Prints medians over repeated
 //! runs; machines here are shared, so read the figures beside each other, not as absolutes.
 use std::hint::black_box;
 use std::time::Instant;

@@ -1,4 +1,4 @@
-"""The benchmark table of issue 7: the FMU through its C API, through fmpy and in dask sweeps,
+"""The benchmark table: the FMU through its C API, through fmpy and in dask sweeps,
 against a NumPy/SciPy implementation of the same equations (``tvfmu.reference``).
 
     python -m tvfmu.bench [--quick] [--capi target/bench/fmu_capi.json] [--fmu FILE]
@@ -48,7 +48,7 @@ RTOL = 1e-6
 T_END = 60.0
 REF_RTOL = 1e-10
 
-# The two manoeuvres of issue 7: (name, Vn, steer ratio) -- straight running is n = 1.
+# The two benchmark manoeuvres: (name, Vn, steer ratio) -- straight running is n = 1.
 CASES = {"fig11": (5.6, 1.69), "straight": (5.0, 1.0)}
 LABEL = {"fig11": "Fig. 11 (5.6 m/s, n 1.69)", "straight": "straight (5 m/s)"}
 
@@ -373,7 +373,7 @@ def print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=sys
     w = out.write
     line = "-" * 118 + "\n"
     w(line)
-    w(f"TrackedVehicle FMU benchmark (issue 7)   {meta['when']}   {meta['cores']} cores   "
+    w(f"TrackedVehicle FMU benchmark   {meta['when']}   {meta['cores']} cores   "
       f"load {meta['load_start']} -> {meta['load_end']}   {'quick' if meta['quick'] else 'full'}\n")
     w("medians over repeated runs; ratios against baselines measured in this same run\n")
     verdicts = {}
@@ -504,7 +504,7 @@ def print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=sys
     for r in scipy_rows:
         ratio = r["scipy_ms"] / r["fmu_ms"]
         ok = ratio >= TARGETS["scipy_ratio"]
-        if r["n_sections"] == 0:  # the issue's cases; N > 0 rows are for information
+        if r["n_sections"] == 0:  # the targets' cases; N > 0 rows are for information
             verdicts[f"SciPy {r['case']} {r['h'] * 1e3:.0f} ms"] = ok
         flag = "" if r["matched"] else " (SciPy's tightest scanned rtol did not reach it)"
         if r["matched"] and r["bar"] > r["fmu_err"]:
@@ -540,7 +540,7 @@ def print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=sys
         w("  (valgrind not available or skipped)\n")
 
     # targets
-    w(line + "targets (issue 7, point 4)\n")
+    w(line + "targets (performance targets of the C API, fmpy, sweeps and SciPy)\n")
     groups = [("rhs", "one evaluation <= 150 ns"), ("C API", "60 s at 10 ms <= 5 ms (C API)"),
               ("fmpy", "FMU's share of fmpy's time <= 20 %"),
               ("sweep", "40-run sweep <= 3 s on 2 cores"),

@@ -25,18 +25,22 @@ def read_peer(stem):
 
 
 def _cvode_time_at(points, solver, err):
-    """CVODE's time at error ``err``, interpolated log-log along its curve; None outside it."""
+    """CVODE's time at error ``err``, interpolated log-log along its curve: (time, exact);
+    exact is False where the FMU is more accurate than CVODE's most accurate run (its time is
+    then a lower bound); None where it is less accurate than CVODE's loosest."""
     curve = sorted((p["error"], p["secs"]) for p in points if p["solver"] == solver)
     for (e0, t0), (e1, t1) in zip(curve, curve[1:]):
         if min(e0, e1) <= err <= max(e0, e1) and e0 != e1:
             s = (math.log(err) - math.log(e0)) / (math.log(e1) - math.log(e0))
-            return math.exp(math.log(t0) + s * (math.log(t1) - math.log(t0)))
+            return math.exp(math.log(t0) + s * (math.log(t1) - math.log(t0))), True
+    if curve and err < curve[0][0]:
+        return curve[0][1], False
     return None
 
 
 def ratios(case):
-    """Per FMU point: (rtol, CVODE/FMU time at the FMU's error) against the faster CVODE
-    driver at that error; None where the error is outside CVODE's range."""
+    """Per FMU point: (rtol, CVODE/FMU time at the FMU's error, exact) against the faster
+    CVODE driver at that error; ratio None where the error is outside CVODE's range."""
     out = []
     for p in case["points"]:
         if p["solver"] != "FMU":
@@ -44,7 +48,11 @@ def ratios(case):
         ts = [_cvode_time_at(case["points"], d, p["error"])
               for d in ("CV_ONE_STEP+GetDky", "CV_NORMAL")]
         ts = [t for t in ts if t is not None]
-        out.append((p["rtol"], min(ts) / p["secs"] if ts else None))
+        if ts:
+            t, exact = min(ts)
+            out.append((p["rtol"], t / p["secs"], exact))
+        else:
+            out.append((p["rtol"], None, True))
     return out
 
 
@@ -55,12 +63,14 @@ def peer_section(peer):
     s += "\n  summary: CVODE time / FMU time at the FMU's accuracy (the faster CVODE driver; goal >= 2)\n"
     for case in peer["data"]["cases"]:
         rs = ratios(case)
-        shown = "  ".join(f"{rtol:.0e}: " + (f"{r:4.2f}" if r is not None else "  - ")
-                          for rtol, r in rs)
-        known = [r for _, r in rs if r is not None]
+        shown = "  ".join(f"{rtol:.0e}: " + ("  - " if r is None else
+                                             f"{'' if exact else '>'}{r:4.2f}")
+                          for rtol, r, exact in rs)
+        known = [r for _, r, _ in rs if r is not None]
         met = known and min(known) >= GOAL
         s += (f"  {case['case']:8} {case['h'] * 1e3:2.0f} ms  {shown}   "
               f"{'MET' if met else 'MISSED'}\n")
+    s += "  ('>': the FMU is more accurate than CVODE's most accurate run: a lower bound)\n"
     return s + line
 
 

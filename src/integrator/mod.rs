@@ -21,6 +21,7 @@ pub mod jacobian;
 pub mod lu;
 mod pose;
 mod rosenbrock;
+mod start;
 mod tableau;
 #[cfg(test)]
 mod tests;

@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 use super::dense::InFlight;
 use super::lu::Lu;
 use super::pose::{Pose, PoseArc, MAX_TURN};
+use super::start::initial_step;
 use super::tableau::{METHOD, ORDER, S};
 use super::{IntegratorError, OdeSystem, Stats};
 
@@ -442,7 +443,11 @@ impl<const N: usize> Rosenbrock<N> {
         let mut h_ctrl = match self.fixed_step {
             Some(h) => h,
             None if self.h_next > 0.0 => self.h_next,
-            None => self.initial_step(sys, t, y, &f0),
+            None => {
+                let (h, n) = initial_step(sys, self.rtol, &self.atol, t, y, &f0);
+                self.stats.n_rhs += n;
+                h
+            }
         };
         // The pose's interpolation error is bounded by its heading change per step.
         let h_turn = match S::POSE {
@@ -538,46 +543,6 @@ impl<const N: usize> Rosenbrock<N> {
             Ok(())
         } else {
             Err(IntegratorError::NonFiniteState { t: step.t_new })
-        }
-    }
-
-    /// Hairer & Wanner's starting step (Solving ODEs I, II.4): explicit-Euler probe of the
-    /// curvature, one rhs evaluation. Not clipped to any interval, so it carries over.
-    fn initial_step<S: OdeSystem<N>>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        y: &SVector<f64, N>,
-        f0: &SVector<f64, N>,
-    ) -> f64 {
-        let sc = y.map(|v| self.rtol * v.abs()) + self.atol;
-        let sc = sc.map(|s| s.max(f64::MIN_POSITIVE));
-        let d0 = rms(&y.component_div(&sc));
-        let d1 = rms(&f0.component_div(&sc));
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
-            1e-6
-        } else {
-            0.01 * d0 / d1
-        };
-        let y1 = y + f0 * h0;
-        let mut f1 = SVector::<f64, N>::zeros();
-        sys.rhs(t + h0, &y1, &mut f1);
-        self.stats.n_rhs += 1;
-        let d2 = rms(&(f1 - f0).component_div(&sc)) / h0;
-        if !d2.is_finite() {
-            return h0;
-        }
-        let dmax = d1.max(d2);
-        let h1 = if dmax <= 1e-15 {
-            (h0 * 1e-3).max(1e-6)
-        } else {
-            order_root(0.01 / dmax)
-        };
-        let h = (100.0 * h0).min(h1);
-        if h.is_finite() && h > 0.0 {
-            h
-        } else {
-            h0
         }
     }
 
@@ -703,14 +668,10 @@ impl<const N: usize> Rosenbrock<N> {
 
 /// `x^(1/ORDER)`: how the error scales with `h` (the embedded estimate is `O(h^ORDER)`).
 /// (`powf` here: std's `cbrt` is a slower software routine on targets without FMA.)
-fn order_root(x: f64) -> f64 {
+pub(super) fn order_root(x: f64) -> f64 {
     x.powf(1.0 / ORDER as f64)
 }
 
 pub(super) fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
     m.iter().all(|v| v.is_finite())
-}
-
-fn rms<const N: usize>(v: &SVector<f64, N>) -> f64 {
-    (v.norm_squared() / N.max(1) as f64).sqrt()
 }

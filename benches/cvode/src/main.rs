@@ -2,7 +2,7 @@
 //!
 //! Work-precision of the FMU (through its C API) against SUNDIALS CVODE on the same right-hand
 //! side: Fig. 11 turn and straight running from rest, 60 s, communication steps of 10 ms and
-//! 1 ms, tolerances 1e-4 ... 1e-9 (CVODE 1e-3 ... 1e-10, so that every FMU point has a CVODE
+//! 1 ms, tolerances 1e-4 ... 1e-9 (CVODE 1e-3 ... 1e-11, so that every FMU point has a CVODE
 //! time at equal accuracy), absolute tolerances `rtol * ATOL_SCALE` for both. Error: the final
 //! state at 60 s against a reference (CVODE at rtol 1e-13), `max_i |y_i - ref_i| / (|ref_i| +
 //! ATOL_SCALE_i)`. Times are medians over repeated runs, the FMU and CVODE measured alternately.
@@ -22,7 +22,7 @@ use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehi
 
 const T_END: f64 = 60.0;
 const FMU_RTOLS: [f64; 6] = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9];
-const CVODE_RTOLS: [f64; 8] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10];
+const CVODE_RTOLS: [f64; 9] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11];
 const REFERENCE_RTOL: f64 = 1e-13;
 
 #[derive(Clone, Copy, Debug)]
@@ -268,6 +268,10 @@ fn print_case(
         let ratio = if p.solver == "FMU" {
             let r = |c: &[(f64, f64)]| match cvode_time_at(c, p.error) {
                 Some(t) => format!("{:.2}", t / p.secs),
+                // More accurate than CVODE's most accurate run: a lower bound.
+                None if c.first().is_some_and(|&(e, _)| p.error < e) => {
+                    format!(">{:.2}", c[0].1 / p.secs)
+                }
                 None => "-".into(),
             };
             format!("{} / {}", r(&one), r(&normal))
@@ -284,7 +288,8 @@ fn print_case(
             ratio
         );
     }
-    println!("  (ratio: CVODE time interpolated at the FMU's error, ONE_STEP / NORMAL; '-': outside CVODE's range)");
+    println!("  (ratio: CVODE time interpolated at the FMU's error, ONE_STEP / NORMAL; '>': the FMU is more accurate");
+    println!("   than CVODE's most accurate run, whose time it is; '-': less accurate than CVODE's loosest)");
     if !*first {
         json.push(',');
     }
