@@ -247,7 +247,6 @@ fn trajectory(case: &Case) -> Vec<State> {
 // ---------------------------------------------------------------------------------------------
 // The FMU through its C API
 
-
 struct Fmu {
     import: Fmi2Import,
 }

@@ -53,11 +53,8 @@ fn is_counts(w: &str) -> bool {
 
 #[test]
 fn the_committed_benchmark_counts_and_errors_are_what_the_code_produces() {
-    let doc = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/docs/benchmarks.md"
-    ))
-    .unwrap();
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/benchmarks.md"))
+        .unwrap();
     let block = doc
         .split(BEGIN)
         .nth(1)
@@ -93,7 +90,10 @@ fn the_committed_benchmark_counts_and_errors_are_what_the_code_produces() {
                 .fold(0.0, f64::max);
             let got = (format!("{err:.1e}"), counts(&stats));
             if (got.0.as_str(), got.1.as_str()) != (w[3], w[4]) {
-                mismatches.push(format!("{case} {h} {rtol:e}: doc {} {}, now {got:?}", w[3], w[4]));
+                mismatches.push(format!(
+                    "{case} {h} {rtol:e}: doc {} {}, now {got:?}",
+                    w[3], w[4]
+                ));
             }
             checked += 1;
         } else if section2 && w.len() > 4 && matches!(w[0], "fig11" | "straight") && w[2] == "ms" {
@@ -114,7 +114,10 @@ fn the_committed_benchmark_counts_and_errors_are_what_the_code_produces() {
             checked += 1;
         }
     }
-    assert!(checked >= 12, "only {checked} figures found in the generated block");
+    assert!(
+        checked >= 12,
+        "only {checked} figures found in the generated block"
+    );
     assert!(
         mismatches.is_empty(),
         "docs/benchmarks.md is stale (run scripts/bench):\n{}",

@@ -23,7 +23,12 @@ pub(super) fn callgrind_child(fmu_path: &PathBuf, case: &str, h: f64, direct: bo
 
 /// Instructions executed inside fmi2DoStep (and what it calls) for one run, or inside
 /// `run_direct` (`direct`), or why not.
-pub(super) fn callgrind(fmu_path: &PathBuf, case: &str, h: f64, direct: bool) -> Result<(u64, u64), String> {
+pub(super) fn callgrind(
+    fmu_path: &PathBuf,
+    case: &str,
+    h: f64,
+    direct: bool,
+) -> Result<(u64, u64), String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let out = std::env::temp_dir().join(format!(
         "tvfmu-callgrind-{}-{case}-{}-{direct}.out",
@@ -64,4 +69,3 @@ pub(super) fn callgrind(fmu_path: &PathBuf, case: &str, h: f64, direct: bool) ->
     let steps = (60.0 / h).round() as u64;
     Ok((total, steps))
 }
-

@@ -17,7 +17,8 @@ pub(super) fn per_call_costs(fmu: &Fmu, refs: &Refs) -> [(f64, f64, f64); 4] {
     let mut inst = fmu.instantiate();
     inst.setup_experiment(None, 0.0, None).unwrap();
     inst.enter_initialization_mode().unwrap();
-    inst.set_real(&[refs.u, refs.rtol], &[case.vn, RTOL]).unwrap();
+    inst.set_real(&[refs.u, refs.rtol], &[case.vn, RTOL])
+        .unwrap();
     let inputs = [case.omega.0, case.omega.1];
     inst.set_real(&refs.inputs, &inputs).unwrap();
     inst.exit_initialization_mode().unwrap();

@@ -37,4 +37,3 @@ pub(super) fn rhs_ns_fixed(n_sections: u32, n: usize, reps: usize) -> f64 {
     }) / n as f64
         * 1e9
 }
-

@@ -282,8 +282,15 @@ impl<const N: usize> Rosenbrock<N> {
         // With a pose, every step evaluates f at its end anyway: it is the next step's f0.
         let mut f = None;
         while t < t_end {
-            let step =
-                self.propose(sys, t, &yl, f.as_ref(), Limit::Land(t_end), false, &mut budget)?;
+            let step = self.propose(
+                sys,
+                t,
+                &yl,
+                f.as_ref(),
+                Limit::Land(t_end),
+                false,
+                &mut budget,
+            )?;
             self.accept(&step);
             t = step.t_new;
             yl = step.y_new;

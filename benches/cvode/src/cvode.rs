@@ -45,7 +45,8 @@ unsafe extern "C" fn rhs(t: f64, y: N_Vector, ydot: N_Vector, user: *mut c_void)
     let ys = std::slice::from_raw_parts(N_VGetArrayPointer(y), N_STATES);
     let mut d = State::zeros();
     veh.rhs(t, &State::from_column_slice(ys), &mut d);
-    std::slice::from_raw_parts_mut(N_VGetArrayPointer(ydot), N_STATES).copy_from_slice(d.as_slice());
+    std::slice::from_raw_parts_mut(N_VGetArrayPointer(ydot), N_STATES)
+        .copy_from_slice(d.as_slice());
     0
 }
 
@@ -68,7 +69,10 @@ pub fn run(
 ) -> (State, Counters) {
     unsafe {
         let mut ctx: SUNContext = ptr::null_mut();
-        check("SUNContext_Create", SUNContext_Create(SUN_COMM_NULL, &mut ctx));
+        check(
+            "SUNContext_Create",
+            SUNContext_Create(SUN_COMM_NULL, &mut ctx),
+        );
         let y = N_VNew_Serial(N_STATES as i64, ctx);
         let atol = N_VNew_Serial(N_STATES as i64, ctx);
         let out = N_VNew_Serial(N_STATES as i64, ctx);
@@ -81,7 +85,10 @@ pub fn run(
         let mut mem = CVodeCreate(CV_BDF, ctx);
         assert!(!mem.is_null(), "CVodeCreate");
         check("CVodeInit", CVodeInit(mem, Some(rhs), 0.0, y));
-        check("CVodeSetUserData", CVodeSetUserData(mem, veh as *const Vehicle as *mut c_void));
+        check(
+            "CVodeSetUserData",
+            CVodeSetUserData(mem, veh as *const Vehicle as *mut c_void),
+        );
         check("CVodeSVtolerances", CVodeSVtolerances(mem, rtol, atol));
         let a = SUNDenseMatrix(N_STATES as i64, N_STATES as i64, ctx);
         let ls = SUNLinSol_Dense(y, a, ctx);

@@ -58,7 +58,8 @@ impl Fmu {
         let n = case.steps(h);
         let start = Instant::now();
         inst.setup_experiment(None, 0.0, None).unwrap();
-        inst.set_real(&[self.u, self.rtol], &[case.u0, rtol]).unwrap();
+        inst.set_real(&[self.u, self.rtol], &[case.u0, rtol])
+            .unwrap();
         inst.enter_initialization_mode().unwrap();
         inst.set_real(&self.inputs, &[case.omega.0, case.omega.1])
             .unwrap();

@@ -106,10 +106,7 @@ fn stats_counts(s: &Stats) -> String {
 }
 
 fn cvode_counts(c: &Counters) -> String {
-    format!(
-        "{}/{}/{}/{}/{}",
-        c.steps, c.err_fails, c.rhs, c.jac, c.lu
-    )
+    format!("{}/{}/{}/{}/{}", c.steps, c.err_fails, c.rhs, c.jac, c.lu)
 }
 
 /// Seconds of CVODE time at error `e`, interpolated log-log on CVODE's curve; `None` outside it.
@@ -146,7 +143,12 @@ fn args() -> Args {
             "--quick" => a.reps = 3,
             "--fmu" => a.fmu = it.next().expect("--fmu FILE").into(),
             "--profile" => a.profile = it.next(),
-            "--profile-h" => a.profile_h = it.next().and_then(|h| h.parse().ok()).expect("--profile-h SECONDS"),
+            "--profile-h" => {
+                a.profile_h = it
+                    .next()
+                    .and_then(|h| h.parse().ok())
+                    .expect("--profile-h SECONDS")
+            }
             "--json" => a.json = Some(it.next().expect("--json FILE").into()),
             "-h" | "--help" => {
                 println!("usage: cvode-peer [--quick] [--fmu FILE] [--json FILE]");
@@ -167,7 +169,11 @@ fn main() {
     let mut sink = [0.0; N_STATES];
     if let Some(case) = args.profile {
         // One FMU run, for callgrind (see scripts/bench).
-        let case = if case == "straight" { Case::straight() } else { Case::fig11() };
+        let case = if case == "straight" {
+            Case::straight()
+        } else {
+            Case::fig11()
+        };
         fmu.run(&case, 1e-6, args.profile_h, &mut sink);
         return;
     }
@@ -175,11 +181,22 @@ fn main() {
     println!("Work-precision, 60 s: the FMU through its C API (DoStep + GetReal of the 6 states per point) against");
     println!("SUNDIALS CVODE (BDF, dense LU, DQ Jacobian; built Release -O3 from sundials-sys) on the same rhs.");
     println!("error = max_i |y_i - ref_i| / (|ref_i| + ATOL_SCALE_i) at 60 s; ref = CVODE rtol {REFERENCE_RTOL:e}.");
-    println!("counts: steps/rejected(err-test fails)/rhs/Jacobians/LU;  time: median of {} runs", args.reps);
+    println!(
+        "counts: steps/rejected(err-test fails)/rhs/Jacobians/LU;  time: median of {} runs",
+        args.reps
+    );
     let mut first = true;
     for case in [Case::fig11(), Case::straight()] {
         let veh = case.vehicle();
-        let (reference, _) = cvode::run(&veh, &case.y0(), REFERENCE_RTOL, T_END, 1, Driver::Normal, &mut sink);
+        let (reference, _) = cvode::run(
+            &veh,
+            &case.y0(),
+            REFERENCE_RTOL,
+            T_END,
+            1,
+            Driver::Normal,
+            &mut sink,
+        );
         let (check, _) = fmu::direct(&case, 1e-12, 0.01);
         let ref_gap = error(&check, &reference);
         for h in [0.01, 0.001] {
@@ -201,7 +218,11 @@ fn main() {
                     rtol,
                     secs: median(times),
                     error: error(&y, &reference),
-                    counts: if verified { stats_counts(&stats) } else { "unverified".into() },
+                    counts: if verified {
+                        stats_counts(&stats)
+                    } else {
+                        "unverified".into()
+                    },
                 });
             }
             for driver in [Driver::OneStep, Driver::Normal] {
@@ -223,7 +244,9 @@ fn main() {
                     });
                 }
             }
-            print_case(&case, h, &reference, ref_gap, &points, &mut json, &mut first);
+            print_case(
+                &case, h, &reference, ref_gap, &points, &mut json, &mut first,
+            );
         }
     }
     json.push_str("]}\n");
@@ -249,7 +272,10 @@ fn print_case(
         case.u0
     );
     let r: Vec<String> = reference.iter().map(|x| format!("{x:e}")).collect();
-    println!("  reference final state [X, Y, psi, u, v, r]: [{}]", r.join(", "));
+    println!(
+        "  reference final state [X, Y, psi, u, v, r]: [{}]",
+        r.join(", ")
+    );
     println!(
         "  {:<20} {:>7} {:>10} {:>9}  {:<26} {:>22}",
         "solver", "rtol", "time", "error", "counts", "CVODE/FMU at equal error"
