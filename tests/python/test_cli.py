@@ -121,8 +121,8 @@ def test_a_step_the_fmu_discards_raises_its_message_and_the_next_run_is_clean(ow
     from tvfmu.fmu import FMUError
 
     own_slave.reset(start={"u": 3.0}, inputs=(10.0, 5.0))
-    with pytest.raises(FMUError, match=r"fmi2DoStep.*Discard: fmi2DoStep: step from 0.0 by 100000.0"):
-        own_slave.do_step(1e5)
+    with pytest.raises(FMUError, match=r"fmi2DoStep.*Discard: fmi2DoStep: step from 0.0 by 10000000.0"):
+        own_slave.do_step(1e7)  # beyond the work bound even where the pose sets the step
     own_slave.reset(start={"u": 3.0}, inputs=(10.0, 5.0))
     own_slave.do_step(0.01)
     assert own_slave.read()[3] == pytest.approx(3.0, rel=0.05)
