@@ -1,4 +1,5 @@
-//! Merritt/Steeds/Wormell track-ground model (paper eqs. 1-10, SPEC section 2).
+//! Merritt/Steeds/Wormell track-ground model (paper eqs. 1-10; docs/model.md, "Track-ground
+//! forces").
 //!
 //! Loading is uniform, so every force is proportional to `mu * Fz`: this module returns the
 //! force coefficients per unit of `mu * Fz` (they depend on the kinematics alone), which is what
@@ -24,23 +25,39 @@ pub struct Sliding {
     pub r: f64,
 }
 
-/// `N` equal sections at `x_i = -L + (i + 1/2) 2L/N`, each with `Fz / N` (eqs. 3-10).
+/// `N` equal sections at `x_i = -L + (i + 1/2) 2L/N`, each with `Fz / N` (eqs. 3-10). Evaluated
+/// on velocities scaled like [`continuous`] (bit for bit the unscaled sums wherever those
+/// neither under- nor overflow).
 pub fn sections(k: Sliding, half_length: f64, n: u32, eps: f64) -> ForceCoefficients {
+    let e = velocity_exponent(k, half_length, eps);
+    let (u, v, r) = (ldexp(k.u_s, -e), ldexp(k.v, -e), ldexp(k.r, -e));
+    let a_eps = ldexp(eps, -e);
     let n_f = n as f64;
     let dx = 2.0 * half_length / n_f;
-    let eps2 = k.u_s * k.u_s + eps * eps;
+    let eps2 = u * u + a_eps * a_eps;
     let (mut sx, mut sy, mut sm) = (0.0, 0.0, 0.0);
+    // 1 / |V_s| in m/s of elements sliding below the scale's resolution (eps2 + s^2 underflows:
+    // only where eps is some 1e-150 of the largest velocity).
+    let mut sx_unscaled = 0.0;
     for i in 0..n {
         let x = -half_length + (i as f64 + 0.5) * dx;
-        let s = k.v + x * k.r;
+        let s = v + x * r;
         // Coulomb: the element force opposes its sliding velocity (eqs. 3-7).
-        let inv = 1.0 / (eps2 + s * s).sqrt();
+        let d = eps2 + s * s;
+        // inv = 1 / |V_s| and g = s / |V_s|.
+        let (inv, g) = if d >= f64::MIN_POSITIVE {
+            let inv = 1.0 / d.sqrt();
+            (inv, s * inv)
+        } else {
+            sx_unscaled += 1.0 / k.u_s.hypot(eps).hypot(ldexp(s, e));
+            (0.0, s / u.hypot(a_eps).hypot(s))
+        };
         sx += inv;
-        sy += s * inv;
-        sm += x * s * inv;
+        sy += g;
+        sm += x * g;
     }
     ForceCoefficients {
-        x: -k.u_s * sx / n_f,
+        x: -k.u_s * (ldexp(sx, -e) + sx_unscaled) / n_f,
         y: -sy / n_f,
         m: -sm / n_f,
     }
@@ -58,87 +75,192 @@ fn asinh(d: f64) -> f64 {
     y.copysign(d)
 }
 
-/// Gauss-Legendre 8-point nodes (positive half, on [-1, 1]) and weights.
-const GL8: [(f64, f64); 4] = [
-    (0.183_434_642_495_649_8, 0.362_683_783_378_362),
-    (0.525_532_409_916_329, 0.313_706_645_877_887_3),
-    (0.796_666_477_413_626_7, 0.222_381_034_453_374_5),
-    (0.960_289_856_497_536_3, 0.101_228_536_290_376_3),
+/// Gauss-Legendre 12-point nodes (positive half, on [-1, 1]) and weights.
+const GL12: [(f64, f64); 6] = [
+    (0.125_233_408_511_468_9, 0.249_147_045_813_402_77),
+    (0.367_831_498_998_180_2, 0.233_492_536_538_354_8),
+    (0.587_317_954_286_617_5, 0.203_167_426_723_065_92),
+    (0.769_902_674_194_304_7, 0.160_078_328_543_346_22),
+    (0.904_117_256_370_474_9, 0.106_939_325_995_318_43),
+    (0.981_560_634_246_719_2, 0.047_175_336_386_511_83),
 ];
 
 /// Below this `|r L| / sqrt(A^2 + v^2)` the moment integrand is smooth on the track's scale and
-/// 8-point Gauss-Legendre is exact to round-off; above it the closed form has no cancellation.
-const MOMENT_QUADRATURE_LIMIT: f64 = 0.25;
+/// 12-point Gauss-Legendre is exact to round-off (measured: within 3e-15 of a 40-digit
+/// reference up to 0.35, where 8 points give 1e-9); above it the closed form loses at most a
+/// factor of about 30 to cancellation (within 7e-15 at 0.35).
+const MOMENT_QUADRATURE_LIMIT: f64 = 0.35;
 
-/// The continuous limit `N -> infinity` in closed form (SPEC section 2), rearranged so that no
-/// term cancels as `r -> 0` or `u_s -> 0`. Against `N = 2e6` sections the coefficients agree to
-/// about 1e-12 (the remaining difference is the sections' own error); see the tests.
+/// `x 2^n`, exact unless the result is subnormal; `n` may lie outside the exponent range.
+fn ldexp(x: f64, n: i32) -> f64 {
+    // 2^k for k in [-1022, 1023], built from its exponent bits.
+    let pow2 = |k: i32| f64::from_bits(((k + 1023) as u64) << 52);
+    let n = n.clamp(-2044, 2046);
+    if (-1022..=1023).contains(&n) {
+        x * pow2(n)
+    } else {
+        x * pow2(n / 2) * pow2(n - n / 2)
+    }
+}
+
+/// `floor(log2 |x|)` for a normal `x`; -1023 for zero and subnormals (only compared, as a scale).
+fn exponent(x: f64) -> i32 {
+    ((x.to_bits() >> 52) & 0x7ff) as i32 - 1023
+}
+
+/// The exponent `e` of the velocity unit `2^e` that brings the largest of `|u_s|, eps, |v|,
+/// |r| L` into [1/2, 2) (`eps > 0`, `L > 0` normal).
+fn velocity_exponent(k: Sliding, half_length: f64, eps: f64) -> i32 {
+    let big = exponent(k.u_s.abs().max(eps).max(k.v.abs()));
+    if k.r == 0.0 {
+        big
+    } else {
+        // |r| L < 2^(e_r + e_l + 2).
+        big.max(exponent(k.r) + exponent(half_length) + 1)
+    }
+}
+
+/// The continuous limit `N -> infinity` in closed form (docs/model.md), for every finite
+/// `u_s, v, r` and `eps > 0`.
+///
+/// `x` and `y` and `m / L` are homogeneous of degree 0 in the velocities `(u_s, eps, v, r L)`,
+/// so they are evaluated on the velocities scaled by a power of two (exact) that brings the
+/// largest into [1/2, 2): no square under- or overflows and `r L` is never formed out of range.
+/// The closed form is rearranged so that no term cancels as `r -> 0`, `u_s -> 0` or where the
+/// sliding reverses at a track end, and where the moment is linear in `r` (small `r L`) `r` is
+/// factored out, so a subnormal yaw rate keeps its digits. Against a 40-digit reference the
+/// coefficients agree to about 2e-15; see the tests.
 pub fn continuous(k: Sliding, half_length: f64, eps: f64) -> ForceCoefficients {
     let l = half_length;
-    let a2 = k.u_s * k.u_s + eps * eps;
-    let (v, r) = (k.v, k.r);
-    let h = r * l;
-    let (s1, s0) = (v + h, v - h);
+    let e = velocity_exponent(k, l, eps);
+    // Scaled velocities (the unit is 2^e m/s) and the track's half-length as 1.
+    let (u, v) = (ldexp(k.u_s, -e), ldexp(k.v, -e));
+    let h = ldexp(k.r, -e) * l;
+    let a_eps = ldexp(eps, -e);
+    let a2 = u * u + a_eps * a_eps;
+    let a = a2.sqrt();
+    let (mut s1, mut s0) = (v + h, v - h);
+    if s1.abs().min(s0.abs()) < 0.5 * h.abs() {
+        // The sliding reverses near a track end: v -+ h is exact there (Sterbenz), so add the
+        // rounding error of h = r L to keep s1, s0 correct to the last bit.
+        let h_err = ldexp(k.r, -e).mul_add(l, -h);
+        (s1, s0) = (s1 + h_err, s0 - h_err);
+    }
     let big_s1 = (a2 + s1 * s1).sqrt();
     let big_s0 = (a2 + s0 * s0).sqrt();
+    // Both ends slide the same way (decided by signs: s1 s0 may underflow).
+    let same_sign = (s1 > 0.0 && s0 > 0.0) || (s1 < 0.0 && s0 < 0.0);
 
-    // Fy: (S1 - S0) / r = 4 L v / (S1 + S0), exact.
+    // Fy: (S1 - S0) / h = 4 v / (S1 + S0), exact.
     let y = -2.0 * v / (big_s1 + big_s0);
 
-    // Fx: [asinh(s/A)] / r = asinh(D) / r with D = (s1 S0 - s0 S1) / A^2 (asinh difference
-    // identity). q = D / r is formed without cancellation in each sign case.
-    let q = if s1 * s0 > 0.0 {
-        4.0 * l * v / (s1 * big_s0 + s0 * big_s1)
-    } else if r != 0.0 {
-        (s1 * big_s0 - s0 * big_s1) / (a2 * r)
+    // Fx = -(u_s / 2) p with p = integral of 1 / S over the track = delta / h, delta the
+    // asinh difference [asinh(s / A)]_{s0}^{s1} = asinh(D), D = (s1 S0 - s0 S1) / A^2.
+    let (delta, p) = if same_sign || h.abs() <= a {
+        // q = D / h without dividing by h: conjugate (same sign) or factored (reversal, h <= A,
+        // cancellation at most a factor 5).
+        let q = if same_sign && v.abs() >= 1e-150 {
+            4.0 * v / (s1 * big_s0 + s0 * big_s1)
+        } else if same_sign {
+            // v and h tiny (A dominates): the conjugate's products would be subnormal; with
+            // s1 S0 + s0 S1 = v ((S0 + S1)^2 - 4 h^2) / (S0 + S1), v cancels.
+            let t = big_s0 + big_s1;
+            4.0 * t / (t * t - 4.0 * h * h)
+        } else {
+            let t = big_s0 + big_s1;
+            (t * t - 4.0 * v * v) / (t * a2)
+        };
+        let d = q * h;
+        let asinh_d = asinh(d);
+        (asinh_d, if d == 0.0 { q } else { q * (asinh_d / d) })
     } else {
-        2.0 * l / a2.sqrt()
+        // The sliding reverses on the track and h is the largest velocity: s1 S0 and -s0 S1
+        // add, and dividing by h costs nothing.
+        let delta = asinh_sum(s1.abs(), s0.abs(), big_s1, big_s0, a2, k.u_s.hypot(eps), e);
+        let delta = delta.copysign(h);
+        (delta, delta / h)
     };
-    let d = q * r;
-    let asinh_d = asinh(d);
-    let asinh_d_over_r = if d == 0.0 { q } else { q * (asinh_d / d) };
-    let x = -k.u_s * asinh_d_over_r / (2.0 * l);
+    let x = -k.u_s * ldexp(0.5 * p, -e);
 
-    // Mz = -(mu w) integral of x s / S over the track.
+    // Mz = -(mu w) integral of x s / S over the track: m = -(L / 2) integral_{-1}^{1} t g dt,
+    // g(s) = s / S, s = v + t h.
     let big_sv = (a2 + v * v).sqrt();
     let m = if h.abs() <= MOMENT_QUADRATURE_LIMIT * big_sv {
-        -moment_integral_gl8(v, r, l, a2) / (2.0 * l)
-    } else if s1 * s0 > 0.0 {
+        // Here m is r times a smooth function: m = r L (L 2^-e) (-1/2) (integral / h), r last.
+        k.r * (-0.5 * moment_quadrature_over_h(v, h, a2) * l * ldexp(l, -e))
+    } else if same_sign {
         // Both ends slide the same way: with g = s/S = sign(s) (1 - A^2 / (S (S + |s|))) the
         // unit part integrates to zero exactly, leaving (for s > 0; odd in (v, r))
         // A^2 [ asinh(s/A) / 2 + (v - s/2) / (S + s) ]_{s0}^{s1}.
         let sg = v.signum();
         let (v, s1, s0) = (sg * v, sg * s1, sg * s0);
         let t = |s: f64, big_s: f64| (v - 0.5 * s) / (big_s + s);
-        let b = 0.5 * sg * asinh_d + t(s1, big_s1) - t(s0, big_s0);
-        sg * a2 * b / (2.0 * l * r * r)
+        let b = 0.5 * sg * delta + t(s1, big_s1) - t(s0, big_s0);
+        l * sg * a2 * b / (2.0 * h * h)
     } else {
-        // The sliding direction reverses on the track: [ (s S - A^2 asinh(s/A)) / 2 - v S ] / r^2
-        // has no cancellation here (|v| <= |r| L); the S difference is exact.
-        let d_big_s = 4.0 * l * r * v / (big_s1 + big_s0);
-        let bracket = 0.5 * (s1 * big_s1 - s0 * big_s0) - 0.5 * a2 * asinh_d - v * d_big_s;
-        -bracket / (2.0 * l * r * r)
+        // The sliding reverses on the track (|v| <= |h|; odd in h, so take h > 0: s1 > 0 >= s0).
+        // With g = sign(s) (1 - A^2 / (S (S + |s|))), integral_{s0}^{s1} (s - v) g ds is
+        // -s1 s0 - A^2 [asinh(s/A)/2 + (v - s/2)/(S + s)] taken over both signs: every term
+        // but the asinh one is >= 0, so nothing cancels, not even where s0 -> 0 (the sliding
+        // reverses at a track end).
+        let (s1, s0, big_s1, big_s0) = if h < 0.0 {
+            (s0, s1, big_s0, big_s1)
+        } else {
+            (s1, s0, big_s1, big_s0)
+        };
+        let delta = delta.abs();
+        let a2_part = 0.5 * delta + 0.5 * s0 / (big_s1 + s1) - 0.5 * s1 / (big_s0 - s0);
+        let integral = -s1 * s0 - a2 * a2_part;
+        let m_for_positive_h = -l * integral / (2.0 * h * h);
+        if h < 0.0 {
+            -m_for_positive_h
+        } else {
+            m_for_positive_h
+        }
     };
     ForceCoefficients { x, y, m }
 }
 
-/// `integral_{-L}^{L} x g(v + x r) dx` with `g(s) = s / sqrt(A^2 + s^2)`, by 8-point
-/// Gauss-Legendre on the odd part; `g(a) - g(b)` is formed without cancellation.
-fn moment_integral_gl8(v: f64, r: f64, l: f64, a2: f64) -> f64 {
-    let mut sum = 0.0;
-    for &(t, w) in &GL8 {
-        let x = l * t;
-        let (a, b) = (v + x * r, v - x * r);
-        let (sa, sb) = ((a2 + a * a).sqrt(), (a2 + b * b).sqrt());
-        let num = if a * b > 0.0 {
-            // a Sb - b Sa = A^2 (a^2 - b^2) / (a Sb + b Sa), a^2 - b^2 = 4 x r v.
-            a2 * 4.0 * x * r * v / (a * sb + b * sa)
-        } else {
-            a * sb - b * sa
-        };
-        sum += w * x * num / (sa * sb);
+/// `asinh(s1 / A) + asinh(s0 / A)` for `s1, s0 >= 0` (scaled velocities, `A^2 = a2`), given the
+/// unscaled `A` and the scale exponent `e`: one asinh of the sum identity while `1 / A^2` is
+/// finite, else each term alone, by logarithms where `s / A` would overflow.
+fn asinh_sum(s1: f64, s0: f64, big_s1: f64, big_s0: f64, a2: f64, a_unscaled: f64, e: i32) -> f64 {
+    if a2 > 1e-300 {
+        return asinh((s1 * big_s0 + s0 * big_s1) / a2);
     }
-    l * sum
+    // ln A of the scaled A, from the unscaled one (always normal: A >= eps).
+    let ln_a = a_unscaled.ln() - e as f64 * std::f64::consts::LN_2;
+    let a = ldexp(a_unscaled, -e);
+    let term = |s: f64| {
+        if s == 0.0 {
+            0.0
+        } else if s > 1e150 * a {
+            // asinh(z) = ln(2 z) to round-off for z > 1e150.
+            std::f64::consts::LN_2 + s.ln() - ln_a
+        } else {
+            asinh(s / a)
+        }
+    };
+    term(s1) + term(s0)
+}
+
+/// `(1 / h) integral_{-1}^{1} t g(v + t h) dt` with `g(s) = s / sqrt(A^2 + s^2)`, by 12-point
+/// Gauss-Legendre on the odd part; `(g(a) - g(b)) / h` is formed without cancellation and
+/// without dividing by `h` (which may be subnormal or zero).
+fn moment_quadrature_over_h(v: f64, h: f64, a2: f64) -> f64 {
+    let mut sum = 0.0;
+    for &(t, w) in &GL12 {
+        let (a, b) = (v + t * h, v - t * h);
+        let (sa, sb) = ((a2 + a * a).sqrt(), (a2 + b * b).sqrt());
+        // (a Sb - b Sa) (a Sb + b Sa) = A^2 (a^2 - b^2) = 4 A^2 t h v and
+        // a Sb + b Sa = v ((Sa + Sb)^2 - 4 t^2 h^2) / (Sa + Sb), so v cancels exactly and
+        // (a Sb - b Sa) / h = 4 t A^2 (Sa + Sb) / ((Sa + Sb)^2 - 4 t^2 h^2): with
+        // |t h| <= 0.35 sqrt(A^2 + v^2) the denominator keeps 7/8 of its first term.
+        let (s, th) = (sa + sb, t * h);
+        let num = 4.0 * t * a2 * s / (s * s - 4.0 * th * th);
+        sum += w * t * num / (sa * sb);
+    }
+    sum
 }
 
 /// Either model, by section count (`0` = continuous limit).
@@ -157,23 +279,54 @@ mod tests {
     const L: f64 = 1.31;
     const EPS: f64 = 1e-3;
 
-    /// `(u_s, v, r, [x, y, m])` from a 40-digit adaptive quadrature of eqs. 8-10 over a
-    /// continuously loaded track (mpmath `quad`, split at the sliding-reversal point), L = 1.31 m,
-    /// eps = 1e-3 m/s. Chosen where the paper's closed form cancels: r -> 0, u_s = 0, v >> r L.
+    /// `(u_s, v, r, [x, y, m])` at L = 1.31 m, eps = 1e-3 m/s, made by
+    /// tests/reference/continuous_limit.py (mpmath): the paper's closed form at 2000 digits,
+    /// checked against tanh-sinh quadrature of eqs. 8-10 to 40 digits, printed as the nearest
+    /// f64. Chosen where a closed form cancels or over/underflows: r -> 0, u_s = 0, v >> r L,
+    /// subnormal and signed-zero kinematics, squares out of range, the sliding reversing at a
+    /// track end, and either side of the moment's quadrature limit.
     #[rustfmt::skip]
-    #[allow(clippy::excessive_precision)] // the digits as the quadrature printed them
-    const REFERENCE: [(f64, f64, f64, [f64; 3]); 10] = [
-        (0.0, 0.0, 1e-6, [0.0, 0.0, -5.7203303883368308e-4]),
-        (0.0, 0.0, -2.8, [0.0, 0.0, 6.5499959103106784e-1]),
-        (0.01, 0.0, 1e-9, [-9.9503719020998632e-1, 0.0, -5.6919444070645122e-8]),
-        (-0.2, 0.4, 0.3, [5.2192980115795194e-1, -7.8588745575885442e-1, -1.5039196481831141e-1]),
-        (0.0, -7.4, 2.37, [0.0, 9.9999998891864574e-1, -4.2152420364557503e-9]),
-        (0.5, 1e-7, -1e-3, [-9.9999685594971163e-1, -1.9999891356884856e-7, 1.1440620225635607e-3]),
-        (1e-4, -0.003, 0.02, [-1.5067614155754347e-2, 1.1441855653683142e-1, -6.4310211620369032e-1]),
-        (2.0, 3.0, -0.5, [-5.5796968933124554e-1, -8.2776141377851972e-1, 2.5008820812251354e-2]),
-        (0.0, 0.4, 0.3, [0.0, -9.9991038512074786e-1, -1.094730940483909e-4]),
-        (-1e-3, 0.0057, 0.0012, [1.741199575221465e-1, -9.6841880725942729e-1, -7.3567065621166997e-3]),
+    #[allow(clippy::excessive_precision)] // the digits as the reference printed them
+    const REFERENCE: [(f64, f64, f64, [f64; 3]); 26] = [
+        (0.0, 0.0, 1e-6, [0.0, 0.0, -0.0005720330388336831]),
+        (0.0, 0.0, -2.8, [0.0, 0.0, 0.6549995910310679]),
+        (0.01, 0.0, 1e-9, [-0.9950371902099863, 0.0, -5.6919444070645126e-8]),
+        (-0.2, 0.4, 0.3, [0.521929801157952, -0.7858874557588544, -0.1503919648183114]),
+        (0.0, -7.4, 2.37, [0.0, 0.9999999889186457, -4.215242036455751e-9]),
+        (0.5, 1e-7, -0.001, [-0.9999968559497117, -1.9999891356884855e-7, 0.0011440620225635608]),
+        (0.0001, -0.003, 0.02, [-0.015067614155754347, 0.11441855653683142, -0.6431021162036904]),
+        (2.0, 3.0, -0.5, [-0.5579696893312456, -0.8277614137785198, 0.025008820812251358]),
+        (0.0, 0.4, 0.3, [0.0, -0.9999103851207478, -0.00010947309404839056]),
+        (-0.001, 0.0057, 0.0012, [0.17411995752214648, -0.9684188072594273, -0.007356706562116699]),
+        (0.0, 0.0, 1e-318, [0.0, 0.0, -5.7203262e-316]),
+        (0.0001, 3e-320, -4e-319, [-0.09950371902099892, -2.9850784e-317, 2.27678053e-316]),
+        (-0.0, -0.0, -0.0, [0.0, 0.0, 0.0]),
+        (0.0, -0.0, 5e-324, [0.0, 0.0, -2.826e-321]),
+        (5e-324, 0.0, 0.0, [-4.94e-321, 0.0, 0.0]),
+        (-3e-310, 0.0, 0.001, [2.4836644286534875e-307, 0.0, -0.41008566103103966]),
+        (2.0, 1e-310, 1e-309, [-0.9999998750000234, -4.9999993750003e-311, -2.86016630914593e-310]),
+        (1e-200, -1e-170, 1e-160, [-1e-197, 1e-167, -5.720333333333334e-158]),
+        (0.0, 1e-300, -1e-300, [0.0, -1e-297, 5.720333333333334e-298]),
+        (1e200, -3e199, 2e199, [-0.9503387046107822, 0.27935247524923296, -0.09941910218940207]),
+        (-3e170, 1e175, -2e175, [0.00013731195165405917, -0.3816793892836892, 0.5595801516994989]),
+        (1e140, -1e300, 1e300, [-2.816334307871165e-158, 0.7633587786259541, -0.27332061068702296]),
+        (0.0, -1e300, -1.5e308, [0.0, 5.089058524173028e-9, 0.655]),
+        (1.7e308, -1.7e308, 1.7e308, [-0.7173650956777142, 0.56115005882218, -0.2517696838884901]),
+        (0.0, -7.72380115657886, 5.90257690964828, [0.0, 0.9988873230442369, -0.0014567291496175457]),
+        (0.0, 0.051372353985189516, 0.009700870412697715, [0.0, -0.9997982599561772, -4.41180699592399e-5]),
     ];
+
+    /// Within 1e-14 of `want`, relative; exactly 0 where `want` is; within two units of the
+    /// smallest subnormal where `want` is subnormal (its own precision).
+    fn agrees(got: f64, want: f64) -> bool {
+        if want == 0.0 {
+            got == 0.0
+        } else if want.abs() < f64::MIN_POSITIVE {
+            (got - want).abs() <= 2.0 * f64::from_bits(1)
+        } else {
+            ((got - want) / want).abs() < 1e-14
+        }
+    }
 
     fn rel_err(got: f64, want: f64) -> f64 {
         if want == 0.0 {
@@ -184,14 +337,49 @@ mod tests {
     }
 
     #[test]
-    fn continuous_limit_matches_high_precision_quadrature_where_the_closed_form_cancels() {
+    fn continuous_limit_matches_high_precision_references_where_the_closed_form_cancels() {
         for &(u_s, v, r, want) in &REFERENCE {
             let c = continuous(Sliding { u_s, v, r }, L, EPS);
             for (got, want) in [c.x, c.y, c.m].into_iter().zip(want) {
                 assert!(
-                    rel_err(got, want) < 1e-13,
-                    "{u_s} {v} {r}: {got:e} vs {want:e}"
+                    agrees(got, want),
+                    "{u_s:e} {v:e} {r:e}: {got:e} vs {want:e}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn every_finite_sliding_state_gives_bounded_coefficients_in_both_models() {
+        // Coulomb bounds the coefficients: |x|, |y| <= 1, |m| <= L / 2 (the moment arm).
+        let mags = [
+            0.0,
+            5e-324,
+            1e-310,
+            1e-160,
+            1e-3,
+            1.0,
+            1e7,
+            1e160,
+            1e308,
+            f64::MAX,
+        ];
+        for (l, eps) in [(L, EPS), (50.0, 1e-9), (1e-3, 10.0)] {
+            for &a in &mags {
+                for &b in &mags {
+                    for &c in &mags {
+                        for (u_s, v, r) in [(a, b, c), (-a, b, -c), (a, -b, c)] {
+                            let k = Sliding { u_s, v, r };
+                            for n in [0, 3] {
+                                let f = coefficients(k, l, n, eps);
+                                let ok = f.x.abs() <= 1.0 + 1e-15
+                                    && f.y.abs() <= 1.0 + 1e-15
+                                    && f.m.abs() <= 0.5 * l * (1.0 + 1e-15);
+                                assert!(ok, "{k:?} L {l} eps {eps} N {n}: {f:?}");
+                            }
+                        }
+                    }
+                }
             }
         }
     }
