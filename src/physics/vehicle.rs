@@ -64,7 +64,7 @@ pub struct Forces {
     pub lift_off: bool,
 }
 
-/// Every output of SPEC section 6 that is not a state.
+/// Every output that is not a state (docs/model.md, "Interface").
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Outputs {
     pub speed: f64,
@@ -82,6 +82,9 @@ pub struct Outputs {
 
 /// Largest turn radius reported [m]; straight running would otherwise give infinity.
 pub const MAX_TURN_RADIUS: f64 = 1e6;
+/// Largest path curvature reported [1/m] (a radius of 1 um); a pivot turn (speed 0, r not 0)
+/// would otherwise give infinity.
+pub const MAX_CURVATURE: f64 = 1e6;
 
 /// The vehicle with its parameters and current inputs: the ODE the integrator advances.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -94,7 +97,7 @@ pub struct Vehicle {
 ///
 /// With `Fy = mu (Fz_l phi_l + Fz_r phi_r)` and `Fz_l + Fz_r = W`, eq. 14 is linear in `Fz_l`:
 /// `Fz_l (1 - a) = W (1/2 + mu k phi_r)`, `a = mu k (phi_l - phi_r)`, and likewise
-/// `Fz_r (1 - a) = W (1/2 - mu k phi_l)` (SPEC section 4; the two forms keep left and right
+/// `Fz_r (1 - a) = W (1/2 - mu k phi_l)` (docs/model.md; the two forms keep left and right
 /// mirror images to the last bit). A load below zero is a lift-off: it is held at zero.
 pub fn track_loads(weight: f64, mu: f64, k: f64, phi_l: f64, phi_r: f64) -> (f64, f64, bool) {
     let a = mu * k * (phi_l - phi_r);
@@ -130,7 +133,7 @@ impl Vehicle {
         let (c, l) = (p.half_gauge(), p.half_length());
         let rs = p.sprocket_radius;
         let (om_l, om_r) = (self.inputs.omega_left, self.inputs.omega_right);
-        // Left track at y = -C: u_t = u + C r; right at y = +C: u_t = u - C r (SPEC section 2).
+        // Left track at y = -C: u_t = u + C r; right at y = +C: u_t = u - C r (docs/model.md).
         let kin_l = Sliding {
             u_s: u + c * r - rs * om_l,
             v,
@@ -195,20 +198,13 @@ impl Vehicle {
         (dy, f)
     }
 
-    /// Every output of SPEC section 6 at state `y` with the current inputs.
+    /// Every output at state `y` with the current inputs. Each is finite in every state with
+    /// finite velocities: the two ratios, `r / speed` and `speed / r`, are saturated.
     pub fn outputs(&self, y: &State) -> Outputs {
         let (psi, u, v, r) = (y[idx::PSI], y[idx::U], y[idx::V], y[idx::R]);
         let (dy, forces) = self.derivatives_and_forces(y);
         let speed = u.hypot(v);
         let (sin, cos) = psi.sin_cos();
-        let curvature = if speed > 0.0 { r / speed } else { 0.0 };
-        let turn_radius = if r.abs() * MAX_TURN_RADIUS > speed {
-            speed / r
-        } else if r < 0.0 {
-            -MAX_TURN_RADIUS
-        } else {
-            MAX_TURN_RADIUS
-        };
         Outputs {
             speed,
             sideslip: v.atan2(u),
@@ -216,11 +212,33 @@ impl Vehicle {
             longac: dy[idx::U] - v * r,
             vx: u * cos - v * sin,
             vy: u * sin + v * cos,
-            curvature,
-            turn_radius,
+            curvature: curvature(r, speed),
+            turn_radius: turn_radius(r, speed),
             sliding_power: forces.left.sliding_power + forces.right.sliding_power,
             forces,
         }
+    }
+}
+
+/// `r / speed` [1/m], saturated at +-[`MAX_CURVATURE`] (a pivot turn); 0 at rest.
+pub fn curvature(r: f64, speed: f64) -> f64 {
+    if r.abs() < MAX_CURVATURE * speed {
+        r / speed
+    } else if r == 0.0 {
+        0.0
+    } else {
+        MAX_CURVATURE.copysign(r)
+    }
+}
+
+/// `speed / r` [m], saturated at +-[`MAX_TURN_RADIUS`] (straight running, and rest).
+pub fn turn_radius(r: f64, speed: f64) -> f64 {
+    if r.abs() * MAX_TURN_RADIUS > speed {
+        speed / r
+    } else if r < 0.0 {
+        -MAX_TURN_RADIUS
+    } else {
+        MAX_TURN_RADIUS
     }
 }
 
@@ -415,6 +433,87 @@ mod tests {
         assert_eq!(o.turn_radius, MAX_TURN_RADIUS);
         let o = v.outputs(&state(5.0, 0.0, -1e-12, 0.0));
         assert_eq!(o.turn_radius, -MAX_TURN_RADIUS);
+    }
+
+    #[test]
+    fn a_pivot_turn_has_saturated_curvature_and_the_ratios_stay_finite() {
+        let v = Vehicle::new(Params::default(), Inputs::default());
+        for (u, r, want) in [
+            (0.0, 0.5, MAX_CURVATURE),
+            (0.0, -0.5, -MAX_CURVATURE),
+            (1e-310, 1e-300, MAX_CURVATURE),
+            (5e-324, -1e-300, -MAX_CURVATURE),
+            (5e-324, -5e-324, -1.0),
+            (2.0, 1.0, 0.5),
+        ] {
+            let o = v.outputs(&state(u, 0.0, r, 0.0));
+            assert_eq!(o.curvature, want, "u {u:e} r {r:e}");
+            assert!(o.turn_radius.abs() <= MAX_TURN_RADIUS && o.turn_radius * r >= 0.0);
+        }
+    }
+
+    /// Every f64 output, the forces included.
+    fn all_outputs(o: &Outputs) -> Vec<f64> {
+        let mut all = vec![
+            o.speed,
+            o.sideslip,
+            o.latac,
+            o.longac,
+            o.vx,
+            o.vy,
+            o.curvature,
+            o.turn_radius,
+            o.sliding_power,
+        ];
+        for t in [o.forces.left, o.forces.right] {
+            all.extend([
+                t.fx,
+                t.fy,
+                t.mz,
+                t.fz,
+                t.slip,
+                t.sprocket_torque,
+                t.sprocket_power,
+                t.sliding_power,
+            ]);
+        }
+        all
+    }
+
+    #[test]
+    fn every_output_is_finite_in_subnormal_zero_and_extreme_states() {
+        // Subnormals and signed zeros (a long straight drive decays r and v into them) and the
+        // largest velocities and sprocket speeds the FMU accepts (1e7, 1e5).
+        let values = [0.0, -0.0, 5e-324, -1e-310, 1e-160, 1e-3, -5.0, 1e7];
+        for n in [0, 10] {
+            let p = Params {
+                n_sections: n,
+                ..Params::default()
+            };
+            for (omega_left, omega_right) in [(0.0, 0.0), (16.7, 16.7), (5e-324, -1e5), (1e5, 3.0)]
+            {
+                let veh = Vehicle::new(
+                    p,
+                    Inputs {
+                        omega_left,
+                        omega_right,
+                    },
+                );
+                for &u in &values {
+                    for &vv in &values {
+                        for &r in &values {
+                            let y = state(u, vv, -r, 0.3);
+                            let (dy, _) = veh.derivatives_and_forces(&y);
+                            let o = veh.outputs(&y);
+                            assert!(
+                                dy.iter().chain(&all_outputs(&o)).all(|x| x.is_finite()),
+                                "N {n}, omega {omega_left:e} {omega_right:e}, state {u:e} {vv:e} {r:e}: {o:?}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
