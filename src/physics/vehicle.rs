@@ -207,7 +207,8 @@ impl Vehicle {
         let (sin, cos) = psi.sin_cos();
         Outputs {
             speed,
-            sideslip: v.atan2(u),
+            // At rest the velocity has no direction (atan2(0, -0) would say pi): 0.
+            sideslip: if speed > 0.0 { v.atan2(u) } else { 0.0 },
             latac: dy[idx::V] + u * r,
             longac: dy[idx::U] - v * r,
             vx: u * cos - v * sin,
@@ -429,6 +430,8 @@ mod tests {
             (o.speed, o.curvature, o.turn_radius),
             (0.0, 0.0, MAX_TURN_RADIUS)
         );
+        // At rest, whatever the zeros' signs, the sideslip is 0 (not atan2(0, -0) = pi).
+        assert_eq!(v.outputs(&state(-0.0, -0.0, 0.0, 0.0)).sideslip, 0.0);
         let o = v.outputs(&state(5.0, 0.0, 1e-12, 0.0));
         assert_eq!(o.turn_radius, MAX_TURN_RADIUS);
         let o = v.outputs(&state(5.0, 0.0, -1e-12, 0.0));
@@ -448,6 +451,7 @@ mod tests {
         ] {
             let o = v.outputs(&state(u, 0.0, r, 0.0));
             assert_eq!(o.curvature, want, "u {u:e} r {r:e}");
+            assert_eq!(o.sideslip, 0.0);
             assert!(o.turn_radius.abs() <= MAX_TURN_RADIUS && o.turn_radius * r >= 0.0);
         }
     }
