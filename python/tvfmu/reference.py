@@ -243,8 +243,9 @@ def outputs(t, y, omega_l, omega_r, p: Params):
         "latac": d[4] + u * r,
         "longac": d[3] - v * r,
         "VX": d[0], "VY": d[1],
-        "sideslip": np.arctan2(v, u),
-        "curvature": r / speed if speed > 0 else 0.0,
+        # As the FMU: 0 at rest; curvature and radius saturated at 1e6 (pivot turn, straight).
+        "sideslip": np.arctan2(v, u) if speed > 0 else 0.0,
+        "curvature": np.clip(r / speed, -1e6, 1e6) if speed > 0 else 1e6 * np.sign(r),
         "turnRadius": np.clip(speed / r, -1e6, 1e6) if r != 0 else 1e6,
     }
 
