@@ -7,3 +7,9 @@ pub mod fmi;
 pub mod fmus;
 pub mod integrator;
 pub mod physics;
+
+/// The C API: the FMI 2.0 Co-Simulation functions for every FMU of [`fmus::REGISTRY`].
+pub mod ffi {
+    pub use crate::fmi::ffi::Component;
+    crate::fmi::export_fmi2!(crate::fmus::REGISTRY);
+}

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use fmi_sys::fmi2 as c;
-use tracked_vehicle::fmi::ffi::*;
+use tracked_vehicle::ffi::*;
 use tracked_vehicle::fmi::fmu_state::{checksum, HEADER_LEN};
 
 /// Inputs that change over the run (so that the Jacobian reuse and step-size memory matter).

@@ -24,8 +24,8 @@ use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
+use tracked_vehicle::ffi::*;
 use tracked_vehicle::fmi::exports::FMI2_CS_EXPORTS;
-use tracked_vehicle::fmi::ffi::*;
 use tracked_vehicle::fmi::logging::Status;
 
 /// Release builds may take steps the integrator cannot finish (each ends at the work bound,

@@ -7,7 +7,7 @@ use common::*;
 use fmi_sys::fmi2 as c;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicI64, Ordering};
-use tracked_vehicle::fmi::ffi::*;
+use tracked_vehicle::ffi::*;
 use tracked_vehicle::physics::params::RANGES;
 
 struct Counting;

@@ -14,7 +14,7 @@ use std::cell::Cell;
 use std::ffi::CString;
 
 use fmi_sys::fmi2 as c;
-use tracked_vehicle::fmi::ffi::*;
+use tracked_vehicle::ffi::*;
 use tracked_vehicle::fmi::model::FmuModel;
 use tracked_vehicle::fmus::tracked_vehicle::TrackedVehicle;
 

@@ -37,14 +37,54 @@ pub const MAGIC: [u8; 8] = *b"RSFMI2ST";
 pub const FORMAT_VERSION: u32 = 1;
 pub const HEADER_LEN: usize = 28;
 
-/// A saved FMU state of an instance of `M` (what an `fmi2FMUstate` points to, type-erased).
-#[derive(Clone, Debug)]
+/// The part of an instance of `M` that an FMU state saves, kept as one value: the instance
+/// holds its live one, an `fmi2FMUstate` points to a copy (type-erased). Saving is `clone`,
+/// overwriting a saved state and restoring are `clone_from`, so a new field is saved, restored
+/// and serialized (`BodyOut`/`BodyIn`) without a fourth copy of the field list.
+#[derive(Debug)]
 pub struct Snapshot<M> {
     pub time: f64,
     pub stop_time: Option<f64>,
     pub state: State,
     pub last_step_status: Status,
     pub model: M,
+}
+
+impl<M: Clone> Clone for Snapshot<M> {
+    fn clone(&self) -> Self {
+        Snapshot {
+            model: self.model.clone(),
+            ..*self
+        }
+    }
+
+    /// Reuses what the model's old copy allocated (the hot path of a master that saves a
+    /// state every step into the same handle).
+    fn clone_from(&mut self, source: &Self) {
+        let Snapshot {
+            time,
+            stop_time,
+            state,
+            last_step_status,
+            model,
+        } = source;
+        (self.time, self.stop_time, self.state) = (*time, *stop_time, *state);
+        self.last_step_status = *last_step_status;
+        self.model.clone_from(model);
+    }
+}
+
+impl<M> Snapshot<M> {
+    /// A freshly instantiated (or reset) instance's values.
+    pub fn start(model: M) -> Self {
+        Snapshot {
+            time: 0.0,
+            stop_time: None,
+            state: State::Instantiated,
+            last_step_status: Status::Ok,
+            model,
+        }
+    }
 }
 
 /// The postcard body, written from references (no clone of the model).

@@ -9,8 +9,10 @@
 //! - [`model`]: the trait a model implements, and its variable table, from which
 //!   modelDescription.xml and the documentation are generated ([`xml`], [`pack`]).
 //!
-//! One library holds every model of [`crate::fmus::REGISTRY`]; `fmi2Instantiate` picks the
-//! model whose GUID the host passes, and the packer writes one `.fmu` per model.
+//! The layer names no model: a library hands it its models as a registry
+//! ([`registry::ModelEntry`]) through [`export_fmi2!`], which generates the exported functions;
+//! `fmi2Instantiate` picks the model whose GUID the host passes, and the packer (the `pack-fmu`
+//! binary, not this library) writes one `.fmu` per model.
 //!
 //! # Behaviour where the standard leaves a choice
 //!
@@ -52,10 +54,12 @@ pub mod guid;
 pub mod instance;
 pub mod logging;
 pub mod model;
-pub mod pack;
 pub mod registry;
 pub mod resource_location;
+pub mod testing;
 pub mod xml;
+
+pub use crate::export_fmi2;
 
 #[cfg(test)]
 mod tests;

@@ -11,6 +11,8 @@
 //! ([`super::instance`]) enforces all of that.
 
 use serde::{de::DeserializeOwned, Serialize};
+use std::borrow::Cow;
+use std::fmt;
 use std::path::PathBuf;
 
 /// `causality` of a variable (FMI 2.0, section 2.2.7).
@@ -73,8 +75,63 @@ impl Initial {
     }
 }
 
+/// Why a model refuses a value, a parameter set or a restored state. The instance turns it into
+/// the one log line of the failing call, adding the function (and, for a setter, the variable
+/// and the value).
+///
+/// Model code builds one from text (`Err("must be finite".into())`, `format!(..).into()`, or `?`
+/// on a `Result<_, String>`), or with [`ModelError::variable`] when a check of the whole set
+/// (fmi2ExitInitializationMode, a restored state) knows which variable is at fault.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ModelError {
+    /// The variable at fault, by its name in the table, if the model says.
+    pub variable: Option<&'static str>,
+    /// What is wrong, or what would be accepted ("must be in (0, 1e6]").
+    pub reason: Cow<'static, str>,
+}
+
+impl ModelError {
+    pub fn new(reason: impl Into<Cow<'static, str>>) -> Self {
+        ModelError {
+            variable: None,
+            reason: reason.into(),
+        }
+    }
+
+    /// An error about one variable of the table.
+    pub fn variable(name: &'static str, reason: impl Into<Cow<'static, str>>) -> Self {
+        ModelError {
+            variable: Some(name),
+            reason: reason.into(),
+        }
+    }
+}
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.variable {
+            Some(name) => write!(f, "{name}: {}", self.reason),
+            None => f.write_str(&self.reason),
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+impl From<String> for ModelError {
+    fn from(reason: String) -> Self {
+        ModelError::new(reason)
+    }
+}
+
+impl From<&'static str> for ModelError {
+    fn from(reason: &'static str) -> Self {
+        ModelError::new(reason)
+    }
+}
+
 /// A model-level rejection of a value (the instance layer names function, variable and value).
-pub type SetResult = Result<(), String>;
+pub type SetResult = Result<(), ModelError>;
 
 /// How the instance layer reads and writes a variable; the type of the variable follows.
 ///
@@ -231,6 +288,12 @@ pub struct StepFailure {
     pub message: String,
 }
 
+impl From<String> for StepFailure {
+    fn from(message: String) -> Self {
+        StepFailure { message }
+    }
+}
+
 /// A model behind the generic FMI 2.0 Co-Simulation layer.
 ///
 /// The layer owns the calling sequence, time, logging and value-reference dispatch; a model
@@ -262,7 +325,7 @@ pub trait FmuModel: Sized + Clone + Serialize + DeserializeOwned + 'static {
     /// `fmi2SetupExperiment`'s tolerance (if defined); the model decides how to honour it.
     fn setup_experiment(&mut self, tolerance: Option<f64>);
     /// `fmi2ExitInitializationMode`: validate the parameters and prepare to step.
-    fn exit_initialization(&mut self) -> Result<(), String>;
+    fn exit_initialization(&mut self) -> Result<(), ModelError>;
     /// Computes every calculated value from the current values.
     fn calculate(&self) -> Self::Outputs;
     /// Advances from `t` over `h > 0`. On `Err` the model must be unchanged (last good state).
@@ -277,7 +340,7 @@ pub trait FmuModel: Sized + Clone + Serialize + DeserializeOwned + 'static {
     /// passed) for what the setters and `do_step` otherwise guarantee: parameters in range,
     /// finite values, a bounded integrator work limit. `Err` names what is wrong; the restore is
     /// then refused and nothing changes.
-    fn check_restored(&self) -> Result<(), String> {
+    fn check_restored(&self) -> Result<(), ModelError> {
         Ok(())
     }
 }

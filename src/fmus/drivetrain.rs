@@ -1,8 +1,8 @@
 //! The Drivetrain FMU: the drive of [`crate::physics::drive`] behind the FMI layer.
 
 use crate::fmi::model::{
-    Access, Causality, Context, DefaultExperiment, FmuModel, Initial, StepFailure, Unit,
-    Variability, Variable,
+    Access, Causality, Context, DefaultExperiment, FmuModel, Initial, ModelError, StepFailure,
+    Unit, Variability, Variable,
 };
 use crate::integrator::Rosenbrock;
 use crate::physics::drive::{
@@ -46,9 +46,9 @@ impl Drivetrain {
         hi: f64,
         allowed: &str,
         change: impl FnOnce(&mut DriveParams, f64),
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         if !(x >= lo && x <= hi) {
-            return Err(format!("must be {allowed}"));
+            return Err(format!("must be {allowed}").into());
         }
         change(&mut self.drive.params, x);
         self.integrator.invalidate_jacobian();
@@ -59,7 +59,7 @@ impl Drivetrain {
         &mut self,
         x: f64,
         change: impl FnOnce(&mut DriveInputs, f64),
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         if !x.is_finite() {
             return Err("must be finite".into());
         }
@@ -72,7 +72,7 @@ impl Drivetrain {
         Ok(())
     }
 
-    fn set_state(&mut self, i: usize, x: f64) -> Result<(), String> {
+    fn set_state(&mut self, i: usize, x: f64) -> Result<(), ModelError> {
         self.state[i] = x;
         self.integrator.reset();
         Ok(())
@@ -120,7 +120,7 @@ impl FmuModel for Drivetrain {
         self.experiment_tolerance = tolerance;
     }
 
-    fn exit_initialization(&mut self) -> Result<(), String> {
+    fn exit_initialization(&mut self) -> Result<(), ModelError> {
         let rtol = self.effective_tolerance();
         self.integrator.set_tolerances(rtol, atol(rtol));
         self.integrator.reset();
@@ -135,7 +135,7 @@ impl FmuModel for Drivetrain {
         self.drive.outputs(&self.state)
     }
 
-    fn check_restored(&self) -> Result<(), String> {
+    fn check_restored(&self) -> Result<(), ModelError> {
         let p = &self.drive.params;
         let i = &self.drive.inputs;
         let finite = [
@@ -165,7 +165,7 @@ impl FmuModel for Drivetrain {
         {
             return Err("the experiment tolerance is not finite and > 0".into());
         }
-        self.integrator.check_restored(MAX_STEPS)
+        Ok(self.integrator.check_restored(MAX_STEPS)?)
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepFailure> {
@@ -187,7 +187,7 @@ impl FmuModel for Drivetrain {
 
 type DT = Drivetrain;
 
-type Setter = fn(&mut DT, f64) -> Result<(), String>;
+type Setter = fn(&mut DT, f64) -> Result<(), ModelError>;
 
 #[allow(clippy::too_many_arguments)]
 const fn real(

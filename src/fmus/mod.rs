@@ -5,7 +5,7 @@ pub mod tracked_vehicle;
 pub mod tracked_vehicle_torque;
 pub mod units;
 
-use crate::fmi::model::{Access, Causality, FmuModel, Initial, Variability, Variable};
+use crate::fmi::model::{Access, Causality, FmuModel, Initial, ModelError, Variability, Variable};
 use crate::fmi::registry::ModelEntry;
 use crate::physics::params::RANGES;
 
@@ -23,7 +23,7 @@ pub(crate) const fn input<M: FmuModel>(
     unit: &'static str,
     description: &'static str,
     get: fn(&M, &M::Outputs) -> f64,
-    set: fn(&mut M, f64) -> Result<(), String>,
+    set: fn(&mut M, f64) -> Result<(), ModelError>,
 ) -> Variable<M> {
     Variable {
         name,
@@ -78,7 +78,7 @@ pub(crate) const fn vehicle_parameter<M: FmuModel>(
     unit: &'static str,
     description: &'static str,
     get: fn(&M, &M::Outputs) -> f64,
-    set: fn(&mut M, f64) -> Result<(), String>,
+    set: fn(&mut M, f64) -> Result<(), ModelError>,
 ) -> Variable<M> {
     Variable {
         name,

@@ -3,8 +3,8 @@
 
 use super::{input, output, vehicle_parameter as parameter};
 use crate::fmi::model::{
-    Access, Causality, Context, DefaultExperiment, FmuModel, Initial, StepFailure, Unit,
-    Variability, Variable,
+    Access, Causality, Context, DefaultExperiment, FmuModel, Initial, ModelError, StepFailure,
+    Unit, Variability, Variable,
 };
 use crate::integrator::Rosenbrock;
 use crate::physics::vehicle::ATOL_SCALE;
@@ -33,13 +33,11 @@ pub const MAX_SPROCKET_SPEED: f64 = 1e5;
 pub const MAX_VELOCITY: f64 = 1e7;
 pub const MAX_POSE: f64 = 1e15;
 
-fn check_sprocket_speed(x: f64) -> Result<(), String> {
+fn check_sprocket_speed(x: f64) -> Result<(), ModelError> {
     if x.abs() <= MAX_SPROCKET_SPEED {
         Ok(())
     } else {
-        Err(format!(
-            "|value| must be at most {MAX_SPROCKET_SPEED:e} rad/s"
-        ))
+        Err(format!("|value| must be at most {MAX_SPROCKET_SPEED:e} rad/s").into())
     }
 }
 
@@ -101,14 +99,18 @@ impl TrackedVehicle {
     }
 
     /// Checks one parameter against model-core's rule for it, alone.
-    fn check_param(&self, params: Params, name: &str) -> Result<(), String> {
+    fn check_param(&self, params: Params, name: &str) -> Result<(), ModelError> {
         match params.validate() {
-            Err(e) if e.name == name => Err(format!("must be {}", e.allowed)),
+            Err(e) if e.name == name => Err(format!("must be {}", e.allowed).into()),
             _ => Ok(()),
         }
     }
 
-    fn set_param(&mut self, name: &str, change: impl FnOnce(&mut Params)) -> Result<(), String> {
+    fn set_param(
+        &mut self,
+        name: &str,
+        change: impl FnOnce(&mut Params),
+    ) -> Result<(), ModelError> {
         let mut p = self.params;
         change(&mut p);
         self.check_param(p, name)?;
@@ -119,7 +121,7 @@ impl TrackedVehicle {
         Ok(())
     }
 
-    fn set_sprocket_speed(&mut self, left: bool, x: f64) -> Result<(), String> {
+    fn set_sprocket_speed(&mut self, left: bool, x: f64) -> Result<(), ModelError> {
         check_sprocket_speed(x)?;
         let omega = if left {
             &mut self.inputs.omega_left
@@ -134,7 +136,7 @@ impl TrackedVehicle {
         Ok(())
     }
 
-    fn set_state(&mut self, i: usize, x: f64) -> Result<(), String> {
+    fn set_state(&mut self, i: usize, x: f64) -> Result<(), ModelError> {
         let limit = if i == idx::X || i == idx::Y || i == idx::PSI {
             MAX_POSE
         } else {
@@ -143,7 +145,8 @@ impl TrackedVehicle {
         if x.abs() > limit {
             return Err(format!(
                 "|value| must be at most {limit:e} (beyond it the forces' products overflow)"
-            ));
+            )
+            .into());
         }
         self.state[i] = x;
         self.integrator.reset();
@@ -192,7 +195,7 @@ impl FmuModel for TrackedVehicle {
         self.experiment_tolerance = tolerance;
     }
 
-    fn exit_initialization(&mut self) -> Result<(), String> {
+    fn exit_initialization(&mut self) -> Result<(), ModelError> {
         self.params.validate().map_err(|e| e.to_string())?;
         let rtol = self.effective_tolerance();
         self.integrator.set_tolerances(rtol, Self::atol(rtol));
@@ -248,23 +251,24 @@ impl FmuModel for TrackedVehicle {
         std::mem::take(&mut self.events)
     }
 
-    fn check_restored(&self) -> Result<(), String> {
+    fn check_restored(&self) -> Result<(), ModelError> {
         // The setters keep every parameter in its range and reject non-finite values; the
         // integrator never accepts a non-finite state.
         self.params.validate().map_err(|e| e.to_string())?;
         check_sprocket_speed(self.inputs.omega_left)?;
         check_sprocket_speed(self.inputs.omega_right)?;
         if !self.state.iter().all(|x| x.is_finite()) {
-            return Err("a state is not finite".to_string());
+            return Err("a state is not finite".into());
         }
         if self
             .experiment_tolerance
             .is_some_and(|t| !(t.is_finite() && t > 0.0))
         {
-            return Err("the experiment tolerance is not finite and > 0".to_string());
+            return Err("the experiment tolerance is not finite and > 0".into());
         }
-        self.integrator
-            .check_restored(max_steps(self.params.n_sections))
+        Ok(self
+            .integrator
+            .check_restored(max_steps(self.params.n_sections))?)
     }
 }
 
@@ -289,7 +293,7 @@ const fn state(
     display_unit: Option<&'static str>,
     description: &'static str,
     get: fn(&TV, &Outputs) -> f64,
-    set: fn(&mut TV, f64) -> Result<(), String>,
+    set: fn(&mut TV, f64) -> Result<(), ModelError>,
 ) -> Variable<TV> {
     Variable {
         name,

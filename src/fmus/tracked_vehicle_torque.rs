@@ -13,8 +13,8 @@
 
 use super::{input, output, vehicle_parameter as parameter};
 use crate::fmi::model::{
-    Access, Causality, Context, DefaultExperiment, FmuModel, Initial, StepFailure, Unit,
-    Variability, Variable,
+    Access, Causality, Context, DefaultExperiment, FmuModel, Initial, ModelError, StepFailure,
+    Unit, Variability, Variable,
 };
 use crate::fmus::tracked_vehicle::max_steps;
 use crate::integrator::Rosenbrock;
@@ -54,11 +54,15 @@ impl TrackedVehicleTorque {
         }
     }
 
-    fn set_param(&mut self, name: &str, change: impl FnOnce(&mut Params)) -> Result<(), String> {
+    fn set_param(
+        &mut self,
+        name: &str,
+        change: impl FnOnce(&mut Params),
+    ) -> Result<(), ModelError> {
         let mut p = self.system.params;
         change(&mut p);
         match p.validate() {
-            Err(e) if e.name == name => return Err(format!("must be {}", e.allowed)),
+            Err(e) if e.name == name => return Err(format!("must be {}", e.allowed).into()),
             _ => {}
         }
         self.system.params = p;
@@ -67,13 +71,13 @@ impl TrackedVehicleTorque {
         Ok(())
     }
 
-    fn set_state(&mut self, i: usize, x: f64) -> Result<(), String> {
+    fn set_state(&mut self, i: usize, x: f64) -> Result<(), ModelError> {
         self.state[i] = x;
         self.integrator.reset();
         Ok(())
     }
 
-    fn set_torque(&mut self, left: bool, x: f64) -> Result<(), String> {
+    fn set_torque(&mut self, left: bool, x: f64) -> Result<(), ModelError> {
         if !x.is_finite() {
             return Err("must be finite".into());
         }
@@ -133,7 +137,7 @@ impl FmuModel for TrackedVehicleTorque {
         self.experiment_tolerance = tolerance;
     }
 
-    fn exit_initialization(&mut self) -> Result<(), String> {
+    fn exit_initialization(&mut self) -> Result<(), ModelError> {
         self.system.params.validate().map_err(|e| e.to_string())?;
         let rtol = self.effective_tolerance();
         self.integrator.set_tolerances(rtol, atol(rtol));
@@ -149,7 +153,7 @@ impl FmuModel for TrackedVehicleTorque {
             .outputs(&TorqueVehicle::body(&self.state))
     }
 
-    fn check_restored(&self) -> Result<(), String> {
+    fn check_restored(&self) -> Result<(), ModelError> {
         let s = &self.system;
         s.params.validate().map_err(|e| e.to_string())?;
         if !(s.drive_torque.0.is_finite() && s.drive_torque.1.is_finite()) {
@@ -167,8 +171,9 @@ impl FmuModel for TrackedVehicleTorque {
         {
             return Err("the experiment tolerance is not finite and > 0".into());
         }
-        self.integrator
-            .check_restored(max_steps(s.params.n_sections))
+        Ok(self
+            .integrator
+            .check_restored(max_steps(s.params.n_sections))?)
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepFailure> {

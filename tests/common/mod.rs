@@ -4,7 +4,7 @@
 
 use fmi_sys::fmi2 as c;
 use std::sync::{Arc, Mutex};
-use tracked_vehicle::fmi::ffi::*;
+use tracked_vehicle::ffi::*;
 use tracked_vehicle::fmi::instance::Instance;
 use tracked_vehicle::fmi::logging::{Logger, Record, Status};
 use tracked_vehicle::fmi::model::{Context, FmuModel, VarType};

@@ -3,15 +3,20 @@
 //!
 //! Usage: `pack-fmu <library> <out-dir> [<fmu-dir>]` (run by scripts/build-fmu). It must be built
 //! with the same profile as the library, so that both carry the same build fingerprint (GUID).
-//! `SOURCE_DATE_EPOCH` (else 0) sets generationDateAndTime, so the archive is byte-identical for
-//! the same sources. An `.fmu` whose bytes would not change is left untouched.
+//! `SOURCE_DATE_EPOCH` (else 0) sets generationDateAndTime and the archive's timestamps (from
+//! 1980 on: ZIP holds no earlier time), so the archive is byte-identical for the same sources.
+//! The packer and the `zip` crate are this binary's alone: the FMU's library holds neither. An `.fmu` whose bytes would not change is left untouched.
+mod archive;
+mod fmu;
+
+use archive::{iso8601, zip_time};
+use fmu::{build_fmu, FmuInputs};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use tracked_vehicle::fmi::pack::{build_fmu, iso8601, FmuInputs};
 use tracked_vehicle::fmi::xml::Template;
 use tracked_vehicle::fmus::REGISTRY;
 
-const TEMPLATE: &str = include_str!("../../modelDescription.xml.in");
+const TEMPLATE: &str = include_str!("../../../modelDescription.xml.in");
 
 fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().collect();
@@ -54,6 +59,7 @@ fn run() -> Result<(), String> {
             template: &template,
             library: &bytes,
             extra_dir: &fmu_dir.join(entry.model_identifier),
+            time: zip_time(epoch),
         };
         let (fmu, _) = build_fmu(entry, &inputs).map_err(|e| format!("packing: {e}"))?;
         let path = out_dir.join(format!("{}.fmu", entry.model_identifier));

@@ -1,0 +1,115 @@
+//! The assembly of one model's `.fmu`: modelDescription.xml from the template and the variable
+//! table, the shared library, and `fmu/<modelIdentifier>/` (documentation), zipped by
+//! [`super::archive`].
+
+use crate::archive::{zip, Entry};
+use std::io;
+use std::path::Path;
+use tracked_vehicle::fmi::registry::ModelEntry;
+use tracked_vehicle::fmi::xml::Template;
+
+/// The platform folder of `binaries/` for the target this crate is built for.
+pub fn platform_folder() -> &'static str {
+    if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
+        "linux64"
+    } else if cfg!(target_os = "linux") {
+        "linux32"
+    } else if cfg!(target_os = "macos") {
+        "darwin64"
+    } else if cfg!(all(windows, target_pointer_width = "64")) {
+        "win64"
+    } else {
+        "win32"
+    }
+}
+
+/// The shared-library file suffix of the target.
+pub fn library_suffix() -> &'static str {
+    if cfg!(target_os = "macos") {
+        ".dylib"
+    } else if cfg!(windows) {
+        ".dll"
+    } else {
+        ".so"
+    }
+}
+
+fn add_tree(dir: &Path, prefix: &str, out: &mut Vec<(String, Vec<u8>)>) -> io::Result<()> {
+    if !dir.is_dir() {
+        return Ok(());
+    }
+    let mut names: Vec<_> = std::fs::read_dir(dir)?.collect::<Result<_, _>>()?;
+    names.sort_by_key(|e| e.file_name());
+    for e in names {
+        let name = format!("{prefix}{}", e.file_name().to_string_lossy());
+        let path = e.path();
+        if path.is_dir() {
+            add_tree(&path, &format!("{name}/"), out)?;
+        } else {
+            out.push((name, std::fs::read(&path)?));
+        }
+    }
+    Ok(())
+}
+
+/// Everything that goes into one model's `.fmu`.
+pub struct FmuInputs<'a> {
+    pub template: &'a Template<'a>,
+    /// The built shared library.
+    pub library: &'a [u8],
+    /// `fmu/<modelIdentifier>/`: copied in; `*.in` files are filled (`@VARIABLE_TABLE@`,
+    /// `@GUID@`, `@VERSION@`, `@MODEL_IDENTIFIER@`) and lose the suffix.
+    pub extra_dir: &'a Path,
+    /// Every archive member's timestamp.
+    pub time: zip::DateTime,
+}
+
+/// The `.fmu` of `entry` as bytes, and its modelDescription.xml.
+pub fn build_fmu(entry: &ModelEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, String)> {
+    let xml = (entry.model_description)(inputs.template);
+    let mut entries = vec![
+        Entry {
+            name: "modelDescription.xml".into(),
+            data: xml.clone().into_bytes(),
+            executable: false,
+        },
+        Entry {
+            name: format!(
+                "binaries/{}/{}{}",
+                platform_folder(),
+                entry.model_identifier,
+                library_suffix()
+            ),
+            data: inputs.library.to_vec(),
+            executable: true,
+        },
+    ];
+    let mut extra = Vec::new();
+    add_tree(inputs.extra_dir, "", &mut extra)?;
+    for (name, data) in extra {
+        let (name, data) = match name.strip_suffix(".in") {
+            Some(stem) => {
+                let text = String::from_utf8_lossy(&data)
+                    .replace("@VARIABLE_TABLE@", &(entry.documentation_table)())
+                    .replace(
+                        "@GUID@",
+                        &tracked_vehicle::fmi::guid::guid(entry.model_identifier),
+                    )
+                    .replace("@VERSION@", inputs.template.version)
+                    .replace("@MODEL_IDENTIFIER@", entry.model_identifier);
+                (stem.to_string(), text.into_bytes())
+            }
+            None => (name, data),
+        };
+        if entries.iter().any(|e| e.name == name) {
+            continue;
+        }
+        entries.push(Entry {
+            name,
+            data,
+            executable: false,
+        });
+    }
+    let archive = zip(entries, inputs.time).map_err(io::Error::other)?;
+    Ok((archive, xml))
+}

@@ -1,0 +1,246 @@
+//! The exported functions, generated: [`crate::export_fmi2`] lists the 34 functions of the FMI 2.0
+//! common and Co-Simulation API once, each with its shape; `__fmi2_shim` turns a shape into the
+//! `#[no_mangle] extern "C"` function, its safety contract, and a compile-time check of its
+//! signature against fmi-sys's typedef (`const _: fmi2XxxTYPE = Some(fmi2Xxx)`). Every shim on an
+//! instance goes through [`super::call`], the one panic boundary; fmi2Instantiate and
+//! fmi2FreeInstance, which have no instance yet or any more, catch panics in [`super::bodies`].
+
+/// Generates the exported FMI 2.0 Co-Simulation API for the models of `$registry` (a
+/// `[ModelEntry; N]` or `&[ModelEntry]` constant, by absolute path), as public functions of the
+/// module it is invoked in. Invoke it once per library: the symbols are global.
+///
+/// ```ignore
+/// pub mod ffi {
+///     crate::fmi::export_fmi2!(crate::fmus::REGISTRY);
+/// }
+/// ```
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($registry:path) => {
+        /// # Safety
+        /// Arguments as in FMI 2.0.4, section 2.1.5: each string NULL or NUL-terminated,
+        /// `functions` NULL or a valid callbacks struct (copied; the host may free it afterwards).
+        #[allow(non_snake_case)]
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2Instantiate(
+            instanceName: $crate::fmi::ffi::c::fmi2String,
+            fmuType: $crate::fmi::ffi::c::fmi2Type,
+            fmuGUID: $crate::fmi::ffi::c::fmi2String,
+            fmuResourceLocation: $crate::fmi::ffi::c::fmi2String,
+            functions: *const $crate::fmi::ffi::c::fmi2CallbackFunctions,
+            visible: $crate::fmi::ffi::c::fmi2Boolean,
+            loggingOn: $crate::fmi::ffi::c::fmi2Boolean,
+        ) -> $crate::fmi::ffi::c::fmi2Component {
+            // SAFETY: forwarded contract; the registry is this library's.
+            unsafe {
+                $crate::fmi::ffi::bodies::instantiate(
+                    &$registry,
+                    instanceName,
+                    fmuType,
+                    fmuGUID,
+                    fmuResourceLocation,
+                    functions,
+                    visible,
+                    loggingOn,
+                )
+            }
+        }
+        const _: $crate::fmi::ffi::c::fmi2InstantiateTYPE = Some(fmi2Instantiate);
+
+        pub use __fmi2_exports::*;
+
+        #[doc(hidden)]
+        #[allow(non_snake_case)]
+        mod __fmi2_exports {
+            use $crate::fmi::ffi::bodies;
+            use $crate::fmi::ffi::{c, c_str_array, call, slice, slice_mut, Func};
+            use $crate::__fmi2_shim as shim;
+
+            shim!(platform fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE = fmi2TypesPlatform);
+            shim!(platform fmi2GetVersion: fmi2GetVersionTYPE = fmi2Version);
+            shim!(custom fmi2FreeInstance: fmi2FreeInstanceTYPE
+                => free_instance(c: c::fmi2Component) -> ());
+            shim!(custom fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE
+                => set_debug_logging(c: c::fmi2Component, loggingOn: c::fmi2Boolean,
+                    nCategories: usize, categories: *const c::fmi2String) -> c::fmi2Status);
+            shim!(custom fmi2SetupExperiment: fmi2SetupExperimentTYPE
+                => setup_experiment(c: c::fmi2Component, toleranceDefined: c::fmi2Boolean,
+                    tolerance: c::fmi2Real, startTime: c::fmi2Real,
+                    stopTimeDefined: c::fmi2Boolean, stopTime: c::fmi2Real) -> c::fmi2Status);
+            shim!(plain fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE
+                => EnterInitializationMode, enter_initialization_mode);
+            shim!(plain fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE
+                => ExitInitializationMode, exit_initialization_mode);
+            shim!(plain fmi2Terminate: fmi2TerminateTYPE => Terminate, terminate);
+            shim!(plain fmi2Reset: fmi2ResetTYPE => Reset, reset);
+
+            shim!(get fmi2GetReal: fmi2GetRealTYPE => GetReal, get_real, fmi2Real);
+            shim!(get fmi2GetInteger: fmi2GetIntegerTYPE => GetInteger, get_integer, fmi2Integer);
+            shim!(get fmi2GetBoolean: fmi2GetBooleanTYPE => GetBoolean, get_boolean, fmi2Boolean);
+            // The strings written stay valid until the next fmi2GetString on the instance.
+            shim!(get fmi2GetString: fmi2GetStringTYPE => GetString, get_string, fmi2String);
+            shim!(set fmi2SetReal: fmi2SetRealTYPE => SetReal, set_real, fmi2Real, slice);
+            shim!(set fmi2SetInteger: fmi2SetIntegerTYPE
+                => SetInteger, set_integer, fmi2Integer, slice);
+            shim!(set fmi2SetBoolean: fmi2SetBooleanTYPE
+                => SetBoolean, set_boolean, fmi2Boolean, slice);
+            // Each string NULL (an error) or NUL-terminated.
+            shim!(set fmi2SetString: fmi2SetStringTYPE
+                => SetString, set_string, fmi2String, c_str_array);
+
+            shim!(custom fmi2GetFMUstate: fmi2GetFMUstateTYPE
+                => get_fmu_state(c: c::fmi2Component, FMUstate: *mut c::fmi2FMUstate)
+                -> c::fmi2Status);
+            shim!(custom fmi2SetFMUstate: fmi2SetFMUstateTYPE
+                => set_fmu_state(c: c::fmi2Component, FMUstate: c::fmi2FMUstate) -> c::fmi2Status);
+            shim!(custom fmi2FreeFMUstate: fmi2FreeFMUstateTYPE
+                => free_fmu_state(c: c::fmi2Component, FMUstate: *mut c::fmi2FMUstate)
+                -> c::fmi2Status);
+            shim!(custom fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE
+                => serialized_fmu_state_size(c: c::fmi2Component, FMUstate: c::fmi2FMUstate,
+                    size: *mut usize) -> c::fmi2Status);
+            shim!(custom fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE
+                => serialize_fmu_state(c: c::fmi2Component, FMUstate: c::fmi2FMUstate,
+                    serializedState: *mut c::fmi2Byte, size: usize) -> c::fmi2Status);
+            shim!(custom fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE
+                => deserialize_fmu_state(c: c::fmi2Component, serializedState: *const c::fmi2Byte,
+                    size: usize, FMUstate: *mut c::fmi2FMUstate) -> c::fmi2Status);
+
+            shim!(unsupported fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE
+                => GetDirectionalDerivative, "providesDirectionalDerivative is false",
+                (vUnknown_ref: *const c::fmi2ValueReference, nUnknown: usize,
+                 vKnown_ref: *const c::fmi2ValueReference, nKnown: usize,
+                 dvKnown: *const c::fmi2Real, dvUnknown: *mut c::fmi2Real));
+            shim!(unsupported fmi2SetRealInputDerivatives: fmi2SetRealInputDerivativesTYPE
+                => SetRealInputDerivatives,
+                "canInterpolateInputs is false: inputs are held constant over a step",
+                (vr: *const c::fmi2ValueReference, nvr: usize, order: *const c::fmi2Integer,
+                 value: *const c::fmi2Real));
+            shim!(unsupported fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE
+                => GetRealOutputDerivatives, "maxOutputDerivativeOrder is 0",
+                (vr: *const c::fmi2ValueReference, nvr: usize, order: *const c::fmi2Integer,
+                 value: *mut c::fmi2Real));
+
+            shim!(custom fmi2DoStep: fmi2DoStepTYPE
+                => do_step(c: c::fmi2Component, currentCommunicationPoint: c::fmi2Real,
+                    communicationStepSize: c::fmi2Real,
+                    noSetFMUStatePriorToCurrentPoint: c::fmi2Boolean) -> c::fmi2Status);
+            shim!(plain fmi2CancelStep: fmi2CancelStepTYPE => CancelStep, cancel_step);
+            shim!(status fmi2GetStatus: fmi2GetStatusTYPE => GetStatus, get_status, fmi2Status);
+            shim!(status fmi2GetRealStatus: fmi2GetRealStatusTYPE
+                => GetRealStatus, get_real_status, fmi2Real);
+            shim!(status fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE
+                => GetIntegerStatus, get_integer_status, fmi2Integer);
+            shim!(status fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE
+                => GetBooleanStatus, get_boolean_status, fmi2Boolean);
+            shim!(status fmi2GetStringStatus: fmi2GetStringStatusTYPE
+                => GetStringStatus, get_string_status, fmi2String);
+        }
+    };
+}
+
+/// One exported function of a given shape (see [`crate::export_fmi2`]). Expanded inside the
+/// generated module, whose imports (`c`, `Func`, `call`, ...) its bodies use.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_shim {
+    // A constant string of this build (FMI 2.0.4, section 2.1.4); no instance.
+    (platform $name:ident: $ty:ident = $value:ident) => {
+        #[no_mangle]
+        pub extern "C" fn $name() -> *const ::std::ffi::c_char {
+            c::$value.as_ptr() as *const ::std::ffi::c_char
+        }
+        const _: c::$ty = Some($name);
+    };
+    // A call on the instance alone.
+    (plain $name:ident: $ty:ident => $func:ident, $method:ident) => {
+        /// # Safety
+        /// `c` is NULL or a live component from `fmi2Instantiate`, not in use by another call.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: c::fmi2Component) -> c::fmi2Status {
+            // SAFETY: `c` per this function's contract, which is `call`'s.
+            unsafe { call(c, Func::$func, |s| s.$method()) }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // fmi2GetXXX: `nvr` value references in, `nvr` values out.
+    (get $name:ident: $ty:ident => $func:ident, $method:ident, $elem:ident) => {
+        /// # Safety
+        /// `c` as for every instance function; `vr` and `value` NULL or `nvr` elements.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: c::fmi2Component,
+            vr: *const c::fmi2ValueReference,
+            nvr: usize,
+            value: *mut c::$elem,
+        ) -> c::fmi2Status {
+            // SAFETY: host arrays of nvr elements per the standard; `c` per `call`'s contract.
+            unsafe {
+                let (vr, out) = (slice(vr, nvr), slice_mut(value, nvr));
+                call(c, Func::$func, |s| s.$method(vr, out))
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // fmi2SetXXX: `nvr` value references and values in; `$read` turns the values into a slice.
+    (set $name:ident: $ty:ident => $func:ident, $method:ident, $elem:ident, $read:ident) => {
+        /// # Safety
+        /// `c` as for every instance function; `vr` and `value` NULL or `nvr` elements.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: c::fmi2Component,
+            vr: *const c::fmi2ValueReference,
+            nvr: usize,
+            value: *const c::$elem,
+        ) -> c::fmi2Status {
+            // SAFETY: host arrays of nvr elements per the standard; `c` per `call`'s contract.
+            unsafe {
+                let (vr, values) = (slice(vr, nvr), $read(value, nvr));
+                call(c, Func::$func, |s| s.$method(vr, values.as_deref()))
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // fmi2GetXXXStatus: a kind in, one value out.
+    (status $name:ident: $ty:ident => $func:ident, $method:ident, $elem:ident) => {
+        /// # Safety
+        /// `c` as for every instance function; `value` NULL or writable.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: c::fmi2Component,
+            s: c::fmi2StatusKind,
+            value: *mut c::$elem,
+        ) -> c::fmi2Status {
+            // SAFETY: `value` NULL or a writable value per the standard; `c` per `call`.
+            unsafe {
+                let out = value.as_mut();
+                call(c, Func::$func, |i| i.$method(s, out))
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // A function whose capability flag says it is not provided: fmi2Error, a log line.
+    (unsupported $name:ident: $ty:ident => $func:ident, $why:literal,
+        ($($arg:ident: $argty:ty),*)) => {
+        /// # Safety
+        /// `c` as for every instance function (the other arguments are not touched).
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: c::fmi2Component, $($arg: $argty),*) -> c::fmi2Status {
+            let _ = ($($arg),*);
+            // SAFETY: `c` per `call`'s contract.
+            unsafe { call(c, Func::$func, |s| s.unsupported(Func::$func, $why)) }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // A function whose body is in `bodies`, with the same signature and contract.
+    (custom $name:ident: $ty:ident => $body:ident($($arg:ident: $argty:ty),*) -> $ret:ty) => {
+        /// # Safety
+        /// As the function of the same name in the FMI layer's `ffi::bodies`.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name($($arg: $argty),*) -> $ret {
+            // SAFETY: forwarded contract.
+            unsafe { bodies::$body($($arg),*) }
+        }
+        const _: c::$ty = Some($name);
+    };
+}

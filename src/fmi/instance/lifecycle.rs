@@ -1,0 +1,216 @@
+//! Setup, initialization, stepping, termination and reset.
+
+use super::{fmt_real, Instance};
+use crate::fmi::calling_sequence::{Func, State};
+use crate::fmi::fmu_state::Snapshot;
+use crate::fmi::logging::{Category, Status};
+use crate::fmi::model::FmuModel;
+
+/// The calls that move an instance through the Co-Simulation state machine.
+pub trait Lifecycle {
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>)
+        -> Status;
+    fn enter_initialization_mode(&mut self) -> Status;
+    fn exit_initialization_mode(&mut self) -> Status;
+    fn terminate(&mut self) -> Status;
+    fn reset(&mut self) -> Status;
+    fn do_step(&mut self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> Status;
+    fn cancel_step(&mut self) -> Status;
+}
+
+impl<M: FmuModel> Instance<M> {
+    /// Enters `f` (calling-sequence check and trace) for a call without arguments.
+    fn enter_plain(&mut self, f: Func) -> Result<(), Status> {
+        self.enter(f)?;
+        self.trace(f, String::new);
+        Ok(())
+    }
+
+    /// The tolerance on a communication point: hosts accumulate time and drift by a few ulps;
+    /// accept that, but not a skipped step.
+    fn time_tolerance(&self, h: f64) -> f64 {
+        let ulp = f64::EPSILON * self.sim.time.abs().max(f64::MIN_POSITIVE);
+        (1e-9 * (1.0 + self.sim.time.abs()))
+            .min(0.5 * h)
+            .max(8.0 * ulp)
+    }
+
+    /// Why fmi2DoStep(t, h) may not run, as its error message.
+    fn check_step(&self, t: f64, h: f64) -> Result<(), String> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!(
+                "communicationStepSize = {} must be finite and > 0",
+                fmt_real(h)
+            ));
+        }
+        let tolerance = self.time_tolerance(h);
+        if !t.is_finite() || (t - self.sim.time).abs() > tolerance {
+            return Err(format!(
+                "currentCommunicationPoint = {} does not match the FMU's time {}",
+                fmt_real(t),
+                fmt_real(self.sim.time)
+            ));
+        }
+        match self.sim.stop_time {
+            Some(stop) if t + h > stop + tolerance => Err(format!(
+                "a step from {} by {} ends after stopTime = {}",
+                fmt_real(t),
+                fmt_real(h),
+                fmt_real(stop)
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl<M: FmuModel> Lifecycle for Instance<M> {
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
+        let f = Func::SetupExperiment;
+        if let Err(s) = self.enter(f) {
+            return s;
+        }
+        self.trace(f, || {
+            format!("tolerance={tolerance:?}, startTime={start:?}, stopTime={stop:?}")
+        });
+        if !start.is_finite() {
+            return self.error(f, &format!("startTime = {} is not finite", fmt_real(start)));
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return self.error(
+                    f,
+                    &format!("tolerance = {} must be finite and > 0", fmt_real(tol)),
+                );
+            }
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return self.error(
+                    f,
+                    &format!(
+                        "stopTime = {} must be finite and >= startTime = {}",
+                        fmt_real(stop),
+                        fmt_real(start)
+                    ),
+                );
+            }
+        }
+        self.sim.time = start;
+        self.sim.stop_time = stop;
+        self.sim.model.setup_experiment(tolerance);
+        Status::Ok
+    }
+
+    fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.enter_plain(Func::EnterInitializationMode) {
+            return s;
+        }
+        self.sim.state = State::InitializationMode;
+        Status::Ok
+    }
+
+    fn exit_initialization_mode(&mut self) -> Status {
+        let f = Func::ExitInitializationMode;
+        if let Err(s) = self.enter_plain(f) {
+            return s;
+        }
+        if let Err(e) = self.sim.model.exit_initialization() {
+            let message = self.describe(&e);
+            return self.error(f, &message);
+        }
+        self.outputs_stale = true;
+        self.sim.state = State::StepComplete;
+        Status::Ok
+    }
+
+    fn terminate(&mut self) -> Status {
+        if let Err(s) = self.enter_plain(Func::Terminate) {
+            return s;
+        }
+        self.sim.state = State::Terminated;
+        Status::Ok
+    }
+
+    fn reset(&mut self) -> Status {
+        if let Err(s) = self.enter_plain(Func::Reset) {
+            return s;
+        }
+        self.sim = Snapshot::start(M::instantiate(&self.context));
+        self.logger.restore(self.logging_on_at_instantiation);
+        self.outputs_stale = true;
+        self.strings.clear();
+        Status::Ok
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> Status {
+        let f = Func::DoStep;
+        if let Err(s) = self.enter(f) {
+            return s;
+        }
+        self.trace(f, || {
+            format!(
+                "currentCommunicationPoint={t:?}, communicationStepSize={h:?}, noSetFMUStatePriorToCurrentPoint={no_set_fmu_state_prior}"
+            )
+        });
+        if let Err(message) = self.check_step(t, h) {
+            return self.error(f, &message);
+        }
+        let end = t + h;
+        if end == t {
+            // h is below the resolution of t: there is nothing to integrate.
+            self.sim.last_step_status = Status::Ok;
+            return Status::Ok;
+        }
+        self.outputs_stale = true;
+        match self.sim.model.do_step(t, h) {
+            Ok(()) => {
+                self.sim.time = end;
+                self.sim.last_step_status = Status::Ok;
+                for event in self.sim.model.take_events() {
+                    self.logger.log(
+                        Status::Ok,
+                        Category::Events,
+                        &format!("t = {}: {event}", fmt_real(end)),
+                    );
+                }
+                Status::Ok
+            }
+            Err(failure) => {
+                // The model kept its last good state, at the start of this step.
+                self.sim.time = t;
+                self.sim.last_step_status = Status::Discard;
+                self.sim.state = State::StepFailed;
+                self.logger.log(
+                    Status::Discard,
+                    Category::StatusDiscard,
+                    &format!(
+                        "{f}: step from {} by {} failed: {}; the state at {} is kept (fmi2LastSuccessfulTime)",
+                        fmt_real(t),
+                        fmt_real(h),
+                        failure.message,
+                        fmt_real(t)
+                    ),
+                );
+                Status::Discard
+            }
+        }
+    }
+
+    fn cancel_step(&mut self) -> Status {
+        let f = Func::CancelStep;
+        if self.sim.state == State::StepInProgress {
+            return Status::Ok; // unreachable: fmi2DoStep never returns fmi2Pending
+        }
+        let message = format!(
+            "illegal call sequence: not allowed in state {} (allowed in: {}); this FMU steps synchronously, fmi2DoStep never returns fmi2Pending",
+            self.sim.state,
+            f.allowed()
+        );
+        self.error(f, &message)
+    }
+}

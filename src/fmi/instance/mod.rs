@@ -1,0 +1,140 @@
+//! The safe instance layer: one FMU instance of any [`FmuModel`], split by concern:
+//! [`lifecycle`] (setup, initialization, stepping, termination, reset), [`values`] (get/set by
+//! value reference), [`status`] (the fmi2GetXXXStatus family), [`states`] (FMU state) and
+//! [`log`] (debug logging, poisoning). No `unsafe` here: the C shims in [`super::ffi`] turn
+//! pointers into `Option<&[T]>` (`None` = a NULL array with `n > 0`) and C strings into `&CStr`
+//! before calling in.
+//!
+//! Every error is one log line that names the function, and where there is one the variable and
+//! the value, and moves the instance to the `error` state (FMI 2.0.4, section 2.1.3: "the
+//! simulation cannot be continued with this FMU instance"); `fmi2Reset` gives a fresh one.
+
+mod lifecycle;
+mod log;
+mod states;
+mod status;
+mod values;
+
+pub use lifecycle::Lifecycle;
+pub use states::{FmuStates, SavedState, StateArg};
+pub use status::StatusQueries;
+pub use values::Values;
+
+use super::calling_sequence::{Func, State};
+use super::fmu_state::Snapshot;
+use super::logging::{Category, Logger, Status};
+use super::model::{Context, FmuModel, Variable};
+use std::ffi::{CStr, CString};
+
+/// What the C shims need from an instance, whatever its model: object-safe, so that one set of
+/// exported functions serves every model this library contains. The calls are grouped by
+/// concern into the supertraits, each implemented in its own file.
+pub trait Slave: Lifecycle + Values + StatusQueries + FmuStates {
+    fn logger(&self) -> &Logger;
+    fn state(&self) -> State;
+    /// A panic escaped the model during `f`: log it and make the instance unusable.
+    fn poison(&mut self, f: Func, panic_message: &str);
+    /// Log an error for `f` and move to the error state (used by the shims for bad pointers).
+    fn fail(&mut self, f: Func, message: &str) -> Status;
+    fn set_debug_logging(&mut self, on: bool, categories: Option<&[Option<&CStr>]>) -> Status;
+    /// A function this FMU does not implement (its capability flag says so): fmi2Error.
+    fn unsupported(&mut self, f: Func, why: &str) -> Status;
+}
+
+/// An FMU instance of model `M`.
+pub struct Instance<M: FmuModel> {
+    /// Time, stop time, state-machine state, last step's status and the model: exactly what
+    /// an FMU state saves (`clone`) and restores (`clone_from`).
+    sim: Snapshot<M>,
+    context: Context,
+    logger: Logger,
+    logging_on_at_instantiation: bool,
+    outputs: M::Outputs,
+    outputs_stale: bool,
+    /// Index into `M::variables()` by value reference (`u16::MAX`: none).
+    by_vr: Vec<u16>,
+    /// Storage behind the pointers fmi2GetString hands out.
+    strings: Vec<CString>,
+}
+
+const NO_VAR: u16 = u16::MAX;
+
+/// Shortest text that reads back as the same f64.
+pub fn fmt_real(x: f64) -> String {
+    format!("{x:?}")
+}
+
+impl<M: FmuModel> Instance<M> {
+    pub fn new(context: Context, logger: Logger, logging_on: bool) -> Self {
+        let vars = M::variables();
+        let max_vr = vars.iter().map(|v| v.vr).max().unwrap_or(0) as usize;
+        let mut by_vr = vec![NO_VAR; max_vr + 1];
+        for (i, v) in vars.iter().enumerate() {
+            by_vr[v.vr as usize] = i as u16;
+        }
+        let model = M::instantiate(&context);
+        Instance {
+            sim: Snapshot::start(model),
+            context,
+            logger,
+            logging_on_at_instantiation: logging_on,
+            outputs: M::Outputs::default(),
+            outputs_stale: true,
+            by_vr,
+            strings: Vec::new(),
+        }
+    }
+
+    pub fn model(&self) -> &M {
+        &self.sim.model
+    }
+
+    pub fn time(&self) -> f64 {
+        self.sim.time
+    }
+
+    fn error(&mut self, f: Func, message: &str) -> Status {
+        self.logger.log(
+            Status::Error,
+            Category::StatusError,
+            &format!("{f}: {message}"),
+        );
+        if self.sim.state != State::Fatal {
+            self.sim.state = State::Error;
+        }
+        Status::Error
+    }
+
+    fn trace(&self, f: Func, args: impl FnOnce() -> String) {
+        if self.logger.wants(Status::Ok, Category::All) {
+            self.logger
+                .log(Status::Ok, Category::All, &format!("{f}({})", args()));
+        }
+    }
+
+    /// Checks the calling sequence on entry of `f`.
+    fn enter(&mut self, f: Func) -> Result<(), Status> {
+        if f.allowed().contains(self.sim.state) {
+            Ok(())
+        } else {
+            let message = format!(
+                "illegal call sequence: not allowed in state {} (allowed in: {})",
+                self.sim.state,
+                f.allowed()
+            );
+            Err(self.error(f, &message))
+        }
+    }
+
+    fn variable(&self, vr: u32) -> Option<&'static Variable<M>> {
+        let i = *self.by_vr.get(vr as usize)?;
+        (i != NO_VAR).then(|| &M::variables()[i as usize])
+    }
+
+    fn refresh(&mut self) {
+        if self.outputs_stale {
+            self.outputs = self.sim.model.calculate();
+            self.outputs_stale = false;
+        }
+    }
+}

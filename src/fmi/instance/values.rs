@@ -1,0 +1,337 @@
+//! fmi2GetXXX and fmi2SetXXX: value references resolved through the variable table, the
+//! standard's rules on what may be set when, and lazy outputs.
+
+use super::Instance;
+use crate::fmi::calling_sequence::{Func, State};
+use crate::fmi::logging::Status;
+use crate::fmi::model::{
+    Access, Causality, FmuModel, Initial, ModelError, SetResult, VarType, Variability, Variable,
+};
+use fmi_sys::fmi2 as c;
+use std::ffi::{c_char, CStr, CString};
+
+/// Getting and setting variables by value reference.
+pub trait Values {
+    fn get_real(&mut self, vr: Option<&[u32]>, out: Option<&mut [f64]>) -> Status;
+    fn get_integer(&mut self, vr: Option<&[u32]>, out: Option<&mut [i32]>) -> Status;
+    fn get_boolean(&mut self, vr: Option<&[u32]>, out: Option<&mut [c::fmi2Boolean]>) -> Status;
+    /// Writes pointers to strings owned by the instance, valid until the next call.
+    fn get_string(&mut self, vr: Option<&[u32]>, out: Option<&mut [*const c_char]>) -> Status;
+    fn set_real(&mut self, vr: Option<&[u32]>, values: Option<&[f64]>) -> Status;
+    fn set_integer(&mut self, vr: Option<&[u32]>, values: Option<&[i32]>) -> Status;
+    fn set_boolean(&mut self, vr: Option<&[u32]>, values: Option<&[c::fmi2Boolean]>) -> Status;
+    fn set_string(&mut self, vr: Option<&[u32]>, values: Option<&[Option<&CStr>]>) -> Status;
+}
+
+const NULL_ARRAYS: &str = "vr[] or value[] is NULL with nvr > 0";
+
+impl<M: FmuModel> Instance<M> {
+    /// Checks that every value reference names a variable of type `ty` (no allocation: the
+    /// callers look each one up again, which is an index).
+    fn resolve(&mut self, f: Func, vrs: &[u32], ty: VarType) -> Result<(), Status> {
+        for &vr in vrs {
+            let message = match self.variable(vr) {
+                Some(v) if v.var_type() == ty => continue,
+                Some(v) => format!(
+                    "value reference {vr} is the {} variable {}, not a {} variable",
+                    v.var_type().as_str(),
+                    v.name,
+                    ty.as_str()
+                ),
+                None => format!("unknown {} value reference {vr}", ty.as_str()),
+            };
+            return Err(self.error(f, &message));
+        }
+        Ok(())
+    }
+
+    /// The variable of a value reference that [`Self::resolve`] accepted.
+    fn var(&self, vr: u32) -> &'static Variable<M> {
+        &M::variables()[self.by_vr[vr as usize] as usize]
+    }
+
+    /// A model error as the text of a log line: with the variable's current value when the
+    /// model names a Real variable of its table.
+    pub(super) fn describe(&mut self, e: &ModelError) -> String {
+        let Some(name) = e.variable else {
+            return e.reason.to_string();
+        };
+        match M::variables().iter().find(|v| v.name == name) {
+            Some(Variable {
+                access: Access::Real { get, .. },
+                ..
+            }) => {
+                self.refresh();
+                let x = get(&self.sim.model, &self.outputs);
+                format!("{name} = {} is rejected: {}", super::fmt_real(x), e.reason)
+            }
+            _ => e.to_string(),
+        }
+    }
+
+    /// Why `v` may not be set now, or `None` if it may (FMI 2.0.4, section 4.2.4, the
+    /// footnotes on fmi2SetXXX).
+    fn not_settable(&self, v: &Variable<M>) -> Option<&'static str> {
+        if !v.access.has_setter() || v.variability == Variability::Constant {
+            return Some(if v.causality == Causality::Output {
+                "a calculated output is never set"
+            } else {
+                "it is not settable"
+            });
+        }
+        let input = v.causality == Causality::Input;
+        let initial = v.effective_initial();
+        match self.sim.state {
+            State::Instantiated => {
+                if input || matches!(initial, Some(Initial::Exact) | Some(Initial::Approx)) {
+                    None
+                } else {
+                    Some("only inputs and variables with a start value may be set before initialization")
+                }
+            }
+            State::InitializationMode => {
+                if input || initial == Some(Initial::Exact) {
+                    None
+                } else {
+                    Some("only inputs and variables with initial=\"exact\" may be set in initialization mode")
+                }
+            }
+            State::StepComplete => {
+                if input
+                    || (v.causality == Causality::Parameter
+                        && v.variability == Variability::Tunable)
+                {
+                    None
+                } else if v.causality == Causality::Parameter {
+                    Some("a fixed parameter can only be set before fmi2ExitInitializationMode")
+                } else {
+                    Some("only inputs and tunable parameters may be set after initialization")
+                }
+            }
+            _ => Some("not in this state"),
+        }
+    }
+
+    /// The outputs, recomputed if stale, for a get of `vrs`.
+    fn refresh_for(&mut self, vrs: &[u32]) {
+        if !vrs.is_empty() {
+            self.refresh();
+        }
+    }
+
+    /// The common entry of every get and set: calling sequence, NULL arrays, trace, types.
+    fn enter_values<'a, T>(
+        &mut self,
+        f: Func,
+        ty: VarType,
+        vrs: Option<&'a [u32]>,
+        values: Option<T>,
+    ) -> Result<(&'a [u32], T), Status> {
+        self.enter(f)?;
+        let (Some(vrs), Some(values)) = (vrs, values) else {
+            return Err(self.error(f, NULL_ARRAYS));
+        };
+        self.trace(f, || format!("nvr={}", vrs.len()));
+        self.resolve(f, vrs, ty)?;
+        Ok((vrs, values))
+    }
+
+    fn get<T>(
+        &mut self,
+        f: Func,
+        ty: VarType,
+        vrs: Option<&[u32]>,
+        out: Option<&mut [T]>,
+        read: impl Fn(&Access<M>, &M, &M::Outputs) -> T,
+    ) -> Status {
+        let (vrs, out) = match self.enter_values(f, ty, vrs, out) {
+            Ok(x) => x,
+            Err(s) => return s,
+        };
+        self.refresh_for(vrs);
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            *slot = read(&self.var(vr).access, &self.sim.model, &self.outputs);
+        }
+        Status::Ok
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn set<T: Copy>(
+        &mut self,
+        f: Func,
+        ty: VarType,
+        vrs: Option<&[u32]>,
+        values: Option<&[T]>,
+        show: impl Fn(T) -> String,
+        check: impl Fn(T) -> Option<&'static str>,
+        write: impl Fn(&Access<M>, &mut M, T) -> SetResult,
+    ) -> Status {
+        let (vrs, values) = match self.enter_values(f, ty, vrs, values) {
+            Ok(x) => x,
+            Err(s) => return s,
+        };
+        // Check everything first, so that a rejected call changes nothing.
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let v = self.var(vr);
+            if let Some(why) = self.not_settable(v) {
+                let message = format!(
+                    "cannot set {} (value reference {}, causality {}, variability {}) to {} in state {}: {why}",
+                    v.name,
+                    v.vr,
+                    v.causality.as_str(),
+                    v.variability.as_str(),
+                    show(x),
+                    self.sim.state
+                );
+                return self.error(f, &message);
+            }
+            if let Some(why) = check(x) {
+                let message = format!("{} = {} is rejected: {why}", v.name, show(x));
+                return self.error(f, &message);
+            }
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let v = self.var(vr);
+            if let Err(why) = write(&v.access, &mut self.sim.model, x) {
+                let message = format!("{} = {} is rejected: {why}", v.name, show(x));
+                self.outputs_stale = true;
+                return self.error(f, &message);
+            }
+        }
+        if !vrs.is_empty() {
+            self.outputs_stale = true;
+        }
+        Status::Ok
+    }
+}
+
+impl<M: FmuModel> Values for Instance<M> {
+    fn get_real(&mut self, vr: Option<&[u32]>, out: Option<&mut [f64]>) -> Status {
+        self.get(Func::GetReal, VarType::Real, vr, out, |a, m, o| match a {
+            Access::Real { get, .. } => get(m, o),
+            _ => unreachable!("type checked by resolve"),
+        })
+    }
+
+    fn get_integer(&mut self, vr: Option<&[u32]>, out: Option<&mut [i32]>) -> Status {
+        self.get(
+            Func::GetInteger,
+            VarType::Integer,
+            vr,
+            out,
+            |a, m, o| match a {
+                Access::Integer { get, .. } => get(m, o),
+                _ => unreachable!("type checked by resolve"),
+            },
+        )
+    }
+
+    fn get_boolean(&mut self, vr: Option<&[u32]>, out: Option<&mut [c::fmi2Boolean]>) -> Status {
+        self.get(
+            Func::GetBoolean,
+            VarType::Boolean,
+            vr,
+            out,
+            |a, m, o| match a {
+                Access::Boolean { get, .. } => get(m, o) as c::fmi2Boolean,
+                _ => unreachable!("type checked by resolve"),
+            },
+        )
+    }
+
+    fn get_string(&mut self, vr: Option<&[u32]>, out: Option<&mut [*const c_char]>) -> Status {
+        let (vrs, out) = match self.enter_values(Func::GetString, VarType::String, vr, out) {
+            Ok(x) => x,
+            Err(s) => return s,
+        };
+        self.refresh_for(vrs);
+        self.strings.clear();
+        for &vr in vrs {
+            let text = match &self.var(vr).access {
+                Access::String { get, .. } => get(&self.sim.model, &self.outputs),
+                _ => unreachable!("type checked by resolve"),
+            };
+            self.strings
+                .push(CString::new(text.replace('\0', "")).unwrap_or_default());
+        }
+        for (slot, s) in out.iter_mut().zip(&self.strings) {
+            *slot = s.as_ptr();
+        }
+        Status::Ok
+    }
+
+    fn set_real(&mut self, vr: Option<&[u32]>, values: Option<&[f64]>) -> Status {
+        self.set(
+            Func::SetReal,
+            VarType::Real,
+            vr,
+            values,
+            super::fmt_real,
+            |x: f64| (!x.is_finite()).then_some("not a finite number"),
+            |a, m, x| match a {
+                Access::Real { set: Some(set), .. } => set(m, x),
+                _ => unreachable!("settability checked"),
+            },
+        )
+    }
+
+    fn set_integer(&mut self, vr: Option<&[u32]>, values: Option<&[i32]>) -> Status {
+        self.set(
+            Func::SetInteger,
+            VarType::Integer,
+            vr,
+            values,
+            |x: i32| x.to_string(),
+            |_| None,
+            |a, m, x| match a {
+                Access::Integer { set: Some(set), .. } => set(m, x),
+                _ => unreachable!("settability checked"),
+            },
+        )
+    }
+
+    fn set_boolean(&mut self, vr: Option<&[u32]>, values: Option<&[c::fmi2Boolean]>) -> Status {
+        self.set(
+            Func::SetBoolean,
+            VarType::Boolean,
+            vr,
+            values,
+            |x: c::fmi2Boolean| (if x != 0 { "true" } else { "false" }).to_string(),
+            |_| None,
+            // Any non-zero fmi2Boolean is true.
+            |a, m, x| match a {
+                Access::Boolean { set: Some(set), .. } => set(m, x != 0),
+                _ => unreachable!("settability checked"),
+            },
+        )
+    }
+
+    fn set_string(&mut self, vr: Option<&[u32]>, values: Option<&[Option<&CStr>]>) -> Status {
+        let f = Func::SetString;
+        if let Some(values) = values {
+            if let Some(i) = values.iter().position(|v| v.is_none()) {
+                if self.enter(f).is_err() {
+                    return Status::Error;
+                }
+                return self.error(f, &format!("value[{i}] is NULL"));
+            }
+        }
+        self.set(
+            f,
+            VarType::String,
+            vr,
+            values,
+            |x: Option<&CStr>| format!("{:?}", x.map(|s| s.to_string_lossy()).unwrap_or_default()),
+            |x| match x {
+                Some(s) if s.to_str().is_err() => Some("not UTF-8"),
+                _ => None,
+            },
+            |a, m, x| match a {
+                Access::String { set: Some(set), .. } => {
+                    set(m, x.and_then(|s| s.to_str().ok()).unwrap_or(""))
+                }
+                _ => unreachable!("settability checked"),
+            },
+        )
+    }
+}
