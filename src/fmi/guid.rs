@@ -33,9 +33,9 @@ pub fn guid(model_identifier: &str) -> String {
 mod tests {
     #[test]
     fn guid_is_stable_and_per_model() {
-        let a = super::guid("TrackedVehicle");
-        assert_eq!(a, super::guid("TrackedVehicle"));
-        assert_ne!(a, super::guid("Drivetrain"));
+        let a = super::guid("ModelA");
+        assert_eq!(a, super::guid("ModelA"));
+        assert_ne!(a, super::guid("ModelB"));
         assert_eq!(a.len(), 38);
         assert!(a.starts_with('{') && a.ends_with('}'));
     }
