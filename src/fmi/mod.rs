@@ -46,6 +46,37 @@
 //!   fmi2Error, from which fmi2SetFMUstate with a good state recovers it).
 //! - Each parameter is checked against its range when it is set (fmi2Error naming it and the
 //!   range); fmi2ExitInitializationMode validates the whole set again.
+//!
+//! # How Model Exchange and FMI 3.0 plug in
+//!
+//! Each is an addition beside what exists, not a copy of it:
+//!
+//! - **FMI 2.0 Model Exchange.** A model that has continuous states implements a second trait
+//!   beside [`model::FmuModel`], e.g. `ContinuousModel { const N_STATES; fn states(&self, &mut
+//!   [f64]); fn set_states(&mut self, &[f64]) -> Result<(), ModelError>; fn derivatives(&self, t,
+//!   &mut [f64]); fn nominals(&self, &mut [f64]); fn event_indicators(&self, &mut [f64]); }`,
+//!   and `directional_derivative` (default: not provided, as today). The FMUs' integration
+//!   shell already holds the state vector, the ODE system and the lift-off conditions, so it
+//!   implements this once for every FMU. [`calling_sequence`] gains the ME states (eventMode,
+//!   continuousTimeMode) and the ME functions' masks, as data. The instance gets one more file,
+//!   `instance/model_exchange.rs`, implementing a `ModelExchange` sub-trait of [`instance::Slave`]
+//!   for `Instance<M: ContinuousModel>` (the CS-only instance answers those calls "not
+//!   supported", as it does fmi2GetDirectionalDerivative now). [`registry::ModelEntry`] gains a
+//!   `create` for fmi2ModelExchange, chosen by `fmuType` in fmi2Instantiate. [`export_fmi2!`]
+//!   gets the ten ME functions as more lines of its list (their shapes are those of get/set:
+//!   an instance and an array), [`exports`] the names, and [`xml`] the `<ModelExchange>`
+//!   element, `derivative=` attributes, `<Derivatives>` and `numberOfEventIndicators`, from a
+//!   `derivative_of` field of [`model::Variable`]. Get/set, status, FMU state, logging and the
+//!   panic boundary are shared unchanged.
+//! - **FMI 3.0.** The model trait, the variable table and the instance logic are version-free:
+//!   FMI 3.0 adds types to [`model::Access`] (Float32, Int8 ... UInt64, Binary, Clock; FMI 2's
+//!   Real and Integer are Float64 and Int32), a second mask table in [`calling_sequence`], a
+//!   `Status` to fmi3Status mapping, and a logger for fmi3LogMessageCallback (not variadic).
+//!   The C side is a second macro, `export_fmi3!`, generating the fmi3* symbols over the same
+//!   [`instance::Slave`] from the same registry (fmi-sys's `fmi3` feature gives the typedefs
+//!   each shim is checked against); a library may invoke both, the symbol names do not clash.
+//!   [`fmu_state::Snapshot`] serves fmi3GetFMUState and friends as it is. modelDescription.xml
+//!   for FMI 3.0 is a second writer over the same table.
 pub mod calling_sequence;
 pub mod exports;
 pub mod ffi;

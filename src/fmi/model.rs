@@ -211,6 +211,8 @@ pub struct Variable<M: FmuModel> {
     pub display_unit: Option<&'static str>,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// `nominal` of a Real (> 0): the magnitude a host scales by (e.g. tolerances on a state).
+    pub nominal: Option<f64>,
     /// For outputs: every Known the value depends on, by name. At communication points only the
     /// inputs among them count (`<Outputs>`); in Initialization Mode all of them do
     /// (`<InitialUnknowns>`: inputs, parameters and variables with `initial="exact"`).

@@ -26,8 +26,9 @@ static TOY_VARS: [Variable<Toy>; 2] = [
         initial: Some(Initial::Exact),
         unit: None,
         display_unit: None,
-        min: None,
-        max: None,
+        min: Some(-1e3),
+        max: Some(1e3),
+        nominal: Some(2.0),
         depends_on: &[],
         access: Access::Real {
             get: |m, _| m.x,
@@ -48,6 +49,7 @@ static TOY_VARS: [Variable<Toy>; 2] = [
         display_unit: None,
         min: None,
         max: None,
+        nominal: None,
         depends_on: &[],
         access: Access::Real {
             get: |m, _| m.mode,
@@ -186,4 +188,35 @@ fn a_panic_never_crosses_the_boundary_and_poisons_the_instance() {
         free_instance(std::ptr::null_mut());
         assert_eq!(step(std::ptr::null_mut()), c::fmi2Status_fmi2Error);
     }
+}
+
+#[test]
+fn bounds_and_nominal_reach_the_xml_and_the_documentation() {
+    use super::xml::{check_table, documentation_table, model_description, Template};
+    assert_eq!(check_table::<Toy>(), Vec::<String>::new());
+    let doc = documentation_table::<Toy>();
+    assert!(
+        doc.contains("<th>Min</th><th>Max</th><th>Nominal</th>"),
+        "{doc}"
+    );
+    let row = doc.lines().find(|l| l.contains("<code>x</code>")).unwrap();
+    assert!(
+        row.contains("<td>-1000.0</td><td>1000.0</td><td>2.0</td>"),
+        "{row}"
+    );
+    let row = doc
+        .lines()
+        .find(|l| l.contains("<code>mode</code>"))
+        .unwrap();
+    assert!(row.contains("<td></td><td></td><td></td>"), "{row}");
+    let template = Template {
+        text: "@MODEL_VARIABLES@",
+        version: "0",
+        generation_date_and_time: "",
+    };
+    let xml = model_description::<Toy>(&template);
+    assert!(
+        xml.contains(r#"min="-1000.0" max="1000.0" nominal="2.0""#),
+        "{xml}"
+    );
 }

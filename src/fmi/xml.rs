@@ -1,5 +1,13 @@
 //! modelDescription.xml and the documentation's variable table, generated from a model's
 //! variable table and `modelDescription.xml.in`. Also the table's self-check.
+//!
+//! Written here rather than with `fmi-schema` 0.8.0 (the newest; the fmi-sys/fmi family): a
+//! round trip of our TrackedVehicle modelDescription.xml through its `Fmi2ModelDescription`
+//! keeps 0 of 43 `unit`, 7 `displayUnit`, 19 `min` and 19 `max` attributes (its FMI 2.0 `Real`
+//! has only declaredType, start, derivative and reinit; `Integer` has no bounds, `String` no
+//! start), drops `dependencies=""` (12 outputs that depend on nothing would then depend on
+//! everything), and writes `<UnitDefinitions>` after `<DefaultExperiment>`, which fmpy's
+//! validate_fmu rejects against the FMI 2.0 schema.
 
 use super::guid::guid;
 use super::logging::Category;
@@ -56,6 +64,14 @@ pub fn escape(value: &str) -> String {
 /// A double as xs:double text that reads back to the same value.
 pub fn real(x: f64) -> String {
     format!("{x:?}")
+}
+
+/// A bound (min, max, nominal) of `v` as XML text: an integer for an Integer variable.
+fn bound<M: FmuModel>(v: &Variable<M>, x: f64) -> String {
+    match v.var_type() {
+        VarType::Integer => format!("{}", x as i64),
+        _ => real(x),
+    }
 }
 
 /// The variable's start value as XML text, if the XML carries one.
@@ -174,15 +190,10 @@ fn model_variables<M: FmuModel>() -> String {
         if let Some(du) = v.display_unit {
             let _ = write!(s, " displayUnit=\"{}\"", escape(du));
         }
-        let bound = |x: f64| match v.var_type() {
-            VarType::Integer => format!("{}", x as i64),
-            _ => real(x),
-        };
-        if let Some(min) = v.min {
-            let _ = write!(s, " min=\"{}\"", bound(min));
-        }
-        if let Some(max) = v.max {
-            let _ = write!(s, " max=\"{}\"", bound(max));
+        for (attr, x) in [("min", v.min), ("max", v.max), ("nominal", v.nominal)] {
+            if let Some(x) = x {
+                let _ = write!(s, " {attr}=\"{}\"", bound(v, x));
+            }
         }
         if let Some(start) = start_value(v, &model, &outputs) {
             let _ = write!(s, " start=\"{start}\"");
@@ -286,8 +297,9 @@ pub fn documentation_table<M: FmuModel>() -> String {
     let model = M::instantiate(&Default::default());
     let outputs = model.calculate();
     let mut s = String::from(
-        "<table>\n<thead><tr><th>Name</th><th>vr</th><th>Causality</th><th>Variability</th><th>Type</th><th>Unit</th><th>Start</th><th>Description</th></tr></thead>\n<tbody>\n",
+        "<table>\n<thead><tr><th>Name</th><th>vr</th><th>Causality</th><th>Variability</th><th>Type</th><th>Unit</th><th>Start</th><th>Min</th><th>Max</th><th>Nominal</th><th>Description</th></tr></thead>\n<tbody>\n",
     );
+    let cell = |v: &Variable<M>, x: Option<f64>| x.map(|x| bound(v, x)).unwrap_or_default();
     for v in M::variables() {
         let unit = match (v.unit, v.display_unit) {
             (Some(u), Some(d)) => format!("{} (shown in {})", escape(u), escape(d)),
@@ -296,7 +308,7 @@ pub fn documentation_table<M: FmuModel>() -> String {
         };
         let _ = writeln!(
             s,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(v.name),
             v.vr,
             v.causality.as_str(),
@@ -304,6 +316,9 @@ pub fn documentation_table<M: FmuModel>() -> String {
             v.var_type().as_str(),
             unit,
             start_value(v, &model, &outputs).unwrap_or_default(),
+            cell(v, v.min),
+            cell(v, v.max),
+            cell(v, v.nominal),
             escape(v.description)
         );
     }
@@ -422,6 +437,11 @@ pub fn check_table<M: FmuModel>() -> Vec<String> {
                 if v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m) {
                     problems.push(format!("{}: start value outside [min, max]", v.name));
                 }
+            }
+        }
+        if let Some(n) = v.nominal {
+            if v.var_type() != VarType::Real || !(n.is_finite() && n > 0.0) {
+                problems.push(format!("{}: nominal must be a finite Real > 0", v.name));
             }
         }
         if let (Some(lo), Some(hi)) = (v.min, v.max) {

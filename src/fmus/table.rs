@@ -35,6 +35,7 @@ fn row<M: FmuModel>(
         display_unit: None,
         min: None,
         max: None,
+        nominal: None,
         depends_on: &[],
         access,
     }

@@ -125,9 +125,27 @@ def test_archive_layout(fmu_path):
         assert names == sorted(names)
         assert {"modelDescription.xml", "binaries/linux64/TrackedVehicle.so",
                 "documentation/index.html"} <= set(names)
-        assert all(i.date_time == (1980, 1, 1, 0, 0, 0) for i in z.infolist())
+        # One timestamp for every member: SOURCE_DATE_EPOCH's, as generationDateAndTime says (ZIP
+        # holds even seconds from 1980 on).
+        md = z.read("modelDescription.xml").decode()
+        date = re.search(r'generationDateAndTime="([^"]+)"', md).group(1)
+        y, mo, d, h, mi, sec = (int(x) for x in re.split(r"[-T:Z]", date)[:6])
+        want = (1980, 1, 1, 0, 0, 0) if y < 1980 else (y, mo, d, h, mi, sec - sec % 2)
+        assert all(i.date_time == want for i in z.infolist()), (want, date)
+        # Deflated: the library is what makes an .fmu large.
+        lib = z.getinfo("binaries/linux64/TrackedVehicle.so")
+        assert lib.compress_type == zipfile.ZIP_DEFLATED and lib.compress_size < lib.file_size / 2
         doc = z.read("documentation/index.html").decode()
         assert "Purdy" in doc and "<code>sprocketTorqueLeft</code>" in doc
+    # The documentation lists every declared bound (min, max, nominal) as modelDescription does.
+    from fmpy import read_model_description
+
+    assert "<th>Min</th><th>Max</th><th>Nominal</th>" in doc
+    for v in read_model_description(fmu_path).modelVariables:
+        row = next(line for line in doc.splitlines() if f"<tr><td><code>{v.name}</code>" in line)
+        for bound in (v.min, v.max, v.nominal):
+            if bound is not None:
+                assert f"<td>{bound}</td>" in row, (v.name, bound, row)
 
 
 def test_model_description_matches_spec(md):
