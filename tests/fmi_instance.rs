@@ -406,50 +406,17 @@ fn instantiate_rejects_what_it_must() {
             assert!(!i.is_null());
             fmi2FreeInstance(i);
         }
+        // Each refusal: fmuType, GUID (wrong, NULL), instanceName NULL, callbacks NULL.
+        let null = std::ptr::null();
         let me = c::fmi2Type_fmi2ModelExchange;
-        assert!(
-            fmi2Instantiate(name, me, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0).is_null()
-        );
-        assert!(fmi2Instantiate(
-            name,
-            cs,
-            c"{wrong}".as_ptr(),
-            std::ptr::null(),
-            &callbacks,
-            0,
-            0
-        )
-        .is_null());
-        assert!(fmi2Instantiate(
-            name,
-            cs,
-            std::ptr::null(),
-            std::ptr::null(),
-            &callbacks,
-            0,
-            0
-        )
-        .is_null());
-        assert!(fmi2Instantiate(
-            std::ptr::null(),
-            cs,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &callbacks,
-            0,
-            0
-        )
-        .is_null());
-        assert!(fmi2Instantiate(
-            name,
-            cs,
-            guid.as_ptr(),
-            std::ptr::null(),
-            std::ptr::null(),
-            0,
-            0
-        )
-        .is_null());
+        let refused = |name, ty, guid, callbacks| {
+            fmi2Instantiate(name, ty, guid, null, callbacks, 0, 0).is_null()
+        };
+        assert!(refused(name, me, guid.as_ptr(), &callbacks));
+        assert!(refused(name, cs, c"{wrong}".as_ptr(), &callbacks));
+        assert!(refused(name, cs, null, &callbacks));
+        assert!(refused(null, cs, guid.as_ptr(), &callbacks));
+        assert!(refused(name, cs, guid.as_ptr(), std::ptr::null()));
         assert_eq!(CStr::from_ptr(fmi2GetVersion()), c"2.0");
         assert_eq!(CStr::from_ptr(fmi2GetTypesPlatform()), c"default");
     }

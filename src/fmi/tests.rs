@@ -13,7 +13,7 @@ use fmi_sys::fmi2 as c;
 #[derive(Clone, Default, serde::Serialize, serde::Deserialize)]
 struct Toy {
     x: f64,
-    mode: f64, // 0 ok, 1 step fails, 2 step panics
+    mode: f64, // 0 ok, 1 step fails, 2 step panics, 4 initialization fails
 }
 
 static TOY_VARS: [Variable<Toy>; 2] = [
@@ -82,6 +82,12 @@ impl FmuModel for Toy {
     }
     fn setup_experiment(&mut self, _: Option<f64>) {}
     fn exit_initialization(&mut self) -> Result<(), ModelError> {
+        if self.mode == 4.0 {
+            return Err(ModelError::variable(
+                "mode",
+                "must not be 4 at initialization",
+            ));
+        }
         Ok(())
     }
     fn calculate(&self) {}
@@ -219,4 +225,23 @@ fn bounds_and_nominal_reach_the_xml_and_the_documentation() {
         xml.contains(r#"min="-1000.0" max="1000.0" nominal="2.0""#),
         "{xml}"
     );
+}
+
+#[test]
+fn a_model_error_naming_a_variable_is_one_line_with_its_value() {
+    let (mut s, log) = new::<Toy>(false);
+    assert_eq!(s.set_real(Some(&[1]), Some(&[4.0])), Status::Ok);
+    assert_eq!(s.enter_initialization_mode(), Status::Ok);
+    assert_eq!(s.exit_initialization_mode(), Status::Error);
+    assert_eq!(s.state(), State::Error);
+    one_error(
+        &log,
+        &["fmi2ExitInitializationMode: mode = 4.0 is rejected: must not be 4 at initialization"],
+    );
+    // Text alone (what `?` on a String error gives) is passed through as it is.
+    assert_eq!(
+        ModelError::from("must be finite").to_string(),
+        "must be finite"
+    );
+    assert_eq!(ModelError::variable("x", "bad").to_string(), "x: bad");
 }
