@@ -9,8 +9,8 @@
 //! - [`model`]: the trait a model implements, and its variable table, from which
 //!   modelDescription.xml and the documentation are generated ([`xml`], [`pack`]).
 //!
-//! The layer names no model: a library hands it its models as a registry
-//! ([`registry::ModelEntry`]) through [`export_fmi2!`], which generates the exported functions;
+//! The layer names no model: a library lists its models once ([`fmi_models!`](crate::fmi_models))
+//! and hands the registry to [`export_fmi2!`], which generates the exported functions;
 //! `fmi2Instantiate` picks the model whose GUID the host passes, and the packer (the `pack-fmu`
 //! binary, not this library) writes one `.fmu` per model.
 //!

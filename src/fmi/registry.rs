@@ -1,4 +1,6 @@
-//! What the exported functions and the packer need to know of each model in this library.
+//! What the exported functions and the packer need to know of each model in this library, in
+//! two lists made from one ([`fmi_models!`](crate::fmi_models)): the FMU's library refers only
+//! to the first, so the XML writer (about 100 kB of code) stays in the packer.
 use super::instance::{Instance, Slave};
 use super::logging::Logger;
 use super::model::{Context, FmuModel};
@@ -8,6 +10,11 @@ use super::xml;
 pub struct ModelEntry {
     pub model_identifier: &'static str,
     pub create: fn(Context, Logger, bool) -> Box<dyn Slave>,
+}
+
+/// What the packer writes of one model.
+pub struct PackEntry {
+    pub model_identifier: &'static str,
     /// modelDescription.xml from the template and the variable table.
     pub model_description: fn(&xml::Template) -> String,
     /// The HTML variable table for documentation/index.html.
@@ -25,9 +32,32 @@ impl ModelEntry {
         ModelEntry {
             model_identifier: M::MODEL_IDENTIFIER,
             create: create::<M>,
+        }
+    }
+}
+
+impl PackEntry {
+    pub const fn of<M: FmuModel>() -> PackEntry {
+        PackEntry {
+            model_identifier: M::MODEL_IDENTIFIER,
             model_description: xml::model_description::<M>,
             documentation_table: xml::documentation_table::<M>,
             check_table: xml::check_table::<M>,
         }
     }
+}
+
+/// Declares a library's models once, as `$registry` (`&[ModelEntry]`, for
+/// [`export_fmi2!`](crate::export_fmi2)) and `$packaging` (`&[PackEntry]`, for the packer), in
+/// the same order.
+#[macro_export]
+macro_rules! fmi_models {
+    ($vis:vis static $registry:ident, $packaging:ident = [$($model:ty),+ $(,)?];) => {
+        /// Every model the exported functions can instantiate (chosen by GUID).
+        $vis static $registry: &[$crate::fmi::registry::ModelEntry] =
+            &[$($crate::fmi::registry::ModelEntry::of::<$model>()),+];
+        /// What the packer writes of each model of the registry, in its order.
+        $vis static $packaging: &[$crate::fmi::registry::PackEntry] =
+            &[$($crate::fmi::registry::PackEntry::of::<$model>()),+];
+    };
 }

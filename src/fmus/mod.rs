@@ -9,15 +9,15 @@ pub mod tracked_vehicle_torque;
 pub mod units;
 pub mod vehicle;
 
-use crate::fmi::registry::ModelEntry;
-
-/// Every model the exported functions can instantiate (chosen by GUID) and the packer packs.
-pub static REGISTRY: [ModelEntry; 4] = [
-    ModelEntry::of::<tracked_vehicle::TrackedVehicle>(),
-    ModelEntry::of::<tracked_vehicle_torque::TrackedVehicleTorque>(),
-    ModelEntry::of::<drivetrain::Drivetrain>(),
-    ModelEntry::of::<drivetrain::DrivetrainTorque>(),
-];
+// Every model the exported functions can instantiate (chosen by GUID) and the packer packs.
+crate::fmi_models! {
+    pub static REGISTRY, PACKAGING = [
+        tracked_vehicle::TrackedVehicle,
+        tracked_vehicle_torque::TrackedVehicleTorque,
+        drivetrain::Drivetrain,
+        drivetrain::DrivetrainTorque,
+    ];
+}
 
 #[cfg(test)]
 mod tests;

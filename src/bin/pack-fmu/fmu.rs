@@ -5,7 +5,7 @@
 use crate::archive::{zip, Entry};
 use std::io;
 use std::path::Path;
-use tracked_vehicle::fmi::registry::ModelEntry;
+use tracked_vehicle::fmi::registry::PackEntry;
 use tracked_vehicle::fmi::xml::Template;
 
 /// The platform folder of `binaries/` for the target this crate is built for.
@@ -65,7 +65,7 @@ pub struct FmuInputs<'a> {
 }
 
 /// The `.fmu` of `entry` as bytes, and its modelDescription.xml.
-pub fn build_fmu(entry: &ModelEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, String)> {
+pub fn build_fmu(entry: &PackEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, String)> {
     let xml = (entry.model_description)(inputs.template);
     let mut entries = vec![
         Entry {

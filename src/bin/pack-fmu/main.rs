@@ -14,7 +14,7 @@ use fmu::{build_fmu, FmuInputs};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tracked_vehicle::fmi::xml::Template;
-use tracked_vehicle::fmus::REGISTRY;
+use tracked_vehicle::fmus::PACKAGING;
 
 const TEMPLATE: &str = include_str!("../../../modelDescription.xml.in");
 
@@ -46,7 +46,7 @@ fn run() -> Result<(), String> {
         version: env!("CARGO_PKG_VERSION"),
         generation_date_and_time: &date,
     };
-    for entry in &REGISTRY {
+    for entry in PACKAGING {
         let problems = (entry.check_table)();
         if !problems.is_empty() {
             return Err(format!(

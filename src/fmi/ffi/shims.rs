@@ -5,9 +5,9 @@
 //! instance goes through [`super::call`], the one panic boundary; fmi2Instantiate and
 //! fmi2FreeInstance, which have no instance yet or any more, catch panics in [`super::bodies`].
 
-/// Generates the exported FMI 2.0 Co-Simulation API for the models of `$registry` (a
-/// `[ModelEntry; N]` or `&[ModelEntry]` constant, by absolute path), as public functions of the
-/// module it is invoked in. Invoke it once per library: the symbols are global.
+/// Generates the exported FMI 2.0 Co-Simulation API for the models of `$registry` (the
+/// `&[ModelEntry]` static of [`fmi_models!`](crate::fmi_models), by absolute path), as public
+/// functions of the module it is invoked in. Invoke it once per library: the symbols are global.
 ///
 /// ```ignore
 /// pub mod ffi {
