@@ -446,14 +446,10 @@ fn instances_are_independent_across_threads() {
     assert_eq!(alone, threaded);
 }
 
-#[test]
-fn lift_off_is_a_logged_event() {
-    let (mut s, log) = new::<TrackedVehicle>(true);
-    assert_eq!(
-        s.set_real(Some(&[vr("cgHeight"), vr("u")]), Some(&[2.0, 5.6])),
-        Status::Ok
-    );
-    assert_eq!(s.setup_experiment(Some(1e-6), 0.0, None), Status::Ok);
+/// Setup with `tolerance`, initialization, and the sprocket speeds of a steer ratio 1.69 turn at
+/// 5.6 m/s.
+fn start_turn(s: &mut Instance<TrackedVehicle>, tolerance: Option<f64>) {
+    assert_eq!(s.setup_experiment(tolerance, 0.0, None), Status::Ok);
     assert_eq!(s.enter_initialization_mode(), Status::Ok);
     let (wl, wr) = tracked_vehicle::physics::sprocket_speeds(1.69, 5.6, 0.3);
     assert_eq!(
@@ -461,6 +457,16 @@ fn lift_off_is_a_logged_event() {
         Status::Ok
     );
     assert_eq!(s.exit_initialization_mode(), Status::Ok);
+}
+
+#[test]
+fn lift_off_is_a_logged_event() {
+    let (mut s, log) = new::<TrackedVehicle>(true);
+    assert_eq!(
+        s.set_real(Some(&[vr("cgHeight"), vr("u")]), Some(&[2.0, 5.6])),
+        Status::Ok
+    );
+    start_turn(&mut s, Some(1e-6));
     let mut lifted = false;
     for i in 0..300 {
         assert_eq!(s.do_step(i as f64 * 0.01, 0.01, true), Status::Ok);
@@ -496,14 +502,7 @@ fn experiment_tolerance_is_honoured_unless_relative_tolerance_is_set() {
             );
         }
         assert_eq!(s.set_real(Some(&[vr("u")]), Some(&[5.6])), Status::Ok);
-        assert_eq!(s.setup_experiment(tol, 0.0, None), Status::Ok);
-        assert_eq!(s.enter_initialization_mode(), Status::Ok);
-        let (wl, wr) = tracked_vehicle::physics::sprocket_speeds(1.69, 5.6, 0.3);
-        assert_eq!(
-            s.set_real(Some(&[vr("omegaLeft"), vr("omegaRight")]), Some(&[wl, wr])),
-            Status::Ok
-        );
-        assert_eq!(s.exit_initialization_mode(), Status::Ok);
+        start_turn(&mut s, tol);
         let tol_used = s.model().tolerance.effective();
         assert_eq!(s.do_step(0.0, 2.0, true), Status::Ok);
         (tol_used, get(&mut s, "Y"))
