@@ -7,7 +7,8 @@
 //! - [`instance`]: one safe FMU instance: calling sequence ([`calling_sequence`]), time, lazy
 //!   outputs, get/set by value reference, logging ([`logging`]).
 //! - [`model`]: the trait a model implements, and its variable table, from which
-//!   modelDescription.xml and the documentation are generated ([`xml`], [`pack`]).
+//!   modelDescription.xml and the documentation are generated ([`xml`]; the `pack-fmu`
+//!   binary zips them).
 //!
 //! The layer names no model: a library lists its models once ([`fmi_models!`](crate::fmi_models))
 //! and hands the registry to [`export_fmi2!`], which generates the exported functions;

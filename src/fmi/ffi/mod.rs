@@ -1,7 +1,7 @@
 //! The C ABI: thin `extern "C"` shims over [`Slave`], one panic boundary, and nothing else.
 //!
 //! The exported functions are not written here: [`crate::export_fmi2`] generates them where the
-//! library invokes it with its registry of models ([`shims`]), so this layer names no model and
+//! library invokes it with its registry of models (`ffi/shims.rs`), so this layer names no model and
 //! exports nothing by itself. What they share lives here: the component handle, the panic
 //! boundary ([`call`]) and the pointer conversions; [`bodies`] holds the longer bodies.
 //!

@@ -1,7 +1,8 @@
-//! The safe instance layer: one FMU instance of any [`FmuModel`], split by concern:
-//! [`lifecycle`] (setup, initialization, stepping, termination, reset), [`values`] (get/set by
-//! value reference), [`status`] (the fmi2GetXXXStatus family), [`states`] (FMU state) and
-//! [`log`] (debug logging, poisoning). No `unsafe` here: the C shims in [`super::ffi`] turn
+//! The safe instance layer: one FMU instance of any [`FmuModel`], split by concern into files
+//! (each implementing one sub-trait of [`Slave`]): `lifecycle` ([`Lifecycle`]: setup,
+//! initialization, stepping, termination, reset), `values` ([`Values`]: get/set by value
+//! reference), `status` ([`StatusQueries`]), `states` ([`FmuStates`]: FMU state) and `log`
+//! (the rest of [`Slave`]: debug logging, poisoning). No `unsafe` here: the C shims in [`super::ffi`] turn
 //! pointers into `Option<&[T]>` (`None` = a NULL array with `n > 0`) and C strings into `&CStr`
 //! before calling in.
 //!
