@@ -196,7 +196,7 @@ pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     }
 }
 
-/// Like [`slice`], for an array the FMU writes.
+/// Like [`slice()`], for an array the FMU writes.
 ///
 /// # Safety
 /// A non-null `p` points to `n` writable elements, not aliased by anything else used during `'a`.
@@ -227,7 +227,7 @@ pub unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
 /// A host array of C strings (each may be NULL).
 ///
 /// # Safety
-/// As [`slice`] for the array, and as [`c_str`] for each non-null element.
+/// As [`slice()`] for the array, and as [`c_str`] for each non-null element.
 pub unsafe fn c_str_array<'a>(p: *const c::fmi2String, n: usize) -> Option<Vec<Option<&'a CStr>>> {
     // SAFETY: forwarded contract.
     let items = unsafe { slice(p, n) }?;
