@@ -104,6 +104,9 @@ impl<S: OdeFmu<N>, const N: usize> HasSystem for Shell<S, N> {
 }
 
 impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
+    /// The states' absolute-tolerance scales (also their declared `nominal`).
+    pub const ATOL_SCALE: [f64; N] = S::ATOL_SCALE;
+
     fn atol(rtol: f64) -> SVector<f64, N> {
         SVector::from(S::ATOL_SCALE) * rtol
     }

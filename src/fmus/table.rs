@@ -102,12 +102,16 @@ pub fn input<M: FmuModel>(
     bounded(v, range)
 }
 
-/// A continuous state: an output with `initial="exact"`, set before initialization.
+/// A continuous state: an output with `initial="exact"`, set before initialization. Its
+/// `nominal` is the scale of its absolute tolerance (`atol = rtol * nominal`), as the FMU's own
+/// integrator uses it.
+#[allow(clippy::too_many_arguments)]
 pub fn state<M: FmuModel>(
     name: &'static str,
     unit: &'static str,
     display_unit: Option<&'static str>,
     range: Range,
+    nominal: f64,
     description: &'static str,
     get: Get<M>,
     set: Set<M>,
@@ -115,6 +119,7 @@ pub fn state<M: FmuModel>(
     let v = real(name, unit, description, STATE, get, Some(set));
     Variable {
         display_unit,
+        nominal: Some(nominal),
         ..bounded(v, range)
     }
 }
@@ -254,6 +259,7 @@ macro_rules! state {
             $unit,
             $display,
             $range,
+            <$fmu>::ATOL_SCALE[$i],
             $desc,
             |m, _| m.state[$i],
             |m, x| m.set_state($range, $i, x),
