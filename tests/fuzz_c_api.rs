@@ -59,11 +59,32 @@ fn special() -> impl Strategy<Value = f64> {
     ])
 }
 
+/// `x`, negated if `neg`.
+fn signed(x: f64, neg: bool) -> f64 {
+    if neg {
+        -x
+    } else {
+        x
+    }
+}
+
+/// The edges of floating point: subnormals, signed zeros, and values whose squares underflow
+/// (|x| < 1.5e-154: x * x is subnormal or 0) or overflow (|x| > 1.35e154: x * x is inf).
+fn awkward() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        3 => (1u64..1 << 52, any::<bool>()).prop_map(|(m, n)| signed(f64::from_bits(m), n)),
+        1 => prop::sample::select(vec![0.0, -0.0, 1.5e-154, -1.5e-154, 1.35e154, -1.35e154]),
+        2 => (-323.0..-154.0f64, any::<bool>()).prop_map(|(e, n)| signed(10f64.powf(e), n)),
+        2 => (154.2..308.0f64, any::<bool>()).prop_map(|(e, n)| signed(10f64.powf(e), n)),
+    ]
+}
+
 fn real() -> impl Strategy<Value = f64> {
     prop_oneof![
         4 => -10.0..10.0f64,
         2 => -1000.0..1000.0f64,
         2 => special(),
+        2 => awkward(),
         1 => any::<f64>(),
     ]
 }
@@ -83,10 +104,16 @@ fn step_size() -> impl Strategy<Value = f64> {
     ]
 }
 
-fn vr_any() -> impl Strategy<Value = u32> {
+/// One past the FMU's largest value reference.
+fn vr_end(m: &Model) -> u32 {
+    m.vars.iter().map(|v| v.vr).max().expect("variables") + 1
+}
+
+fn vr_any(m: &'static Model) -> impl Strategy<Value = u32> {
+    let end = vr_end(m);
     prop_oneof![
-        8 => 0u32..48,
-        1 => 48u32..200,
+        8 => 0u32..end,
+        1 => end..end + 150,
         1 => prop::sample::select(vec![u32::MAX, u32::MAX - 1, 1 << 31, 65535, 65536]),
     ]
 }
@@ -164,8 +191,8 @@ enum Op {
     GetBoolean(Arr<u32>, bool),
     SetString(Arr<u32>, Vec<Option<String>>),
     GetString(Arr<u32>, bool),
-    /// Common inputs and parameters set to values from `real()`.
-    SetNamed(u8, f64),
+    /// An input, parameter or start value set by name (fmi2SetReal).
+    SetNamed(&'static str, f64),
     DoStep(TimeArg, f64, i32),
     CancelStep,
     Status(u8, i32, bool),
@@ -181,18 +208,13 @@ enum Op {
     Recreate,
 }
 
-const NAMED: [&str; 10] = [
-    "omegaLeft",
-    "omegaRight",
-    "mu",
-    "cgHeight",
-    "u",
-    "r",
-    "trackGauge",
-    "mass",
-    "relativeTolerance",
-    "slipRegularization",
-];
+/// The Real variables a host may set: the inputs first, then parameters and start values.
+fn named(m: &'static Model) -> Vec<&'static str> {
+    let reals = || m.of_type(Type::Real).filter(|v| v.settable());
+    let inputs = reals().filter(|v| v.causality == "input");
+    let others = reals().filter(|v| v.causality != "input");
+    inputs.chain(others).map(|v| v.name.as_str()).collect()
+}
 
 const CATEGORIES: [&str; 8] = [
     "logEvents",
@@ -228,12 +250,32 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 /// What a well-behaved host mostly does: inputs, mu, reads, steps on its own time, and FMU
 /// states of its slots. Mixed in with the hostile calls so that sequences get deep (steps
 /// after restores, states of states) before an error ends the instance's useful life.
-fn benign() -> impl Strategy<Value = Op> {
-    let all_vrs =
-        prop::collection::vec(0u32..33, 0..6).prop_map(|items| Arr { items, null: false });
+fn benign(m: &'static Model) -> impl Strategy<Value = Op> {
+    let all_vrs = prop::collection::vec(prop::sample::select(m.real_vrs()), 0..6)
+        .prop_map(|items| Arr { items, null: false });
+    let inputs: Vec<(&'static str, f64)> = m
+        .inputs()
+        .iter()
+        .map(|v| (v.name.as_str(), typical(v)))
+        .collect();
+    let set_input = |inputs: Vec<(&'static str, f64)>| {
+        (prop::sample::select(inputs), -20.0..20.0f64)
+            .prop_map(|((name, t), f)| Op::SetNamed(name, t * f))
+    };
+    // The tunable parameter (mu) from 1/50 to 3 times its start; else one more input.
+    let tune = match m.tunable() {
+        Some(p) => {
+            let start: f64 = p.start.as_deref().unwrap().parse().unwrap();
+            let name = p.name.as_str();
+            (0.02..3.0f64)
+                .prop_map(move |f| Op::SetNamed(name, start * f))
+                .boxed()
+        }
+        None => set_input(inputs.clone()).boxed(),
+    };
     prop_oneof![
-        4 => (0u8..2, -1000.0..1000.0f64).prop_map(|(i, x)| Op::SetNamed(i, x)),
-        1 => (0.01..3.0f64).prop_map(|x| Op::SetNamed(2, x)),
+        4 => set_input(inputs),
+        1 => tune,
         3 => all_vrs.prop_map(|v| Op::GetReal(v, false)),
         6 => (prop::sample::select(vec![0.01, 0.02, 0.05, 0.1, 0.5, 1e-3, 1e-9]))
             .prop_map(|h| Op::DoStep(TimeArg::Own, h, 0)),
@@ -245,7 +287,7 @@ fn benign() -> impl Strategy<Value = Op> {
     ]
 }
 
-fn hostile() -> impl Strategy<Value = Op> {
+fn hostile(m: &'static Model) -> impl Strategy<Value = Op> {
     let time = prop_oneof![
         8 => Just(TimeArg::Own),
         1 => real().prop_map(TimeArg::Off),
@@ -262,19 +304,20 @@ fn hostile() -> impl Strategy<Value = Op> {
         1 => (any::<bool>(), prop::option::weighted(0.9, prop::collection::vec(
                 prop::option::weighted(0.9, 0u8..8), 0..4)))
             .prop_map(|(on, c)| Op::DebugLogging(on, c)),
-        3 => (arr(vr_any()), arr(real())).prop_map(|(v, x)| Op::SetReal(v, x)),
-        3 => (arr(vr_any()), prop::bool::weighted(0.05)).prop_map(|(v, n)| Op::GetReal(v, n)),
-        1 => (arr(vr_any()), arr(prop_oneof![0i32..10, any::<i32>(),
+        3 => (arr(vr_any(m)), arr(real())).prop_map(|(v, x)| Op::SetReal(v, x)),
+        3 => (arr(vr_any(m)), prop::bool::weighted(0.05)).prop_map(|(v, n)| Op::GetReal(v, n)),
+        1 => (arr(vr_any(m)), arr(prop_oneof![0i32..10, any::<i32>(),
                 prop::sample::select(vec![-1, 100000, 100001, i32::MAX, i32::MIN])]))
             .prop_map(|(v, x)| Op::SetInteger(v, x)),
-        1 => (arr(vr_any()), prop::bool::weighted(0.05)).prop_map(|(v, n)| Op::GetInteger(v, n)),
-        1 => (arr(vr_any()), arr(prop_oneof![0i32..2, any::<i32>()]))
+        1 => (arr(vr_any(m)), prop::bool::weighted(0.05)).prop_map(|(v, n)| Op::GetInteger(v, n)),
+        1 => (arr(vr_any(m)), arr(prop_oneof![0i32..2, any::<i32>()]))
             .prop_map(|(v, x)| Op::SetBoolean(v, x)),
-        1 => (arr(vr_any()), prop::bool::weighted(0.05)).prop_map(|(v, n)| Op::GetBoolean(v, n)),
-        1 => (arr(vr_any()), prop::collection::vec(prop::option::weighted(0.8, "[a-z%]{0,6}"), 0..4))
+        1 => (arr(vr_any(m)), prop::bool::weighted(0.05)).prop_map(|(v, n)| Op::GetBoolean(v, n)),
+        1 => (arr(vr_any(m)), prop::collection::vec(prop::option::weighted(0.8, "[a-z%]{0,6}"), 0..4))
             .prop_map(|(v, s)| Op::SetString(v, s)),
-        1 => (arr(vr_any()), prop::bool::weighted(0.05)).prop_map(|(v, n)| Op::GetString(v, n)),
-        4 => (0u8..NAMED.len() as u8, real()).prop_map(|(i, x)| Op::SetNamed(i, x)),
+        1 => (arr(vr_any(m)), prop::bool::weighted(0.05)).prop_map(|(v, n)| Op::GetString(v, n)),
+        4 => (prop::sample::select(named(m)), real()).prop_map(|(n, x)| Op::SetNamed(n, x)),
+        2 => (prop::sample::select(named(m)), awkward()).prop_map(|(n, x)| Op::SetNamed(n, x)),
         8 => (time, step_size(), prop_oneof![Just(0), Just(1), any::<i32>()])
             .prop_map(|(t, h, f)| Op::DoStep(t, h, f)),
         1 => Just(Op::CancelStep),
@@ -287,7 +330,7 @@ fn hostile() -> impl Strategy<Value = Op> {
         2 => (handle(), prop_oneof![6 => Just(0i8), 1 => any::<i8>()], prop::bool::weighted(0.1))
             .prop_map(|(h, d, n)| Op::Serialize(h, d, n)),
         3 => (0usize..4, mutation(), handle()).prop_map(|(b, m, h)| Op::Deserialize(b, m, h)),
-        1 => (0u8..3, arr(vr_any()), any::<bool>()).prop_map(|(w, v, n)| Op::Unsupported(w, v, n)),
+        1 => (0u8..3, arr(vr_any(m)), any::<bool>()).prop_map(|(w, v, n)| Op::Unsupported(w, v, n)),
         1 => (0u8..6).prop_map(Op::NullComponent),
         1 => (prop::bool::weighted(0.7), prop_oneof![Just(1), any::<i32>()], prop::bool::weighted(0.1),
               prop::bool::weighted(0.1))
@@ -299,7 +342,7 @@ fn hostile() -> impl Strategy<Value = Op> {
 /// A sequence: mostly started with a proper initialisation, so that the deep states are
 /// reached; hostile calls at one of three rates (1 in 21, 1 in 7, 1 in 3). A benign
 /// `Recreate` is expanded into fmi2Reset and a new initialisation.
-fn sequence() -> impl Strategy<Value = Vec<Op>> {
+fn sequence(m: &'static Model) -> impl Strategy<Value = Vec<Op>> {
     let init = || {
         vec![
             Op::Setup(Some(1e-6), 0.0, None),
@@ -308,12 +351,12 @@ fn sequence() -> impl Strategy<Value = Vec<Op>> {
         ]
     };
     (prop::bool::weighted(0.8), 0usize..3)
-        .prop_flat_map(|(start, level)| {
+        .prop_flat_map(move |(start, level)| {
             let w = [20u32, 6, 2][level];
             (
                 Just(start),
                 prop::collection::vec(
-                    prop_oneof![w => benign().prop_map(|o| (true, o)), 1 => hostile().prop_map(|o| (false, o))],
+                    prop_oneof![w => benign(m).prop_map(|o| (true, o)), 1 => hostile(m).prop_map(|o| (false, o))],
                     1..60,
                 ),
             )
@@ -356,9 +399,9 @@ fn check(ok: bool, what: impl FnOnce() -> String) -> Result<(), TestCaseError> {
 }
 
 impl Fuzz {
-    fn new() -> Fuzz {
+    fn new(m: &'static Model) -> Fuzz {
         Fuzz {
-            host: Host::new(),
+            host: Host::of(m),
             slots: [null_mut(); 4],
             slot_time: [0.0; 4],
             stale: null_mut(),
@@ -525,8 +568,8 @@ impl Fuzz {
                     }
                     (s, name(13))
                 }
-                Op::SetNamed(i, x) => {
-                    let r = [vr(NAMED[*i as usize])];
+                Op::SetNamed(n, x) => {
+                    let r = [self.host.vr(n)];
                     (fmi2SetReal(cc, r.as_ptr(), 1, [*x].as_ptr()), name(14))
                 }
                 Op::DoStep(t, h, flag) => {
@@ -723,7 +766,7 @@ impl Fuzz {
                 }
                 Op::Instantiate(guid_ok, fmu_type, null_name, null_cb) => {
                     let guid = CString::new(if *guid_ok {
-                        tracked_vehicle::fmi::guid::guid("TrackedVehicle")
+                        self.host.model.guid.clone()
                     } else {
                         "{00000000-0000-0000-0000-000000000000}".to_string()
                     })
@@ -752,7 +795,7 @@ impl Fuzz {
                 }
                 Op::Recreate => {
                     // Frees the instance with its states; the handles die with it.
-                    self.host = Host::new();
+                    self.host = Host::of(self.host.model);
                     self.slots = [null_mut(); 4];
                     self.stale = null_mut();
                     (OK, None)
@@ -798,78 +841,155 @@ impl Fuzz {
     }
 }
 
+fn env(name: &str) -> Option<String> {
+    std::env::var(name).ok().filter(|s| !s.is_empty())
+}
+
 fn seconds() -> f64 {
-    std::env::var("TVFMU_FUZZ_SECONDS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(20.0)
+    env("TVFMU_FUZZ_SECONDS").map_or(20.0, |s| {
+        s.parse()
+            .unwrap_or_else(|_| panic!("TVFMU_FUZZ_SECONDS={s:?} is not a number"))
+    })
 }
 
-fn seed() -> [u8; 32] {
-    match std::env::var("TVFMU_FUZZ_SEED") {
-        Ok(hex) => {
-            let mut s = [0u8; 32];
-            for (i, b) in s.iter_mut().enumerate() {
-                *b = u8::from_str_radix(hex.get(2 * i..2 * i + 2).unwrap_or("00"), 16).unwrap_or(0);
-            }
-            s
-        }
-        Err(_) => {
-            let t = std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .unwrap()
-                .as_nanos();
-            let mut s = [0u8; 32];
-            s[..16].copy_from_slice(&t.to_le_bytes());
-            s[16..20].copy_from_slice(&std::process::id().to_le_bytes());
-            s
-        }
-    }
+fn hex(seed: &[u8; 32]) -> String {
+    seed.iter().map(|b| format!("{b:02x}")).collect()
 }
 
-#[test]
-fn random_call_sequences_never_crash_and_every_error_is_logged() {
-    let budget = Duration::from_secs_f64(seconds());
-    let seed = seed();
-    let hex: String = seed.iter().map(|b| format!("{b:02x}")).collect();
-    eprintln!(
-        "fuzz: TVFMU_FUZZ_SEED={hex} TVFMU_FUZZ_SECONDS={}",
-        budget.as_secs_f64()
+fn parse_seed(name: &str, hex: &str) -> [u8; 32] {
+    let mut s = [0u8; 32];
+    assert!(
+        hex.len() == 64 && hex.chars().all(|c| c.is_ascii_hexdigit()),
+        "{name}={hex:?}: 64 hex digits expected"
     );
+    for (i, b) in s.iter_mut().enumerate() {
+        *b = u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).unwrap();
+    }
+    s
+}
+
+/// The run's seed: `TVFMU_FUZZ_SEED`, or from the clock and the process id.
+fn run_seed() -> [u8; 32] {
+    if let Some(h) = env("TVFMU_FUZZ_SEED") {
+        return parse_seed("TVFMU_FUZZ_SEED", &h);
+    }
+    let t = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos();
+    let mut s = [0u8; 32];
+    s[..16].copy_from_slice(&t.to_le_bytes());
+    s[16..20].copy_from_slice(&std::process::id().to_le_bytes());
+    s
+}
+
+/// Sequence `i` for FMU `model`'s seed: the run's seed with both mixed in (each seed is a
+/// ChaCha key of its own, so the sequences are independent), and replayable alone.
+fn case_seed(run: &[u8; 32], model: usize, i: u64) -> [u8; 32] {
+    let mut s = *run;
+    s[20..24]
+        .iter_mut()
+        .zip((model as u32).to_le_bytes())
+        .for_each(|(a, b)| *a ^= b);
+    s[24..]
+        .iter_mut()
+        .zip(i.to_le_bytes())
+        .for_each(|(a, b)| *a ^= b);
+    s
+}
+
+/// The command that runs this one sequence again, alone (its seed makes the sequence; neither
+/// the time budget nor the other sequences matter).
+fn replay_command(m: &Model, seed: &[u8; 32]) -> String {
+    format!(
+        "TVFMU_FUZZ_MODEL={} TVFMU_FUZZ_CASE={} cargo nextest run{} --test fuzz_c_api --no-capture",
+        m.id,
+        hex(seed),
+        if RELEASE { " --release" } else { "" }
+    )
+}
+
+/// One sequence from `seed`, run and, if it fails, shrunk. Err: the shrunk failure.
+fn run_case(
+    strategy: &impl Strategy<Value = Vec<Op>>,
+    m: &'static Model,
+    seed: &[u8; 32],
+) -> Result<(), String> {
     let config = Config {
-        cases: u32::MAX,
+        cases: 1,
         failure_persistence: None,
         max_shrink_iters: 300,
-        max_global_rejects: 8,
         max_shrink_time: 20_000,
         ..Config::default()
     };
     let mut runner =
-        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &seed));
-    let start = Instant::now();
+        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, seed));
     let failing = AtomicBool::new(false);
-    let sequences = AtomicU64::new(0);
-    let result = runner.run(&sequence(), |ops| {
-        if start.elapsed() > budget && !failing.load(Ordering::Relaxed) {
-            // Time is up: the remaining cases pass unrun (proptest has no time limit of its own).
-            return Err(TestCaseError::reject("time is up"));
-        }
-        sequences.fetch_add(1, Ordering::Relaxed);
-        let mut fuzz = Fuzz::new();
-        let r = fuzz.run(&ops);
-        if let Err(e) = &r {
-            // Shrinking can take a while: say what failed at once.
-            if !failing.swap(true, Ordering::Relaxed) {
-                eprintln!("fuzz: first failure ({} calls): {e}", ops.len());
+    runner
+        .run(strategy, |ops| {
+            let r = Fuzz::new(m).run(&ops);
+            if let Err(e) = &r {
+                // Shrinking can take a while: say what failed at once.
+                if !failing.swap(true, Ordering::Relaxed) {
+                    eprintln!("fuzz: {}: first failure ({} calls): {e}", m.id, ops.len());
+                }
             }
+            r
+        })
+        .map_err(|e| e.to_string())
+}
+
+/// Runs FMU `m` for `budget` (or, with `only`, that one sequence); the failures found.
+fn fuzz_model(
+    k: usize,
+    m: &'static Model,
+    run: &[u8; 32],
+    budget: Duration,
+    only: Option<[u8; 32]>,
+) -> Vec<String> {
+    CALLS.store(0, Ordering::Relaxed);
+    MAX_STEP_SECONDS.store(0, Ordering::Relaxed);
+    OUTCOMES
+        .iter()
+        .flatten()
+        .for_each(|n| n.store(0, Ordering::Relaxed));
+    let strategy = sequence(m);
+    let start = Instant::now();
+    let mut last_report = start;
+    let mut failures = Vec::new();
+    let mut sequences = 0u64;
+    loop {
+        let seed = match only {
+            Some(s) if sequences == 0 => s,
+            Some(_) => break,
+            None if start.elapsed() >= budget => break,
+            None => case_seed(run, k, sequences),
+        };
+        sequences += 1;
+        if let Err(e) = run_case(&strategy, m, &seed) {
+            let replay = replay_command(m, &seed);
+            eprintln!(
+                "fuzz: {}: FAILED; replay alone with:\n    {replay}\n{e}",
+                m.id
+            );
+            failures.push(format!("{}: {e}\n    replay: {replay}", m.id));
+            break;
         }
-        r
-    });
+        if last_report.elapsed() >= Duration::from_secs(5) {
+            last_report = Instant::now();
+            eprintln!(
+                "fuzz: {}: {:.0} s, {sequences} sequences, {} calls",
+                m.id,
+                start.elapsed().as_secs_f64(),
+                CALLS.load(Ordering::Relaxed)
+            );
+        }
+    }
     let elapsed = start.elapsed().as_secs_f64();
     let calls = CALLS.load(Ordering::Relaxed);
     eprintln!(
-        "fuzz: {} sequences, {calls} calls in {elapsed:.1} s ({:.0} calls/s); slowest fmi2DoStep {:.3} s",
-        sequences.load(Ordering::Relaxed),
+        "fuzz: {}: {sequences} sequences, {calls} calls in {elapsed:.1} s ({:.0} calls/s); slowest fmi2DoStep {:.3} s",
+        m.id,
         calls as f64 / elapsed,
         f64::from_bits(MAX_STEP_SECONDS.load(Ordering::Relaxed)),
     );
@@ -880,13 +1000,46 @@ fn random_call_sequences_never_crash_and_every_error_is_logged() {
         .filter(|(_, ok, not)| ok + not > 0)
         .map(|(f, ok, not)| format!("{}: {ok} ok / {not} not", &f[4..]))
         .collect();
-    eprintln!("fuzz: {}", outcomes.join(", "));
-    match result {
-        Ok(()) => {}
-        // Rejections after the time is up end the run: proptest gives up on too many of them.
-        Err(proptest::test_runner::TestError::Abort(why)) if !failing.load(Ordering::Relaxed) => {
-            eprintln!("fuzz: stopped ({why})");
-        }
-        Err(e) => panic!("fuzz (replay with TVFMU_FUZZ_SEED={hex}): {e}"),
+    eprintln!("fuzz: {}: {}", m.id, outcomes.join(", "));
+    failures
+}
+
+#[test]
+fn random_call_sequences_never_crash_and_every_error_is_logged() {
+    let only_model = env("TVFMU_FUZZ_MODEL");
+    let only_case = env("TVFMU_FUZZ_CASE").map(|h| parse_seed("TVFMU_FUZZ_CASE", &h));
+    assert!(
+        only_case.is_none() || only_model.is_some(),
+        "TVFMU_FUZZ_CASE needs TVFMU_FUZZ_MODEL"
+    );
+    let chosen: Vec<(usize, &'static Model)> = models()
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| only_model.as_deref().is_none_or(|id| id == m.id))
+        .collect();
+    assert!(
+        !chosen.is_empty(),
+        "TVFMU_FUZZ_MODEL={only_model:?}: no such FMU"
+    );
+    let run = run_seed();
+    // The time is split evenly between the FMUs.
+    let budget = Duration::from_secs_f64(seconds() / chosen.len() as f64);
+    if only_case.is_none() {
+        eprintln!(
+            "fuzz: TVFMU_FUZZ_SEED={} TVFMU_FUZZ_SECONDS={} ({:.1} s for each of {})",
+            hex(&run),
+            seconds(),
+            budget.as_secs_f64(),
+            chosen
+                .iter()
+                .map(|(_, m)| m.id)
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
+    let failures: Vec<String> = chosen
+        .iter()
+        .flat_map(|&(k, m)| fuzz_model(k, m, &run, budget, only_case))
+        .collect();
+    assert!(failures.is_empty(), "fuzz:\n{}", failures.join("\n"));
 }

@@ -58,9 +58,7 @@ fn each_invalid_parameter_is_rejected_with_its_name_and_value() {
         for bad in [below, r.max * 2.0 + 1.0] {
             let h = Host::new();
             let s = if r.name == "nSections" {
-                let v = [vr(r.name)];
-                // SAFETY: one vr, one value.
-                unsafe { fmi2SetInteger(h.c, v.as_ptr(), 1, [bad as i32].as_ptr()) }
+                h.set_integer(r.name, bad as i32)
             } else {
                 h.set(r.name, bad)
             };
@@ -88,7 +86,7 @@ fn each_invalid_parameter_is_rejected_with_its_name_and_value() {
 fn survive(params: &[(&str, f64)], inputs: (f64, f64), h: f64, n: usize) -> (usize, usize) {
     let mut x = Host::new();
     x.init(params);
-    x.set_inputs(inputs.0, inputs.1);
+    x.set_inputs(&[inputs.0, inputs.1]);
     let (mut ok, mut discarded) = (0, 0);
     for _ in 0..n {
         match x.step(h) {
@@ -141,12 +139,12 @@ fn lift_off_with_a_high_cg_is_handled_and_reported() {
     // A tall vehicle in a hard turn: the inner track unloads.
     let mut x = Host::new();
     x.init(&[("cgHeight", 3.0), ("u", 8.0)]);
-    x.set_inputs(60.0, 10.0);
+    x.set_inputs(&[60.0, 10.0]);
     let mut lifted = false;
     for _ in 0..100 {
         assert_eq!(x.step(0.01), OK, "{:?}", x.take());
         assert!(all_finite(&x));
-        let v = [vr("liftOff")];
+        let v = [x.vr("liftOff")];
         let mut b = [0];
         // SAFETY: one vr, one slot.
         unsafe { assert_eq!(fmi2GetBoolean(x.c, v.as_ptr(), 1, b.as_mut_ptr()), OK) };
@@ -159,18 +157,17 @@ fn lift_off_with_a_high_cg_is_handled_and_reported() {
 
 // --- Instances and threads -------------------------------------------------------------------
 
-/// One full life of an instance through fmi2Instantiate, with an FMU state left for
+/// One full life of an instance of `m` through fmi2Instantiate, with an FMU state left for
 /// fmi2FreeInstance to free.
-fn cycle(guid: &std::ffi::CStr, k: usize) {
-    let cb = c::fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
-    let vrs = [vr("omegaLeft"), vr("omegaRight")];
-    let outs = real_vrs();
+fn cycle(m: &Model, guid: &std::ffi::CStr, k: usize) {
+    let cb = no_callbacks();
+    let vrs: Vec<u32> = m.inputs().iter().map(|v| v.vr).collect();
+    let inputs: Vec<f64> = m
+        .steady()
+        .iter()
+        .map(|x| x * (1.0 + k as f64 * 1e-4))
+        .collect();
+    let outs = m.real_vrs();
     let mut values = vec![0.0; outs.len()];
     // SAFETY: valid strings, callbacks and arrays; the instance is freed at the end.
     unsafe {
@@ -187,13 +184,10 @@ fn cycle(guid: &std::ffi::CStr, k: usize) {
         assert_eq!(fmi2SetupExperiment(c, 1, 1e-6, 0.0, 0, 0.0), OK);
         assert_eq!(fmi2EnterInitializationMode(c), OK);
         assert_eq!(fmi2ExitInitializationMode(c), OK);
-        assert_eq!(
-            fmi2SetReal(c, vrs.as_ptr(), 2, [8.0 + k as f64 * 1e-3, 5.0].as_ptr()),
-            OK
-        );
+        assert_eq!(fmi2SetReal(c, vrs.as_ptr(), vrs.len(), inputs.as_ptr()), OK);
         let mut state = std::ptr::null_mut();
-        for i in 0..5 {
-            assert_eq!(fmi2DoStep(c, i as f64 * 0.01, 0.01, 0), OK);
+        for i in 0..3 {
+            assert_eq!(fmi2DoStep(c, i as f64 * 0.01, 0.01, 0), OK, "{}", m.id);
             assert_eq!(
                 fmi2GetReal(c, outs.as_ptr(), outs.len(), values.as_mut_ptr()),
                 OK
@@ -222,13 +216,18 @@ fn cycle(guid: &std::ffi::CStr, k: usize) {
 
 #[test]
 fn two_thousand_instance_lives_do_not_grow_memory() {
-    let guid = std::ffi::CString::new(tracked_vehicle::fmi::guid::guid("TrackedVehicle")).unwrap();
+    let guids: Vec<std::ffi::CString> = models()
+        .iter()
+        .map(|m| std::ffi::CString::new(m.guid.as_str()).unwrap())
+        .collect();
+    let n = models().len();
+    let cycle_k = |k: usize| cycle(&models()[k % n], &guids[k % n], k);
     for k in 0..100 {
-        cycle(&guid, k); // warm-up: lazily initialised runtime buffers
+        cycle_k(k); // warm-up: lazily initialised runtime buffers
     }
     let (bytes0, rss0) = (LIVE_BYTES.load(Ordering::Relaxed), rss_kib());
     for k in 0..2000 {
-        cycle(&guid, k);
+        cycle_k(k);
     }
     let (bytes1, rss1) = (LIVE_BYTES.load(Ordering::Relaxed), rss_kib());
     eprintln!(
@@ -246,16 +245,59 @@ struct Sendable(Host);
 // SAFETY: the FMU keeps no thread-affine state; each Host is used by one thread at a time.
 unsafe impl Send for Sendable {}
 
-fn trajectory(k: usize) -> Vec<Vec<u64>> {
-    let mut x = Host::initialised();
-    x.run(150, 0.01, |i| (8.0 + k as f64, 5.0 - 0.01 * i as f64))
+/// Instance `k`'s run: FMU `k mod n`, inputs of its own, all Reals after each step.
+fn trajectory(k: usize, steps: usize) -> Vec<Vec<u64>> {
+    let m = &models()[k % models().len()];
+    let mut x = Host::initialised_of(m);
+    let scale = 1.0 + 1e-3 * k as f64;
+    x.run(steps, 0.01, |i| {
+        m.varying(i).iter().map(|v| v * scale).collect::<Vec<f64>>()
+    })
 }
 
+/// 1,000 instances of every FMU, eight threads stepping them at once (each instance on one
+/// thread), give bit-identical results to one instance at a time.
+#[test]
+fn a_thousand_instances_on_eight_threads_equal_one_at_a_time() {
+    const N: usize = 1000;
+    const STEPS: usize = 2;
+    let alone: Vec<_> = (0..N).map(|k| trajectory(k, STEPS)).collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut together: Vec<(usize, Vec<Vec<u64>>)> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..8)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        if k >= N {
+                            return done;
+                        }
+                        done.push((k, trajectory(k, STEPS)));
+                    }
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().unwrap())
+            .collect()
+    });
+    together.sort_by_key(|(k, _)| *k);
+    assert_eq!(together.len(), N);
+    for (k, rows) in together {
+        assert!(rows == alone[k], "instance {k} differs on a thread");
+    }
+}
+
+/// Eight instances held alive together, stepped in turns on eight threads for longer runs.
 #[test]
 fn eight_instances_on_threads_equal_one_at_a_time() {
-    let alone: Vec<_> = (0..8).map(trajectory).collect();
+    let alone: Vec<_> = (0..8).map(|k| trajectory(k, 150)).collect();
     let together: Vec<_> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..8).map(|k| s.spawn(move || trajectory(k))).collect();
+        let handles: Vec<_> = (0..8)
+            .map(|k| s.spawn(move || trajectory(k, 150)))
+            .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
     assert_eq!(alone, together);
@@ -263,18 +305,23 @@ fn eight_instances_on_threads_equal_one_at_a_time() {
 
 #[test]
 fn instantiate_on_one_thread_step_on_another_free_on_a_third() {
-    let expected = trajectory(3);
-    let x = Sendable(Host::initialised());
-    let x = std::thread::spawn(move || {
-        let mut x = x;
-        let rows = x.0.run(150, 0.01, |i| (11.0, 5.0 - 0.01 * i as f64));
-        (x, rows)
-    })
-    .join()
-    .unwrap();
-    assert_eq!(x.1, expected);
-    let host = x.0;
-    std::thread::spawn(move || drop(host)).join().unwrap();
+    for (k, m) in models().iter().enumerate() {
+        let expected = trajectory(k, 150);
+        let x = Sendable(Host::initialised_of(m));
+        let x = std::thread::spawn(move || {
+            let mut x = x;
+            let rows = x.0.run(150, 0.01, |i| {
+                let scale = 1.0 + 1e-3 * k as f64;
+                m.varying(i).iter().map(|v| v * scale).collect::<Vec<f64>>()
+            });
+            (x, rows)
+        })
+        .join()
+        .unwrap();
+        assert_eq!(x.1, expected, "{}", m.id);
+        let host = x.0;
+        std::thread::spawn(move || drop(host)).join().unwrap();
+    }
 }
 
 // --- fmi2Reset after an error ----------------------------------------------------------------
@@ -287,7 +334,7 @@ fn reset_after_an_error_runs_like_a_new_instance() {
     };
     let mut x = Host::initialised();
     x.set("mu", 0.2);
-    x.run(30, 0.01, |_| (-20.0, 50.0));
+    x.run(30, 0.01, |_| [-20.0, 50.0]);
     let s = x.get_state();
     // Errors of several kinds, then fmi2Reset.
     assert_eq!(x.step(-1.0), ERROR);
@@ -339,7 +386,7 @@ fn absurd_states_and_sprocket_speeds_are_rejected_and_the_limits_stay_finite() {
             .map(|b| f64::from_bits(*b))
             .collect::<Vec<_>>()
     );
-    x.set_inputs(MAX_SPROCKET_SPEED, -MAX_SPROCKET_SPEED);
+    x.set_inputs(&[MAX_SPROCKET_SPEED, -MAX_SPROCKET_SPEED]);
     assert!(all_finite(&x));
     // (Stepping at these limits is the release-build test_hardening.py's: it ends at the work
     // bound, which costs 16 s in a debug build.)

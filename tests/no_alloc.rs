@@ -1,4 +1,5 @@
-//! No heap allocation in `fmi2DoStep` (issue 7, point 5).
+//! No heap allocation in `fmi2DoStep`, nor in a master's loop of fmi2SetReal, fmi2DoStep and
+//! fmi2GetXXX, for every FMU of the library.
 //!
 //! A counting `#[global_allocator]` wraps the system allocator; it counts only on the thread
 //! that switched counting on (the test harness allocates on its own threads). Each test
@@ -9,14 +10,15 @@
 //! Allocation is allowed where the FMU has something to say: a lift-off event or a status
 //! message is formatted and logged (that path allocates, and is not exercised here), and so is
 //! anything with logging switched on (`logAll` formats every call).
+mod common;
+
+use common::{models, tracked_vehicle, Model, Type};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ffi::CString;
 
 use fmi_sys::fmi2 as c;
 use tracked_vehicle::fmi::ffi::*;
-use tracked_vehicle::fmi::model::FmuModel;
-use tracked_vehicle::fmus::tracked_vehicle::TrackedVehicle;
 
 struct Counting;
 
@@ -71,32 +73,39 @@ fn allocations(f: impl FnOnce()) -> u64 {
 }
 
 fn vr(name: &str) -> u32 {
-    TrackedVehicle::variables()
-        .iter()
-        .find(|v| v.name == name)
-        .unwrap_or_else(|| panic!("{name} in the variable table"))
-        .vr
+    tracked_vehicle().vr(name)
 }
 
-/// A Co-Simulation instance in Step Mode: `u = vn`, the given sprocket speeds and section
-/// count, relativeTolerance 1e-6, no logging.
+/// A Co-Simulation instance in Step Mode, made through fmi2Instantiate without logging.
 struct Fmu(c::fmi2Component);
 
 impl Fmu {
+    /// TrackedVehicle: `u = vn`, the given sprocket speeds and section count.
     fn new(vn: f64, omega: (f64, f64), n_sections: i32) -> Fmu {
         Fmu::with(vn, omega, n_sections, &[])
     }
 
     /// As [`Fmu::new`], with further Real parameters set before initialisation.
     fn with(vn: f64, omega: (f64, f64), n_sections: i32, reals: &[(&str, f64)]) -> Fmu {
-        let guid = CString::new(tracked_vehicle::fmi::guid::guid("TrackedVehicle")).unwrap();
-        let callbacks = c::fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
-        };
+        let reals: Vec<(&str, f64)> = [("u", vn)]
+            .into_iter()
+            .chain(reals.iter().copied())
+            .collect();
+        let fmu = Fmu::of(tracked_vehicle(), &reals, &[("nSections", n_sections)]);
+        // SAFETY: live component.
+        unsafe { assert_eq!(fmi2EnterInitializationMode(fmu.0), c::fmi2Status_fmi2OK) };
+        fmu.set_inputs(omega);
+        // SAFETY: live component.
+        unsafe { assert_eq!(fmi2ExitInitializationMode(fmu.0), c::fmi2Status_fmi2OK) };
+        fmu
+    }
+
+    /// An instance of `m` after fmi2SetupExperiment (relativeTolerance 1e-6) and the given
+    /// parameters and start values, still before initialisation.
+    fn of(m: &Model, reals: &[(&str, f64)], integers: &[(&str, i32)]) -> Fmu {
+        let guid = CString::new(m.guid.as_str()).unwrap();
+        let callbacks = common::no_callbacks();
+        let ok = c::fmi2Status_fmi2OK;
         // SAFETY: valid NUL-terminated strings and callbacks (copied by the FMU); every
         // array passed has the length given; the component is freed in Drop.
         unsafe {
@@ -109,20 +118,16 @@ impl Fmu {
                 0,
                 0,
             );
-            assert!(!inst.is_null(), "fmi2Instantiate");
-            let ok = c::fmi2Status_fmi2OK;
+            assert!(!inst.is_null(), "fmi2Instantiate {}", m.id);
             let fmu = Fmu(inst);
             assert_eq!(fmi2SetupExperiment(inst, 1, 1e-6, 0.0, 0, 0.0), ok);
-            let (vrs, vals) = ([vr("u"), vr("relativeTolerance")], [vn, 1e-6]);
-            assert_eq!(fmi2SetReal(inst, vrs.as_ptr(), 2, vals.as_ptr()), ok);
-            let n = [vr("nSections")];
-            assert_eq!(fmi2SetInteger(inst, n.as_ptr(), 1, &n_sections), ok);
-            for &(name, x) in reals {
-                assert_eq!(fmi2SetReal(inst, &vr(name), 1, &x), ok, "{name}");
+            let tol = [("relativeTolerance", 1e-6)];
+            for &(name, x) in tol.iter().chain(reals) {
+                assert_eq!(fmi2SetReal(inst, &m.vr(name), 1, &x), ok, "{name}");
             }
-            assert_eq!(fmi2EnterInitializationMode(inst), ok);
-            fmu.set_inputs(omega);
-            assert_eq!(fmi2ExitInitializationMode(inst), ok);
+            for &(name, x) in integers {
+                assert_eq!(fmi2SetInteger(inst, &m.vr(name), 1, &x), ok, "{name}");
+            }
             fmu
         }
     }
@@ -225,6 +230,68 @@ fn a_master_loop_of_set_inputs_do_step_get_outputs_allocates_nothing() {
     });
     assert_eq!(n, 0, "{n} allocations in 999 SetReal + DoStep + GetReal");
     assert!(out.iter().all(|x| x.is_finite()) && out[5] > 0.0, "{out:?}");
+}
+
+/// What a master does each step, for every FMU and section count: varying inputs, a step, and
+/// every Real, Integer and Boolean read back.
+#[test]
+fn every_fmu_steps_and_exchanges_values_without_allocating() {
+    for m in models() {
+        let sections: &[i32] = if m.has("nSections") { &[0, 10] } else { &[] };
+        let sections = sections
+            .iter()
+            .map(|&n| Some(n))
+            .chain(sections.is_empty().then_some(None));
+        for n_sections in sections {
+            let ints: Vec<(&str, i32)> = n_sections.map(|n| ("nSections", n)).into_iter().collect();
+            let fmu = Fmu::of(m, &[], &ints);
+            let inputs: Vec<u32> = m.inputs().iter().map(|v| v.vr).collect();
+            let reals = m.real_vrs();
+            let ints: Vec<u32> = m.of_type(Type::Integer).map(|v| v.vr).collect();
+            let bools: Vec<u32> = m.of_type(Type::Boolean).map(|v| v.vr).collect();
+            let (mut r, mut i, mut b) = (
+                vec![0.0; reals.len()],
+                vec![0; ints.len()],
+                vec![0; bools.len()],
+            );
+            let values: Vec<Vec<f64>> = (0..400).map(|k| m.varying(k)).collect();
+            let ok = c::fmi2Status_fmi2OK;
+            let h = 0.01;
+            let mut exchange = |k: usize| {
+                // SAFETY: live component; every array has the length passed.
+                unsafe {
+                    let set = fmi2SetReal(fmu.0, inputs.as_ptr(), inputs.len(), values[k].as_ptr());
+                    assert_eq!(set, ok);
+                    fmu.step(k as f64 * h, h);
+                    assert_eq!(
+                        fmi2GetReal(fmu.0, reals.as_ptr(), reals.len(), r.as_mut_ptr()),
+                        ok
+                    );
+                    assert_eq!(
+                        fmi2GetInteger(fmu.0, ints.as_ptr(), ints.len(), i.as_mut_ptr()),
+                        ok
+                    );
+                    assert_eq!(
+                        fmi2GetBoolean(fmu.0, bools.as_ptr(), bools.len(), b.as_mut_ptr()),
+                        ok
+                    );
+                }
+            };
+            // SAFETY: live component.
+            unsafe {
+                assert_eq!(fmi2EnterInitializationMode(fmu.0), ok);
+                assert_eq!(fmi2ExitInitializationMode(fmu.0), ok);
+            }
+            exchange(0);
+            let n = allocations(|| (1..400).for_each(&mut exchange));
+            assert_eq!(
+                n, 0,
+                "{}, nSections {n_sections:?}: {n} allocations in 399 steps",
+                m.id
+            );
+            assert!(r.iter().all(|x| x.is_finite()), "{}: {r:?}", m.id);
+        }
+    }
 }
 
 #[test]

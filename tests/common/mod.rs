@@ -1,64 +1,187 @@
-//! A Rust stand-in for a C host: drives a TrackedVehicle instance through the exported C
-//! functions (the same symbols the .so exports), with the log lines captured.
+//! A Rust stand-in for a C host: drives an instance of any FMU of this library through the
+//! exported C functions (the same symbols the .so exports), with the log lines captured.
+//!
+//! The FMUs are enumerated from the library's registry, and what the host knows of each (GUID,
+//! value references, types, causality, start values, min and max) it reads from that FMU's
+//! modelDescription.xml, generated here exactly as the packer writes it: the tests see the
+//! interface a real host sees, and a new FMU joins every suite that loops over [`models`].
 #![allow(dead_code)]
 
+pub mod xml;
+
 use fmi_sys::fmi2 as c;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 use tracked_vehicle::fmi::ffi::*;
-use tracked_vehicle::fmi::instance::Instance;
+use tracked_vehicle::fmi::instance::Slave;
 use tracked_vehicle::fmi::logging::{Logger, Record, Status};
-use tracked_vehicle::fmi::model::{Context, FmuModel, VarType};
-use tracked_vehicle::fmus::tracked_vehicle::TrackedVehicle;
+use tracked_vehicle::fmi::model::Context;
+pub use xml::{Type, Var};
 
 pub type Log = Arc<Mutex<Vec<Record>>>;
 pub const OK: c::fmi2Status = c::fmi2Status_fmi2OK;
 pub const DISCARD: c::fmi2Status = c::fmi2Status_fmi2Discard;
 pub const ERROR: c::fmi2Status = c::fmi2Status_fmi2Error;
 
-pub fn vr(name: &str) -> u32 {
-    TrackedVehicle::variables()
-        .iter()
-        .find(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-        .vr
+/// One FMU of the library, as its modelDescription.xml describes it.
+pub struct Model {
+    pub id: &'static str,
+    pub guid: String,
+    pub xml: String,
+    pub vars: Vec<Var>,
+    create: fn(Context, Logger, bool) -> Box<dyn Slave>,
 }
 
-/// Every Real variable's value reference, in table order.
-pub fn real_vrs() -> Vec<u32> {
-    TrackedVehicle::variables()
+/// Every FMU in the registry, in registry order.
+pub fn models() -> &'static [Model] {
+    static MODELS: OnceLock<Vec<Model>> = OnceLock::new();
+    MODELS.get_or_init(|| {
+        let template = tracked_vehicle::fmi::xml::Template {
+            text: include_str!("../../modelDescription.xml.in"),
+            version: env!("CARGO_PKG_VERSION"),
+            generation_date_and_time: "1970-01-01T00:00:00Z",
+        };
+        tracked_vehicle::fmus::REGISTRY
+            .iter()
+            .map(|e| {
+                let text = (e.model_description)(&template);
+                let md = xml::parse(&text);
+                assert_eq!(md.model_identifier, e.model_identifier);
+                Model {
+                    id: e.model_identifier,
+                    guid: md.guid,
+                    xml: text,
+                    vars: md.vars,
+                    create: e.create,
+                }
+            })
+            .collect()
+    })
+}
+
+/// The FMU with this model identifier.
+pub fn model(id: &str) -> &'static Model {
+    models()
         .iter()
-        .filter(|v| v.var_type() == VarType::Real)
-        .map(|v| v.vr)
-        .collect()
+        .find(|m| m.id == id)
+        .unwrap_or_else(|| panic!("no FMU {id} in the registry"))
+}
+
+/// TrackedVehicle, the FMU of the suites that test its physics.
+pub fn tracked_vehicle() -> &'static Model {
+    model("TrackedVehicle")
+}
+
+impl Model {
+    pub fn var(&self, name: &str) -> &Var {
+        self.vars
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("{}: no variable {name}", self.id))
+    }
+
+    pub fn has(&self, name: &str) -> bool {
+        self.vars.iter().any(|v| v.name == name)
+    }
+
+    pub fn vr(&self, name: &str) -> u32 {
+        self.var(name).vr
+    }
+
+    /// Every Real variable's value reference, in XML order.
+    pub fn real_vrs(&self) -> Vec<u32> {
+        self.of_type(Type::Real).map(|v| v.vr).collect()
+    }
+
+    pub fn of_type(&self, t: Type) -> impl Iterator<Item = &Var> {
+        self.vars.iter().filter(move |v| v.ty == t)
+    }
+
+    /// The continuous Real inputs, in XML order.
+    pub fn inputs(&self) -> Vec<&Var> {
+        self.of_type(Type::Real)
+            .filter(|v| v.causality == "input")
+            .collect()
+    }
+
+    pub fn parameters(&self) -> impl Iterator<Item = &Var> {
+        self.vars.iter().filter(|v| v.causality == "parameter")
+    }
+
+    /// A tunable Real parameter, if the FMU has one.
+    pub fn tunable(&self) -> Option<&Var> {
+        self.parameters()
+            .find(|v| v.ty == Type::Real && v.variability == "tunable")
+    }
+
+    /// Inputs that vary over a run (so that Jacobian reuse and step-size memory matter): each
+    /// about a magnitude typical of its unit, the inputs out of phase (a vehicle turns).
+    pub fn varying(&self, k: usize) -> Vec<f64> {
+        self.inputs()
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let phase = 0.05 * k as f64 + 1.3 * i as f64;
+                typical(v) * (1.0 + 0.25 * phase.sin())
+            })
+            .collect()
+    }
+
+    /// Constant inputs of the typical magnitudes, scaled by `1 + 0.2 i` (unequal: a turn).
+    pub fn steady(&self) -> Vec<f64> {
+        self.inputs()
+            .iter()
+            .enumerate()
+            .map(|(i, v)| typical(v) * (1.0 + 0.2 * i as f64))
+            .collect()
+    }
+}
+
+/// A magnitude an input of this unit takes in an ordinary run (sprocket speeds about 8 rad/s,
+/// drive torques of 1.5 kN.m, 3 m/s, a steer ratio of 1.5).
+pub fn typical(v: &Var) -> f64 {
+    match v.unit.as_deref() {
+        Some("rad/s") => 8.0,
+        Some("N.m") => 1500.0,
+        Some("m/s") => 3.0,
+        Some("1") => 1.5,
+        _ => 1.0,
+    }
 }
 
 /// One instance behind the C API; freed on drop.
 pub struct Host {
+    pub model: &'static Model,
     pub c: c::fmi2Component,
     pub log: Log,
     pub time: f64,
 }
 
 impl Host {
-    /// A new instance in state `instantiated`, its log captured.
+    /// A new TrackedVehicle instance in state `instantiated`, its log captured.
     pub fn new() -> Host {
+        Host::of(tracked_vehicle())
+    }
+
+    /// A new TrackedVehicle instance after setup and initialisation (stepComplete at t = 0).
+    pub fn initialised() -> Host {
+        Host::initialised_of(tracked_vehicle())
+    }
+
+    /// A new instance of `model` in state `instantiated`, its log captured.
+    pub fn of(model: &'static Model) -> Host {
         let log: Log = Default::default();
         let logger = Logger::to_records(log.clone(), "host", false);
-        let slave = Box::new(Instance::<TrackedVehicle>::new(
-            Context::default(),
-            logger,
-            false,
-        ));
+        let slave = (model.create)(Context::default(), logger, false);
         Host {
+            model,
             c: Component::into_raw(slave),
             log,
             time: 0.0,
         }
     }
 
-    /// A new instance after setup and initialisation (stepComplete at t = 0).
-    pub fn initialised() -> Host {
-        let mut h = Host::new();
+    pub fn initialised_of(model: &'static Model) -> Host {
+        let mut h = Host::of(model);
         h.init(&[]);
         h
     }
@@ -75,6 +198,10 @@ impl Host {
             assert_eq!(fmi2ExitInitializationMode(self.c), OK, "{:?}", self.take());
         }
         self.time = 0.0;
+    }
+
+    pub fn vr(&self, name: &str) -> u32 {
+        self.model.vr(name)
     }
 
     pub fn take(&self) -> Vec<Record> {
@@ -96,20 +223,33 @@ impl Host {
     }
 
     pub fn set(&self, name: &str, x: f64) -> c::fmi2Status {
-        let r = [vr(name)];
+        let r = [self.vr(name)];
         // SAFETY: one vr, one value.
         unsafe { fmi2SetReal(self.c, r.as_ptr(), 1, [x].as_ptr()) }
     }
 
-    pub fn set_inputs(&self, left: f64, right: f64) {
-        let r = [vr("omegaLeft"), vr("omegaRight")];
-        // SAFETY: two vrs, two values.
-        let s = unsafe { fmi2SetReal(self.c, r.as_ptr(), 2, [left, right].as_ptr()) };
+    pub fn set_integer(&self, name: &str, x: i32) -> c::fmi2Status {
+        let r = [self.vr(name)];
+        // SAFETY: one vr, one value.
+        unsafe { fmi2SetInteger(self.c, r.as_ptr(), 1, [x].as_ptr()) }
+    }
+
+    /// Every continuous input, in the model's input order.
+    pub fn set_inputs(&self, values: &[f64]) {
+        let r: Vec<u32> = self.model.inputs().iter().map(|v| v.vr).collect();
+        assert_eq!(
+            r.len(),
+            values.len(),
+            "{}: one value per input",
+            self.model.id
+        );
+        // SAFETY: arrays of equal length.
+        let s = unsafe { fmi2SetReal(self.c, r.as_ptr(), r.len(), values.as_ptr()) };
         assert_eq!(s, OK, "{:?}", self.take());
     }
 
     pub fn get(&self, name: &str) -> f64 {
-        let r = [vr(name)];
+        let r = [self.vr(name)];
         let mut out = [f64::NAN];
         // SAFETY: one vr, one slot.
         let s = unsafe { fmi2GetReal(self.c, r.as_ptr(), 1, out.as_mut_ptr()) };
@@ -119,7 +259,7 @@ impl Host {
 
     /// Every Real variable, as bits (for bit-identical comparisons).
     pub fn all_reals(&self) -> Vec<u64> {
-        let vrs = real_vrs();
+        let vrs = self.model.real_vrs();
         let mut out = vec![f64::NAN; vrs.len()];
         // SAFETY: arrays of equal length.
         let s = unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
@@ -137,12 +277,16 @@ impl Host {
     }
 
     /// `n` steps of `h` with inputs from `input(k)`, all Reals after each step.
-    pub fn run(&mut self, n: usize, h: f64, input: impl Fn(usize) -> (f64, f64)) -> Vec<Vec<u64>> {
+    pub fn run<I: Into<Vec<f64>>>(
+        &mut self,
+        n: usize,
+        h: f64,
+        input: impl Fn(usize) -> I,
+    ) -> Vec<Vec<u64>> {
         (0..n)
             .map(|k| {
-                let (l, r) = input(k);
-                self.set_inputs(l, r);
-                assert_eq!(self.step(h), OK, "{:?}", self.take());
+                self.set_inputs(&input(k).into());
+                assert_eq!(self.step(h), OK, "{}: {:?}", self.model.id, self.take());
                 self.all_reals()
             })
             .collect()
@@ -238,7 +382,18 @@ impl Drop for Host {
     }
 }
 
-/// The paper's turn manoeuvre: steer ratio 1.69 at about 1.5 m/s sprocket speed.
-pub fn turn(_k: usize) -> (f64, f64) {
-    (8.45, 5.0)
+/// The paper's turn manoeuvre for TrackedVehicle: steer ratio 1.69 at about 1.5 m/s.
+pub fn turn(_k: usize) -> [f64; 2] {
+    [8.45, 5.0]
+}
+
+/// A host's callbacks without a logger (for fmi2Instantiate); the FMU copies them.
+pub fn no_callbacks() -> c::fmi2CallbackFunctions {
+    c::fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    }
 }
