@@ -1,25 +1,29 @@
-//! Fuzzing the C API: random sequences of FMI calls with random arguments, through the exported
-//! functions, as a careless or hostile host would make them: any order, unknown value
-//! references, NaN, infinities, huge and tiny values, NULL pointers where a host could pass
+//! Fuzzing the C API of every FMU in the library: random sequences of FMI calls with random
+//! arguments, through the exported functions, as a careless or hostile host would make them:
+//! any order, unknown value references, NaN, infinities, huge and tiny values, subnormals,
+//! signed zeros, values whose squares under- or overflow, NULL pointers where a host could pass
 //! them, `h <= 0`, wrong communication points, calls after terminate or error, FMU states
-//! freed, foreign or made up, and serialized states truncated, flipped or random.
+//! freed, foreign or made up, and serialized states truncated, flipped or random. What each FMU
+//! is (GUID, variables, inputs) comes from its modelDescription.xml (tests/common).
 //!
 //! After every call: the status is a valid fmi2Status; never fmi2Fatal (a panic caught at the
 //! boundary is a bug all the same); every fmi2Error wrote at least one log line, each naming
 //! the function; every output read back is finite; fmi2GetString's pointers are valid C
 //! strings. The debug build also checks integer overflow and debug assertions on the way.
 //!
-//! Bounded by time: `TVFMU_FUZZ_SECONDS` (default 20), `TVFMU_FUZZ_SEED` (hex, 32 bytes; printed
-//! on every run, so a failure can be replayed). A failing sequence is shrunk by proptest and
-//! printed. docs/hardening.md says how to run it longer and in release mode (where communication
-//! steps that exhaust the DoStep work bound are cheap enough to include, and each DoStep must
-//! return within a second).
+//! Bounded by time: `TVFMU_FUZZ_SECONDS` (default 20, split evenly between the FMUs;
+//! `TVFMU_FUZZ_MODEL` picks one). Each sequence has a seed of its own, derived from the run's
+//! (`TVFMU_FUZZ_SEED`, printed at the start); a failing sequence is shrunk by proptest and
+//! printed with the command that replays it alone (`TVFMU_FUZZ_MODEL`, `TVFMU_FUZZ_CASE`),
+//! whatever the time budget. A line every 5 s shows progress. docs/hardening.md says how to run
+//! it longer and in release mode (where communication steps that exhaust the DoStep work bound
+//! are cheap enough to include, and each DoStep must return within a second).
 mod common;
 
 use common::*;
 use fmi_sys::fmi2 as c;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestError, TestRng, TestRunner};
 use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -936,7 +940,10 @@ fn run_case(
             }
             r
         })
-        .map_err(|e| e.to_string())
+        .map_err(|e| match e {
+            TestError::Fail(why, ops) => format!("{why}\nshrunk to {} calls: {ops:#?}", ops.len()),
+            e => e.to_string(),
+        })
 }
 
 /// Runs FMU `m` for `budget` (or, with `only`, that one sequence); the failures found.
