@@ -856,6 +856,15 @@ fn seconds() -> f64 {
     })
 }
 
+/// `TVFMU_FUZZ_CASES`: that many sequences for each FMU, whatever the time they take (with a
+/// fixed `TVFMU_FUZZ_SEED`, the same sequences every time: scripts/sanitize replays them).
+fn cases() -> Option<u64> {
+    env("TVFMU_FUZZ_CASES").map(|s| {
+        s.parse()
+            .unwrap_or_else(|_| panic!("TVFMU_FUZZ_CASES={s:?} is not a count"))
+    })
+}
+
 fn hex(seed: &[u8; 32]) -> String {
     seed.iter().map(|b| format!("{b:02x}")).collect()
 }
@@ -969,7 +978,7 @@ fn fuzz_model(
         let seed = match only {
             Some(s) if sequences == 0 => s,
             Some(_) => break,
-            None if start.elapsed() >= budget => break,
+            None if cases().map_or(start.elapsed() >= budget, |n| sequences >= n) => break,
             None => case_seed(run, k, sequences),
         };
         sequences += 1;
@@ -1032,11 +1041,17 @@ fn random_call_sequences_never_crash_and_every_error_is_logged() {
     // The time is split evenly between the FMUs.
     let budget = Duration::from_secs_f64(seconds() / chosen.len() as f64);
     if only_case.is_none() {
+        let bound = match cases() {
+            Some(n) => format!("TVFMU_FUZZ_CASES={n} (sequences"),
+            None => format!(
+                "TVFMU_FUZZ_SECONDS={} ({:.1} s",
+                seconds(),
+                budget.as_secs_f64()
+            ),
+        };
         eprintln!(
-            "fuzz: TVFMU_FUZZ_SEED={} TVFMU_FUZZ_SECONDS={} ({:.1} s for each of {})",
+            "fuzz: TVFMU_FUZZ_SEED={} {bound} for each of {})",
             hex(&run),
-            seconds(),
-            budget.as_secs_f64(),
             chosen
                 .iter()
                 .map(|(_, m)| m.id)
