@@ -281,6 +281,7 @@ fn benign(m: &'static Model) -> impl Strategy<Value = Op> {
         4 => set_input(inputs),
         1 => tune,
         3 => all_vrs.prop_map(|v| Op::GetReal(v, false)),
+        1 => Just(Op::GetReal(Arr { items: m.real_vrs(), null: false }, false)),
         6 => (prop::sample::select(vec![0.01, 0.02, 0.05, 0.1, 0.5, 1e-3, 1e-9]))
             .prop_map(|h| Op::DoStep(TimeArg::Own, h, 0)),
         2 => (0usize..4).prop_map(|i| Op::GetState(Handle::Slot(i))),
@@ -343,34 +344,74 @@ fn hostile(m: &'static Model) -> impl Strategy<Value = Op> {
     ]
 }
 
-/// A sequence: mostly started with a proper initialisation, so that the deep states are
-/// reached; hostile calls at one of three rates (1 in 21, 1 in 7, 1 in 3). A benign
-/// `Recreate` is expanded into fmi2Reset and a new initialisation.
+/// Start values and parameters a host sets before initialising: none to three of the FMU's
+/// settable non-inputs, each a usual value (its start scaled) or an awkward one (a refused
+/// value leaves the instance in `error` until the next fmi2Reset: hostile ops cover the rest).
+/// A debug build gives awkward values to start values (states) only: a parameter such as
+/// relativeTolerance = 1e-320 makes the next step run to the work bound, some 15 s there.
+fn starts(m: &'static Model) -> impl Strategy<Value = Vec<(&'static str, f64)>> {
+    let vars: Vec<(&'static str, f64, bool)> = m
+        .of_type(Type::Real)
+        .filter(|v| v.settable() && v.causality != "input")
+        .map(|v| {
+            let start = v.start.as_deref().map_or(1.0, |s| s.parse().unwrap());
+            (
+                v.name.as_str(),
+                start,
+                RELEASE || v.causality != "parameter",
+            )
+        })
+        .collect();
+    let value = |(name, start, awkward_too): (&'static str, f64, bool)| {
+        let usual = (0.5..1.5f64).prop_map(move |f| (name, start * f));
+        if awkward_too {
+            prop_oneof![2 => usual, 1 => awkward().prop_map(move |x| (name, x))].boxed()
+        } else {
+            usual.boxed()
+        }
+    };
+    prop::collection::vec(prop::sample::select(vars).prop_flat_map(value), 0..3)
+}
+
+/// A sequence: mostly started with a proper initialisation (start values first), so that the
+/// deep states are reached; hostile calls at one of three rates (1 in 21, 1 in 7, 1 in 3). A
+/// benign `Recreate` is expanded into fmi2Reset, start values and a new initialisation.
 fn sequence(m: &'static Model) -> impl Strategy<Value = Vec<Op>> {
-    let init = || {
-        vec![
+    let init = move |starts: Vec<(&'static str, f64)>| {
+        let set = starts.into_iter().map(|(n, x)| Op::SetNamed(n, x));
+        // A master reads the outputs at the start time.
+        let all = Arr {
+            items: m.real_vrs(),
+            null: false,
+        };
+        set.chain([
             Op::Setup(Some(1e-6), 0.0, None),
             Op::EnterInit,
             Op::ExitInit,
-        ]
+            Op::GetReal(all, false),
+        ])
     };
-    (prop::bool::weighted(0.8), 0usize..3)
-        .prop_flat_map(move |(start, level)| {
+    (prop::bool::weighted(0.8), 0usize..3, starts(m))
+        .prop_flat_map(move |(start, level, first)| {
             let w = [20u32, 6, 2][level];
+            let benign = (benign(m), starts(m)).prop_map(|(o, s)| (true, o, s));
+            let hostile = hostile(m).prop_map(|o| (false, o, Vec::new()));
             (
                 Just(start),
-                prop::collection::vec(
-                    prop_oneof![w => benign(m).prop_map(|o| (true, o)), 1 => hostile(m).prop_map(|o| (false, o))],
-                    1..60,
-                ),
+                Just(first),
+                prop::collection::vec(prop_oneof![w => benign, 1 => hostile], 1..60),
             )
         })
-        .prop_map(move |(start, ops)| {
-            let mut v = if start { init() } else { Vec::new() };
-            for (benign, op) in ops {
+        .prop_map(move |(start, first, ops)| {
+            let mut v: Vec<Op> = if start {
+                init(first).collect()
+            } else {
+                Vec::new()
+            };
+            for (benign, op, starts) in ops {
                 if benign && matches!(op, Op::Recreate) {
                     v.push(Op::Reset);
-                    v.extend(init());
+                    v.extend(init(starts));
                 } else {
                     v.push(op);
                 }
