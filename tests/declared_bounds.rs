@@ -8,21 +8,6 @@ mod common;
 use common::*;
 use tracked_vehicle::fmi::ffi::*;
 
-/// The next f64 above `x` (finite `x`).
-fn next_up(x: f64) -> f64 {
-    if x == 0.0 {
-        f64::from_bits(1)
-    } else if x > 0.0 {
-        f64::from_bits(x.to_bits() + 1)
-    } else {
-        f64::from_bits(x.to_bits() - 1)
-    }
-}
-
-fn next_down(x: f64) -> f64 {
-    -next_up(-x)
-}
-
 /// A value for a parameter, and how the FMU prints it.
 #[derive(Clone, Copy, Debug)]
 enum Value {
@@ -63,10 +48,10 @@ fn bounds(v: &Var) -> Vec<(Value, Value)> {
     match v.ty {
         Type::Real => {
             if let Some(min) = v.min {
-                out.push((Value::Real(min), Value::Real(next_down(min))));
+                out.push((Value::Real(min), Value::Real(min.next_down())));
             }
             if let Some(max) = v.max {
-                out.push((Value::Real(max), Value::Real(next_up(max))));
+                out.push((Value::Real(max), Value::Real(max.next_up())));
             }
         }
         Type::Integer => {

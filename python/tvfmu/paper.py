@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-G = 9.81
+from .units import PAPER_GRAVITY as G  # latac in g as in the paper (tvfmu.units)
 
 # Purdy & Wormell (2003), CVR(T), mu = 0.9, n = 1.69 unless said.
 PAPER = {
@@ -21,7 +21,7 @@ PAPER = {
     "fig12_final_n": 1.55,  # "falls to about 1.55"
 }
 
-# The bands the tests hold us to (issue 4).
+# The bands the tests hold us to (tests/python/test_paper.py, and the table's last column).
 BANDS = {
     "fig10_radius": (5.1, 5.4),
     "fig11_radius": (0.9, 1.15),
