@@ -73,11 +73,11 @@ fn signed(x: f64, neg: bool) -> f64 {
 }
 
 /// The edges of floating point: subnormals, signed zeros, and values whose squares underflow
-/// (|x| < 1.5e-154: x * x is subnormal or 0) or overflow (|x| > 1.35e154: x * x is inf).
+/// (|x| < 1.49e-154: x * x is subnormal or 0) or overflow (|x| > 1.35e154: x * x is inf).
 fn awkward() -> impl Strategy<Value = f64> {
     prop_oneof![
         3 => (1u64..1 << 52, any::<bool>()).prop_map(|(m, n)| signed(f64::from_bits(m), n)),
-        1 => prop::sample::select(vec![0.0, -0.0, 1.5e-154, -1.5e-154, 1.35e154, -1.35e154]),
+        1 => prop::sample::select(vec![0.0, -0.0, 1.49e-154, -1.49e-154, 1.35e154, -1.35e154]),
         2 => (-323.0..-154.0f64, any::<bool>()).prop_map(|(e, n)| signed(10f64.powf(e), n)),
         2 => (154.2..308.0f64, any::<bool>()).prop_map(|(e, n)| signed(10f64.powf(e), n)),
     ]

@@ -42,7 +42,7 @@ pub struct ModelDescription {
     pub vars: Vec<Var>,
 }
 
-/// The attributes of the tag starting at `tag` (just after its name), and the rest after it.
+/// The attributes of a tag, `s` starting just after its name; and the text after the tag.
 fn attributes(mut s: &str) -> (Vec<(String, String)>, &str) {
     let mut out = Vec::new();
     loop {
