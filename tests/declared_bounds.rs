@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use tracked_vehicle::fmi::ffi::*;
+use tracked_vehicle::ffi::*;
 
 /// A value for a parameter, and how the FMU prints it.
 #[derive(Clone, Copy, Debug)]

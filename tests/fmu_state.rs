@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 use fmi_sys::fmi2 as c;
-use tracked_vehicle::fmi::ffi::*;
+use tracked_vehicle::ffi::*;
 use tracked_vehicle::fmi::fmu_state::{checksum, HEADER_LEN};
 
 /// Inputs far from the usual ones (reversed and tripled, in turn), to change what a state holds.

@@ -18,7 +18,7 @@ use std::cell::Cell;
 use std::ffi::CString;
 
 use fmi_sys::fmi2 as c;
-use tracked_vehicle::fmi::ffi::*;
+use tracked_vehicle::ffi::*;
 
 struct Counting;
 

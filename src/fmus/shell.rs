@@ -7,7 +7,9 @@
 //! The whole [`Shell`] value is the FMU state: fmi2GetFMUstate clones it, fmi2SetFMUstate
 //! clones it back, and serde writes it out.
 
-use crate::fmi::model::{Context, DefaultExperiment, FmuModel, StepFailure, Unit, Variable};
+use crate::fmi::model::{
+    Context, DefaultExperiment, FmuModel, ModelError, StepFailure, Unit, Variable,
+};
 use crate::integrator::{OdeSystem, Rosenbrock};
 use crate::physics::params::Range;
 use nalgebra::SVector;
@@ -102,6 +104,9 @@ impl<S: OdeFmu<N>, const N: usize> HasSystem for Shell<S, N> {
 }
 
 impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
+    /// The states' absolute-tolerance scales (also their declared `nominal`).
+    pub const ATOL_SCALE: [f64; N] = S::ATOL_SCALE;
+
     fn atol(rtol: f64) -> SVector<f64, N> {
         SVector::from(S::ATOL_SCALE) * rtol
     }
@@ -119,7 +124,7 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
         range: Range,
         x: f64,
         apply: fn(&mut S, f64),
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         range.check(x)?;
         apply(&mut self.system, x);
         self.system_changed();
@@ -127,7 +132,7 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
     }
 
     /// Sets a Boolean or integer parameter already known to be valid.
-    pub fn set_with(&mut self, apply: impl FnOnce(&mut S)) -> Result<(), String> {
+    pub fn set_with(&mut self, apply: impl FnOnce(&mut S)) -> Result<(), ModelError> {
         apply(&mut self.system);
         self.system_changed();
         Ok(())
@@ -141,7 +146,7 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
         x: f64,
         get: fn(&S) -> f64,
         apply: fn(&mut S, f64),
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         range.check(x)?;
         if get(&self.system) != x {
             apply(&mut self.system, x);
@@ -151,14 +156,14 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
     }
 
     /// Sets state `i` (an initial condition) after checking it against `range`.
-    pub fn set_state(&mut self, range: Range, i: usize, x: f64) -> Result<(), String> {
+    pub fn set_state(&mut self, range: Range, i: usize, x: f64) -> Result<(), ModelError> {
         range.check(x)?;
         self.state[i] = x;
         self.integrator.reset();
         Ok(())
     }
 
-    pub fn set_relative_tolerance(&mut self, x: f64) -> Result<(), String> {
+    pub fn set_relative_tolerance(&mut self, x: f64) -> Result<(), ModelError> {
         TOLERANCE.check(x)?;
         self.tolerance.relative = x;
         self.tolerance.set_explicitly = true;
@@ -214,7 +219,7 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
         self.tolerance.experiment = tolerance;
     }
 
-    fn exit_initialization(&mut self) -> Result<(), String> {
+    fn exit_initialization(&mut self) -> Result<(), ModelError> {
         self.system.validate()?;
         let rtol = self.tolerance.effective();
         self.integrator.set_tolerances(rtol, Self::atol(rtol));
@@ -250,20 +255,20 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
         std::mem::take(&mut self.events)
     }
 
-    fn check_restored(&self) -> Result<(), String> {
+    fn check_restored(&self) -> Result<(), ModelError> {
         // The setters keep every parameter and input in range; the integrator never accepts a
         // non-finite state.
         self.system.validate()?;
         if !self.state.iter().all(|x| x.is_finite()) {
-            return Err("a state is not finite".to_string());
+            return Err("a state is not finite".into());
         }
         let t = &self.tolerance;
         if !TOLERANCE.contains(t.relative)
             || t.experiment.is_some_and(|t| !(t.is_finite() && t > 0.0))
         {
-            return Err("a tolerance is out of range".to_string());
+            return Err("a tolerance is out of range".into());
         }
-        self.integrator.check_restored(self.system.max_steps())
+        Ok(self.integrator.check_restored(self.system.max_steps())?)
     }
 }
 

@@ -11,7 +11,7 @@ pub mod xml;
 
 use fmi_sys::fmi2 as c;
 use std::sync::{Arc, Mutex, OnceLock};
-use tracked_vehicle::fmi::ffi::*;
+use tracked_vehicle::ffi::*;
 use tracked_vehicle::fmi::instance::Slave;
 use tracked_vehicle::fmi::logging::{Logger, Record, Status};
 use tracked_vehicle::fmi::model::Context;
@@ -43,7 +43,11 @@ pub fn models() -> &'static [Model] {
         tracked_vehicle::fmus::REGISTRY
             .iter()
             .map(|e| {
-                let text = (e.model_description)(&template);
+                let pack = tracked_vehicle::fmus::PACKAGING
+                    .iter()
+                    .find(|p| p.model_identifier == e.model_identifier)
+                    .expect("every registered FMU is packed");
+                let text = (pack.model_description)(&template);
                 let md = xml::parse(&text);
                 assert_eq!(md.model_identifier, e.model_identifier);
                 Model {
