@@ -348,7 +348,8 @@ fn hostile(m: &'static Model) -> impl Strategy<Value = Op> {
 /// settable non-inputs, each a usual value (its start scaled) or an awkward one (a refused
 /// value leaves the instance in `error` until the next fmi2Reset: hostile ops cover the rest).
 /// A debug build gives awkward values to start values (states) only: a parameter such as
-/// relativeTolerance = 1e-320 makes the next step run to the work bound, some 15 s there.
+/// a tiny relativeTolerance or sprocketRadius can make the next step run to the work bound,
+/// some 15 s there.
 fn starts(m: &'static Model) -> impl Strategy<Value = Vec<(&'static str, f64)>> {
     let vars: Vec<(&'static str, f64, bool)> = m
         .of_type(Type::Real)
