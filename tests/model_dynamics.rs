@@ -1,4 +1,4 @@
-//! The model driven by its integrator: the physics of whole manoeuvres (issue 2).
+//! The model driven by its integrator: the physics of whole manoeuvres.
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock};
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
 

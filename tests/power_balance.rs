@@ -1,4 +1,4 @@
-//! Power balance (issue 6, point 2): `sprocketPowerLeft + sprocketPowerRight = d/dt(kinetic
+//! Power balance: `sprocketPowerLeft + sprocketPowerRight = d/dt(kinetic
 //! energy) + slidingPower`, checked along whole manoeuvres, not only pointwise: the delivered
 //! energy `int (P_sprocket - P_sliding) dt` is integrated as an extra state beside the motion,
 //! and at every communication point it must equal the change of kinetic energy to within the

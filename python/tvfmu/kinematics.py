@@ -1,4 +1,4 @@
-"""Steer ratio, nominal speed and sprocket speeds (paper eqs. 16-20, SPEC section 5)."""
+"""Steer ratio, nominal speed and sprocket speeds (paper eqs. 16-20, docs/model.md section 7)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The paper's numbers (SPEC section 7) and how ours are extracted from the runs."""
+"""The paper's numbers (the paper's Figs. 9-12) and how ours are extracted from the runs."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""NumPy/SciPy reference implementation of the tracked-vehicle model (SPEC sections 2-4).
+"""NumPy/SciPy reference implementation of the tracked-vehicle model (docs/model.md, sections 2-5).
 
 Independent of the Rust FMU: the same equations written the way a scientific-Python user would
 write them, used
@@ -6,12 +6,12 @@ write them, used
 1. as a cross-check of the FMU's physics (``tests/python/test_reference.py``), and
 2. as the peer of the performance benchmark (tvfmu.bench).
 
-Conventions (SPEC section 1): SAE body axes, x forward, y right, z down; ``r > 0`` is a right
+Conventions (docs/model.md, section 1): SAE body axes, x forward, y right, z down; ``r > 0`` is a right
 (clockwise) turn; the left track is at ``y = -C``, the right at ``y = +C``.
 
 Track-ground forces are computed per unit of ``mu * Fz`` ("phi" values), which depend on the
 kinematics alone; the loads then come from the exact closed-form solution of the weight-transfer
-loop (SPEC section 4).
+loop (docs/model.md, section 5).
 
 * ``n_sections > 0``: the track is split into N equal, equally loaded sections; the section sums
   are vectorised over sections (and over both tracks).
@@ -47,7 +47,7 @@ __all__ = [
 
 @dataclass
 class Params:
-    """Model parameters; defaults are the CVR(T) of Table 1 (SPEC section 6)."""
+    """Model parameters; defaults are the CVR(T) of Table 1 (docs/model.md, section 9)."""
 
     mass: float = 7938.0
     yawInertia: float = 14000.0
@@ -196,7 +196,7 @@ def _loads(phy_l, phy_r, p: Params):
 
 
 def forces(y, omega_l, omega_r, p: Params):
-    """All forces for state y = (X, Y, psi, u, v, r). Returns a dict (SPEC section 6 names)."""
+    """All forces for state y = (X, Y, psi, u, v, r). Returns a dict (the FMU's variable names)."""
     u, v, r = y[3], y[4], y[5]
     C, Rs = p.C, p.sprocketRadius
     us = np.array([u + C * r - Rs * omega_l, u - C * r - Rs * omega_r])

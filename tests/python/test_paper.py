@@ -1,4 +1,4 @@
-"""The paper's results (SPEC section 7) reproduced through the built FMU with fmpy.
+"""The paper's results (docs/model.md, and the table in README.md) reproduced through the built FMU with fmpy.
 
 Coarser than scripts/run (fewer Fig. 9 speeds, a faster Fig. 12 speed ramp); the sweeps are
 session fixtures shared by the tests.
