@@ -333,8 +333,8 @@ pub trait FmuModel: Sized + Clone + Serialize + DeserializeOwned + 'static {
     /// Advances from `t` over `h > 0`. On `Err` the model must be unchanged (last good state).
     /// Must bound its own work so that it returns within about a second whatever `h` is.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepFailure>;
-    /// Messages for the `logEvents` category produced since the last call (e.g. a track
-    /// lifting off); called after each step.
+    /// Messages for the `logEvents` category produced since the last call (a discrete condition
+    /// set or cleared); called after each step.
     fn take_events(&mut self) -> Vec<String> {
         Vec::new()
     }

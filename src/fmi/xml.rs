@@ -2,7 +2,7 @@
 //! variable table and `modelDescription.xml.in`. Also the table's self-check.
 //!
 //! Written here rather than with `fmi-schema` 0.8.0 (the newest; the fmi-sys/fmi family): a
-//! round trip of our TrackedVehicle modelDescription.xml through its `Fmi2ModelDescription`
+//! round trip of one of our modelDescription.xml files through its `Fmi2ModelDescription`
 //! keeps 0 of 43 `unit`, 7 `displayUnit`, 19 `min` and 19 `max` attributes (its FMI 2.0 `Real`
 //! has only declaredType, start, derivative and reinit; `Integer` has no bounds, `String` no
 //! start), drops `dependencies=""` (12 outputs that depend on nothing would then depend on
