@@ -19,7 +19,7 @@ fn a_3000_s_straight_drive_after_a_turn_runs_to_the_end_with_finite_outputs() {
         } else {
             (omega, omega)
         };
-        host.set_inputs(l, r);
+        host.set_inputs(&[l, r]);
         let status = host.step(h);
         assert_eq!(status, OK, "t = {}: {:?}", host.time, host.take());
         if k % 500 == 0 || k == steps - 1 {
