@@ -3,7 +3,7 @@
 use super::params::Params;
 use super::track::{coefficients, ForceCoefficients, Sliding};
 use crate::integrator::jacobian::central_difference;
-use crate::integrator::OdeSystem;
+use crate::integrator::{OdeSystem, Pose};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -258,7 +258,20 @@ pub fn kinematic_jacobian<const N: usize>(psi: f64, u: f64, v: f64, jac: &mut SM
     jac[(PSI, R)] = 1.0;
 }
 
+/// The pose `[X, Y, psi]` and the body velocities `[u, v, r]` that drive it (eq. 21).
+pub const POSE: Pose = Pose {
+    x: idx::X,
+    y: idx::Y,
+    psi: idx::PSI,
+    u: idx::U,
+    v: idx::V,
+    r: idx::R,
+};
+
 impl OdeSystem<N_STATES> for Vehicle {
+    /// The forces do not depend on `X, Y, psi`: the pose is integrated by quadrature.
+    const POSE: Option<Pose> = Some(POSE);
+
     fn rhs(&self, _t: f64, y: &State, dy: &mut State) {
         *dy = self.derivatives_and_forces(y).0;
     }
