@@ -4,6 +4,8 @@ Coarser than scripts/run (fewer Fig. 9 speeds, a faster Fig. 12 speed ramp); the
 session fixtures shared by the tests.
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -130,3 +132,34 @@ def test_dask_sweep_equals_serial(fmu_path, fig9_rows):
         s = serial[r["Vn"]]
         for k in ("radius", "latac", "speed", "u", "v", "r", "t_end"):
             assert r[k] == s[k], (k, r[k], s[k])
+
+
+def _table_cell(section, quantity, column):
+    """A cell of the committed validation table, by its row's quantity and its column name."""
+    lines = [ln for ln in section.splitlines() if ln.startswith("| ")]
+    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    for ln in lines[1:]:
+        cells = [c.strip() for c in ln.strip("|").split("|")]
+        if cells[1] == quantity:
+            return cells[head.index(column)]
+    raise KeyError(quantity)
+
+
+def test_readme_validation_section_is_the_generated_one():
+    from tvfmu.validation import generated_section
+    root = Path(__file__).resolve().parents[2]
+    committed = (root / "docs" / "validation" / "README-section.md").read_text()
+    assert generated_section((root / "README.md").read_text()) == committed
+
+
+def test_committed_table_is_what_the_fmu_gives(slave):
+    """The deterministic rows of the committed table (the Fig. 10 and 11 turns, run exactly as
+    scripts/run runs them) are what the FMU gives today, to the printed digits."""
+    from tvfmu.validation import _fmt
+    root = Path(__file__).resolve().parents[2]
+    section = (root / "docs" / "validation" / "README-section.md").read_text()
+    turns = [(1.0, 120, 35.0, "Vn = 1.0 m/s"), (5.6, 300, 30.0, "Vn = 5.6 m/s, after the transient")]
+    for vn, t_max, t_min, fig in turns:
+        res = run_fixed_steer(slave, 1.69, vn, record=True, t_max=t_max, t_min=t_min)
+        assert _table_cell(section, f"radius at {fig} [m]", "ours (FMU)") == _fmt(res.radius)
+        assert _table_cell(section, f"latac at {fig} [g]", "ours (FMU)") == _fmt(res.latac_g)
