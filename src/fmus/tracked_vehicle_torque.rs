@@ -29,12 +29,6 @@ pub const DRIVE_TORQUE: Range = Range::symmetric(1e9);
 /// `sprocketInertia` [kg.m2].
 pub const SPROCKET_INERTIA: Range = Range::new(1e-6, 1e6);
 
-impl VehicleSystem<N_TORQUE_STATES> for TorqueVehicle {
-    fn vehicle(&self, y: &TorqueState) -> Vehicle {
-        TorqueVehicle::vehicle(self, y)
-    }
-}
-
 impl OdeFmu<N_TORQUE_STATES> for TorqueVehicle {
     type Outputs = Outputs;
     const MODEL_IDENTIFIER: &'static str = "TrackedVehicleTorque";
@@ -68,6 +62,12 @@ impl OdeFmu<N_TORQUE_STATES> for TorqueVehicle {
     }
     fn conditions(&self, y: &TorqueState) -> u32 {
         lift_off_conditions(&self.vehicle(y), y)
+    }
+}
+
+impl VehicleSystem<N_TORQUE_STATES> for TorqueVehicle {
+    fn vehicle(&self, y: &TorqueState) -> Vehicle {
+        TorqueVehicle::vehicle(self, y)
     }
 }
 
