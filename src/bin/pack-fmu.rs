@@ -1,8 +1,8 @@
 //! The packer: writes `<out>/<modelIdentifier>.fmu` for every model in the library, from
 //! `modelDescription.xml.in`, the variable tables, the built shared library and `fmu/<id>/`.
 //!
-//! Usage: `pack-fmu <library> <out-dir> [<fmu-dir>]` (run by scripts/build-fmu). It must be built
-//! with the same profile as the library, so that both carry the same build fingerprint (GUID).
+//! Usage: `pack-fmu <library> <out-dir> [<fmu-dir>]` (run by scripts/build-fmu). The GUID comes
+//! from the interface (src/fmi/guid.rs), so the library may be of another profile or target.
 //! `SOURCE_DATE_EPOCH` (else 0) sets generationDateAndTime, so the archive is byte-identical for
 //! the same sources. An `.fmu` whose bytes would not change is left untouched.
 use std::path::PathBuf;

@@ -1,22 +1,53 @@
-//! Each model's GUID: derived from the build fingerprint (build.rs hashes everything that
-//! determines the binary and the interface) and the model identifier. The packer writes the
-//! same string into modelDescription.xml, and `fmi2Instantiate` compares against it.
+//! Each model's GUID, derived from its interface: the modelDescription.xml this library writes
+//! for it with the GUID and generationDateAndTime left empty, and the crate version. Nothing of
+//! the compiler or the target enters it, so the binaries of every platform (and toolchain) share
+//! one GUID, while any change to a variable, unit, capability or default experiment gives a new
+//! one. The packer writes the same string into modelDescription.xml, and `fmi2Instantiate` and
+//! the FMU-state deserializer compare against it.
+use std::sync::OnceLock;
 
-/// The build's fingerprint, 32 hex digits.
-pub const BUILD_FINGERPRINT: &str = env!("TVFMU_BUILD_FINGERPRINT");
+use super::xml::Template;
 
-/// `{8-4-4-4-12}` hex GUID of `model_identifier` in this build.
+/// The same template the packer fills (src/bin/pack-fmu.rs).
+const TEMPLATE: &str = include_str!("../../modelDescription.xml.in");
+
+/// `{8-4-4-4-12}` hex GUID of `model_identifier` (empty for an identifier this library lacks).
 pub fn guid(model_identifier: &str) -> String {
-    // FNV-1a 128 over fingerprint, a separator and the identifier.
-    let mut h: u128 = 0x6c62272e07bb014262b821756295c58d;
-    for &b in BUILD_FINGERPRINT
-        .as_bytes()
+    // Computed once: fmi2Instantiate and the state functions call this on every use.
+    static CACHE: OnceLock<Vec<(&'static str, String)>> = OnceLock::new();
+    CACHE
+        .get_or_init(|| {
+            crate::fmus::REGISTRY
+                .iter()
+                .map(|e| (e.model_identifier, of_interface(&interface(e.model_description))))
+                .collect()
+        })
         .iter()
-        .chain(b"/")
-        .chain(model_identifier.as_bytes())
-    {
-        h ^= b as u128;
-        h = h.wrapping_mul(0x0000000001000000000000000000013B);
+        .find(|(id, _)| *id == model_identifier)
+        .map(|(_, g)| g.clone())
+        .unwrap_or_default()
+}
+
+/// The interface as written into modelDescription.xml, without GUID and generation date.
+pub fn interface(model_description: fn(&Template) -> String) -> String {
+    // The template without the placeholder: model_description() then needs no GUID (no cycle).
+    let text = TEMPLATE.replace("@GUID@", "");
+    model_description(&Template {
+        text: &text,
+        version: env!("CARGO_PKG_VERSION"),
+        generation_date_and_time: "",
+    })
+}
+
+/// The GUID of an interface text: FNV-1a 128 over the crate version and the text.
+pub fn of_interface(interface: &str) -> String {
+    let mut h: u128 = 0x6c62272e07bb014262b821756295c58d;
+    for part in [env!("CARGO_PKG_VERSION").as_bytes(), interface.as_bytes()] {
+        // Length-prefixed, so that the parts cannot run into each other.
+        for &b in (part.len() as u64).to_le_bytes().iter().chain(part) {
+            h ^= b as u128;
+            h = h.wrapping_mul(0x0000000001000000000000000000013B);
+        }
     }
     let x = format!("{h:032x}");
     format!(
@@ -38,5 +69,18 @@ mod tests {
         assert_ne!(a, super::guid("Drivetrain"));
         assert_eq!(a.len(), 38);
         assert!(a.starts_with('{') && a.ends_with('}'));
+    }
+
+    #[test]
+    fn guid_follows_the_interface() {
+        let entry = &crate::fmus::REGISTRY[0];
+        let text = super::interface(entry.model_description);
+        assert_eq!(super::of_interface(&text), super::guid(entry.model_identifier));
+        // The interface holds no GUID (no cycle) and no date (same GUID on every rebuild).
+        assert!(text.contains("guid=\"\"") && text.contains("generationDateAndTime=\"\""));
+        // One changed attribute of one variable is another interface, so another GUID.
+        let changed = text.replacen("causality=\"input\"", "causality=\"parameter\"", 1);
+        assert_ne!(changed, text);
+        assert_ne!(super::of_interface(&changed), super::guid(entry.model_identifier));
     }
 }

@@ -257,11 +257,16 @@ fn capabilities() -> String {
 
 /// The complete modelDescription.xml of model `M`.
 pub fn model_description<M: FmuModel>(t: &Template) -> String {
-    let replacements: [(&str, String); 12] = [
+    // The GUID first, and only where asked for: guid() derives it from this function's output
+    // for a template without the placeholder.
+    let mut text = match t.text.contains("@GUID@") {
+        true => t.text.replace("@GUID@", &guid(M::MODEL_IDENTIFIER)),
+        false => t.text.to_string(),
+    };
+    let replacements: [(&str, String); 11] = [
         ("@MODEL_NAME@", escape(M::MODEL_IDENTIFIER)),
         ("@MODEL_IDENTIFIER@", escape(M::MODEL_IDENTIFIER)),
         ("@DESCRIPTION@", escape(M::DESCRIPTION)),
-        ("@GUID@", guid(M::MODEL_IDENTIFIER)),
         ("@VERSION@", escape(t.version)),
         (
             "@GENERATION_DATE_AND_TIME@",
@@ -274,7 +279,6 @@ pub fn model_description<M: FmuModel>(t: &Template) -> String {
         ("@MODEL_VARIABLES@", model_variables::<M>()),
         ("@MODEL_STRUCTURE@", model_structure::<M>()),
     ];
-    let mut text = t.text.to_string();
     for (key, value) in replacements {
         text = text.replace(key, &value);
     }

@@ -185,7 +185,13 @@ def test_packing_is_reproducible(fmu_path, tmp_path):
     lib.write_bytes(so)
     subprocess.run([str(packer), str(lib), str(tmp_path / "out"), str(ROOT / "fmu")], check=True,
                    env={**os.environ, "SOURCE_DATE_EPOCH": str(epoch)}, capture_output=True)
-    assert (tmp_path / "out" / "TrackedVehicle.fmu").read_bytes() == Path(fmu_path).read_bytes()
+    out = tmp_path / "out" / "TrackedVehicle.fmu"
+    with zipfile.ZipFile(fmu_path) as z:
+        if "binaries/win64/TrackedVehicle.dll" in z.namelist():  # added as scripts/build-fmu does
+            (tmp_path / "lib.dll").write_bytes(z.read("binaries/win64/TrackedVehicle.dll"))
+            subprocess.run(["python3", str(ROOT / "scripts/fmu-binaries"), "win64",
+                            str(tmp_path / "lib.dll"), str(out)], check=True, capture_output=True)
+    assert out.read_bytes() == Path(fmu_path).read_bytes()
 
 
 # -- behaviour ------------------------------------------------------------------------------
