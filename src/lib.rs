@@ -6,4 +6,5 @@
 pub mod fmi;
 pub mod fmus;
 pub mod integrator;
+mod one_libm; // the same math functions on every platform
 pub mod physics;

@@ -28,6 +28,10 @@ FMU_DIR = ROOT / "target" / "fmu"
 MODELS = ["TrackedVehicle", "TrackedVehicleTorque", "Drivetrain", "DrivetrainTorque"]
 GLIBC_FLOOR = (2, 17)
 REL = 1e-12
+# C math functions a platform's libm would answer differently in the last bits.
+MATH = {"sin", "cos", "tan", "sincos", "exp", "exp2", "expm1", "log", "log2", "log10", "log1p",
+        "pow", "atan", "atan2", "asinh", "acosh", "atanh", "sinh", "cosh", "tanh", "cbrt", "hypot",
+        "_hypot"}
 # What a Windows 10 machine has: system DLLs only, no MinGW runtime (libgcc_s, libwinpthread).
 WINDOWS10_DLLS = {"kernel32.dll", "ntdll.dll", "bcryptprimitives.dll", "advapi32.dll",
                   "msvcrt.dll", "ws2_32.dll", "userenv.dll", "bcrypt.dll", "shell32.dll",
@@ -100,12 +104,18 @@ def test_linux_libraries_need_glibc_2_17_at_most(libs, platform):
     versions = {tuple(map(int, v.split("."))) for v in re.findall(r"GLIBC_(\d+(?:\.\d+)+)", text)}
     assert versions, "no GLIBC symbol versions found: not a glibc-linked library?"
     assert max(versions) <= GLIBC_FLOOR, sorted(versions)
+    # The math functions are the library's own (src/one_libm.rs), none from the system's libm.
+    imported = set(re.findall(r"\*UND\*\s+\S+\s+\S+\s+(\w+)", text))
+    assert "malloc" in imported and not imported & MATH, imported & MATH
 
 
 def test_win64_dll_imports_only_windows10_system_dlls(libs):
-    imported = {m.lower() for m in re.findall(r"DLL Name: (\S+)", objdump("-p", libs["win64"]))}
+    text = objdump("-p", libs["win64"])
+    imported = {m.lower() for m in re.findall(r"DLL Name: (\S+)", text)}
     assert "kernel32.dll" in imported
     assert imported <= WINDOWS10_DLLS, imported - WINDOWS10_DLLS
+    functions = set(re.findall(r"^\s+[0-9a-f]+\s+\d+\s+(\w+)$", text, re.M))
+    assert "calloc" in functions and not functions & MATH, functions & MATH
 
 
 def test_win64_dll_exports_exactly_the_fmi2_cs_api(libs):
@@ -321,6 +331,9 @@ def test_platform_runs_agree_with_linux64(hosts, libs, linux64_runs, platform, t
         assert p.returncode == 0 and p.stdout.endswith("END\n"), p.stdout[-3000:] + p.stderr[-2000:]
         worst[name] = assert_agree(parse(p.stdout), want, f"{platform} {name}")
     print(f"{platform}: largest relative difference from linux64 per plan: {worst}")
+    # Beyond the 1e-12: one math library on every platform (src/one_libm.rs) makes the bits
+    # the same; a difference means a math function that still comes from the platform.
+    assert set(worst.values()) == {0.0}, worst
 
 
 @pytest.mark.parametrize("there", ["win64", "aarch64-linux"])
