@@ -11,20 +11,26 @@ use super::xml::Template;
 /// The same template the packer fills (src/bin/pack-fmu.rs).
 const TEMPLATE: &str = include_str!("../../modelDescription.xml.in");
 
+/// Models the GUID cache has room for (a unit test checks the registry fits).
+const MAX_MODELS: usize = 16;
+
 /// `{8-4-4-4-12}` hex GUID of `model_identifier` (empty for an identifier this library lacks).
 pub fn guid(model_identifier: &str) -> String {
-    // Computed once: fmi2Instantiate and the state functions call this on every use.
-    static CACHE: OnceLock<Vec<(&'static str, String)>> = OnceLock::new();
-    CACHE
-        .get_or_init(|| {
-            crate::fmus::REGISTRY
-                .iter()
-                .map(|e| (e.model_identifier, of_interface(&interface(e.model_description))))
-                .collect()
-        })
+    // Computed once: fmi2Instantiate and the state functions call this on every use. Inline
+    // bytes, not heap: a host that unloads the library would otherwise lose the blocks.
+    static CACHE: OnceLock<[[u8; 38]; MAX_MODELS]> = OnceLock::new();
+    let table = CACHE.get_or_init(|| {
+        let mut table = [[0u8; 38]; MAX_MODELS];
+        for (slot, e) in table.iter_mut().zip(&crate::fmus::REGISTRY) {
+            slot.copy_from_slice(of_interface(&interface(e.model_description)).as_bytes());
+        }
+        table
+    });
+    crate::fmus::REGISTRY
         .iter()
-        .find(|(id, _)| *id == model_identifier)
-        .map(|(_, g)| g.clone())
+        .take(MAX_MODELS)
+        .position(|e| e.model_identifier == model_identifier)
+        .map(|i| String::from_utf8_lossy(&table[i]).into_owned())
         .unwrap_or_default()
 }
 
@@ -69,6 +75,18 @@ mod tests {
         assert_ne!(a, super::guid("Drivetrain"));
         assert_eq!(a.len(), 38);
         assert!(a.starts_with('{') && a.ends_with('}'));
+    }
+
+    #[test]
+    fn every_model_has_its_own_guid() {
+        let reg = &crate::fmus::REGISTRY;
+        assert!(reg.len() <= super::MAX_MODELS);
+        let mut all: Vec<String> = reg.iter().map(|e| super::guid(e.model_identifier)).collect();
+        assert!(all.iter().all(|g| g.len() == 38));
+        all.sort();
+        all.dedup();
+        assert_eq!(all.len(), reg.len());
+        assert_eq!(super::guid("NoSuchModel"), "");
     }
 
     #[test]

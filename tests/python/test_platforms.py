@@ -384,3 +384,62 @@ def test_vendor_files_pass_fmpys_validator(tmp_path):
             ref = (d / version / m / f"{m}_ref.csv").read_text().splitlines()
             # The reference moves: not a flat line of start values.
             assert len(ref) > 100 and len(set(r.split(",", 1)[1] for r in ref[1:])) > 50
+
+
+# -- the C-API fuzzer on win64 ------------------------------------------------------------------
+
+FUZZ_SEED = "5eed" * 16  # fixed: the same call sequences on every run
+FUZZ_SECONDS = "8"
+
+
+def test_fuzzer_runs_on_win64(hosts, tmp_path):
+    """tests/fuzz_c_api.rs built for win64 and run under wine, seeded: random call sequences,
+    bad input among them, never crash, and every error status comes with a log line there too."""
+    import json
+
+    hosts("win64", "host.c")  # wine set up, and the stand-in DLL built
+    build = subprocess.run(
+        ["bash", "-c", ". scripts/setup-cross >&2 && exec env"
+         " BINDGEN_EXTRA_CLANG_ARGS_x86_64_pc_windows_gnu=-I$TVFMU_CLANG_INCLUDE"
+         " CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=$PWD/scripts/mingw-link"
+         " cargo test --quiet --target x86_64-pc-windows-gnu --test fuzz_c_api --no-run"
+         " --message-format=json --target-dir target/cross/win64-test"],
+        cwd=ROOT, capture_output=True, text=True, timeout=1800)
+    if build.returncode != 0 and "can't find crate for `std`" in build.stderr:
+        need("rustup's x86_64-pc-windows-gnu std (for a win64 test build)", False)
+    assert build.returncode == 0, build.stderr[-3000:]
+    exe = [json.loads(line)["executable"] for line in build.stdout.splitlines()
+           if '"executable":"' in line and "fuzz_c_api" in line][-1]
+    shutil.copy(Path(hosts("win64", "host.c")[0][-1]).parent / "bcryptprimitives.dll",
+                Path(exe).parent)
+    env = {**hosts("win64", "host.c")[1], "TVFMU_FUZZ_SEED": FUZZ_SEED,
+           "TVFMU_FUZZ_SECONDS": FUZZ_SECONDS}
+    p = subprocess.run([shutil.which("wine"), exe, "--test-threads=1"], capture_output=True,
+                       text=True, timeout=900, env=env)
+    out = p.stdout + p.stderr
+    assert p.returncode == 0 and "1 passed" in out, out[-4000:]
+    calls = int(re.search(r"fuzz: \d+ sequences, (\d+) calls", out).group(1))
+    assert calls > 1000, out[-2000:]
+
+
+def test_merge_mode_adds_this_machines_platform(tmp_path):
+    """scripts/build-fmu --merge (what a Mac runs for darwin64), here with linux64: an FMU
+    without this platform gets this machine's library; one that has it is left alone."""
+    src = fmu("TrackedVehicle")
+    bare = tmp_path / "TrackedVehicle.fmu"
+    with zipfile.ZipFile(src) as z, zipfile.ZipFile(bare, "w") as out:
+        for info in z.infolist():
+            if not info.filename.startswith("binaries/linux64"):
+                out.writestr(info, z.read(info))
+    p = subprocess.run([str(ROOT / "scripts/build-fmu"), "--merge", str(bare)], cwd=ROOT,
+                       capture_output=True, text=True, timeout=1200)
+    assert p.returncode == 0, p.stdout + p.stderr
+    native = (ROOT / "target/release/libtracked_vehicle.so").read_bytes()
+    with zipfile.ZipFile(bare) as z:
+        assert z.read("binaries/linux64/TrackedVehicle.so") == native
+        assert "binaries/win64/TrackedVehicle.dll" in z.namelist()
+        assert z.read("modelDescription.xml") == zipfile.ZipFile(src).read("modelDescription.xml")
+    before = bare.read_bytes()
+    p = subprocess.run([str(ROOT / "scripts/build-fmu"), "--merge", str(bare)], cwd=ROOT,
+                       capture_output=True, text=True, timeout=1200)
+    assert p.returncode != 0 and "not replaced" in p.stderr and bare.read_bytes() == before
