@@ -414,12 +414,13 @@ def test_fuzzer_runs_on_win64(hosts, tmp_path):
                 Path(exe).parent)
     env = {**hosts("win64", "host.c")[1], "TVFMU_FUZZ_SEED": FUZZ_SEED,
            "TVFMU_FUZZ_SECONDS": FUZZ_SECONDS}
-    p = subprocess.run([shutil.which("wine"), exe, "--test-threads=1"], capture_output=True,
-                       text=True, timeout=900, env=env)
+    p = subprocess.run([shutil.which("wine"), exe, "--test-threads=1", "--nocapture"],
+                       capture_output=True, text=True, timeout=900, env=env)
     out = p.stdout + p.stderr
     assert p.returncode == 0 and "1 passed" in out, out[-4000:]
     calls = int(re.search(r"fuzz: \d+ sequences, (\d+) calls", out).group(1))
     assert calls > 1000, out[-2000:]
+    print("\n".join(line for line in out.splitlines() if line.startswith("fuzz:")))
 
 
 def test_merge_mode_adds_this_machines_platform(tmp_path):
