@@ -23,10 +23,19 @@ fn main() {
         // zig's driver (cargo-zigbuild, the glibc 2.17 builds) refuses --exclude-libs, and
         // passes only the last version script to its lld: ours, with exactly the FMI functions.
         let map = Path::new(&env::var("OUT_DIR").expect("OUT_DIR")).join("fmi2.map");
-        let names: String = exports::FMI2_CS_EXPORTS.iter().map(|n| format!("    {n};\n")).collect();
-        fs::write(&map, format!("{{\n  global:\n{names}  local:\n    *;\n}};\n"))
-            .expect("write fmi2.map");
-        println!("cargo:rustc-cdylib-link-arg=-Wl,--version-script={}", map.display());
+        let names: String = exports::FMI2_CS_EXPORTS
+            .iter()
+            .map(|n| format!("    {n};\n"))
+            .collect();
+        fs::write(
+            &map,
+            format!("{{\n  global:\n{names}  local:\n    *;\n}};\n"),
+        )
+        .expect("write fmi2.map");
+        println!(
+            "cargo:rustc-cdylib-link-arg=-Wl,--version-script={}",
+            map.display()
+        );
     } else if os == "linux" || os == "android" || os.ends_with("bsd") {
         println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-libs,ALL");
     }

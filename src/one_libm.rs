@@ -28,8 +28,10 @@ macro_rules! binary {
     )*};
 }
 
-unary!(sin, cos, tan, asin, acos, atan, sinh, cosh, tanh, asinh, acosh, atanh, exp, exp2, expm1,
-    log, log2, log10, log1p, cbrt);
+unary!(
+    sin, cos, tan, asin, acos, atan, sinh, cosh, tanh, asinh, acosh, atanh, exp, exp2, expm1, log,
+    log2, log10, log1p, cbrt
+);
 binary!(pow = pow, atan2 = atan2, hypot = hypot);
 // msvcrt's name of hypot, which Rust's std calls on Windows.
 #[cfg(windows)]

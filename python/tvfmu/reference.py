@@ -1,17 +1,17 @@
-"""NumPy/SciPy reference implementation of the tracked-vehicle model (SPEC sections 2-4).
+"""NumPy/SciPy reference implementation of the tracked-vehicle model (docs/model.md, sections 2-5).
 
 Independent of the Rust FMU: the same equations written the way a scientific-Python user would
 write them, used
 
 1. as a cross-check of the FMU's physics (``tests/python/test_reference.py``), and
-2. as the peer of the performance benchmark (issue 7).
+2. as the peer of the performance benchmark (tvfmu.bench).
 
-Conventions (SPEC section 1): SAE body axes, x forward, y right, z down; ``r > 0`` is a right
+Conventions (docs/model.md, section 1): SAE body axes, x forward, y right, z down; ``r > 0`` is a right
 (clockwise) turn; the left track is at ``y = -C``, the right at ``y = +C``.
 
 Track-ground forces are computed per unit of ``mu * Fz`` ("phi" values), which depend on the
 kinematics alone; the loads then come from the exact closed-form solution of the weight-transfer
-loop (SPEC section 4).
+loop (docs/model.md, section 5).
 
 * ``n_sections > 0``: the track is split into N equal, equally loaded sections; the section sums
   are vectorised over sections (and over both tracks).
@@ -30,6 +30,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .kinematics import sprocket_speeds
+from .units import PAPER_GRAVITY
+
 __all__ = [
     "Params",
     "track_phi",
@@ -44,7 +47,7 @@ __all__ = [
 
 @dataclass
 class Params:
-    """Model parameters; defaults are the CVR(T) of Table 1 (SPEC section 6)."""
+    """Model parameters; defaults are the CVR(T) of Table 1 (docs/model.md, section 9)."""
 
     mass: float = 7938.0
     yawInertia: float = 14000.0
@@ -53,7 +56,7 @@ class Params:
     cgHeight: float = 0.9
     mu: float = 0.9
     sprocketRadius: float = 0.3
-    gravity: float = 9.81
+    gravity: float = PAPER_GRAVITY
     nSections: int = 0
     weightTransfer: bool = True
     slipRegularization: float = 1e-3
@@ -193,7 +196,7 @@ def _loads(phy_l, phy_r, p: Params):
 
 
 def forces(y, omega_l, omega_r, p: Params):
-    """All forces for state y = (X, Y, psi, u, v, r). Returns a dict (SPEC section 6 names)."""
+    """All forces for state y = (X, Y, psi, u, v, r). Returns a dict (the FMU's variable names)."""
     u, v, r = y[3], y[4], y[5]
     C, Rs = p.C, p.sprocketRadius
     us = np.array([u + C * r - Rs * omega_l, u - C * r - Rs * omega_r])
@@ -240,17 +243,11 @@ def outputs(t, y, omega_l, omega_r, p: Params):
         "latac": d[4] + u * r,
         "longac": d[3] - v * r,
         "VX": d[0], "VY": d[1],
-        "sideslip": np.arctan2(v, u),
-        "curvature": r / speed if speed > 0 else 0.0,
+        # As the FMU: 0 at rest; curvature and radius saturated at 1e6 (pivot turn, straight).
+        "sideslip": np.arctan2(v, u) if speed > 0 else 0.0,
+        "curvature": np.clip(r / speed, -1e6, 1e6) if speed > 0 else 1e6 * np.sign(r),
         "turnRadius": np.clip(speed / r, -1e6, 1e6) if r != 0 else 1e6,
     }
-
-
-def sprocket_speeds(n, Vn, Rs=0.3):
-    """Eqs. 17-20: (omega_left, omega_right) for steer ratio n at nominal speed Vn."""
-    wn = Vn / Rs
-    dw = wn * (n - 1.0) / (n + 1.0)
-    return wn + dw, wn - dw
 
 
 @dataclass

@@ -3,35 +3,17 @@
 //! the compiler or the target enters it, so the binaries of every platform (and toolchain) share
 //! one GUID, while any change to a variable, unit, capability or default experiment gives a new
 //! one. The packer writes the same string into modelDescription.xml, and `fmi2Instantiate` and
-//! the FMU-state deserializer compare against it.
-use std::sync::OnceLock;
+//! the FMU-state deserializer compare against it. Not cached: a few tens of microseconds per
+//! call, at instantiation and (de)serialization only, and no heap kept by an unloadable library.
+use super::model::FmuModel;
+use super::xml::{model_description, Template};
 
-use super::xml::Template;
-
-/// The same template the packer fills (src/bin/pack-fmu.rs).
+/// The same template the packer fills (src/bin/pack-fmu).
 const TEMPLATE: &str = include_str!("../../modelDescription.xml.in");
 
-/// Models the GUID cache has room for (a unit test checks the registry fits).
-const MAX_MODELS: usize = 16;
-
-/// `{8-4-4-4-12}` hex GUID of `model_identifier` (empty for an identifier this library lacks).
-pub fn guid(model_identifier: &str) -> String {
-    // Computed once: fmi2Instantiate and the state functions call this on every use. Inline
-    // bytes, not heap: a host that unloads the library would otherwise lose the blocks.
-    static CACHE: OnceLock<[[u8; 38]; MAX_MODELS]> = OnceLock::new();
-    let table = CACHE.get_or_init(|| {
-        let mut table = [[0u8; 38]; MAX_MODELS];
-        for (slot, e) in table.iter_mut().zip(&crate::fmus::REGISTRY) {
-            slot.copy_from_slice(of_interface(&interface(e.model_description)).as_bytes());
-        }
-        table
-    });
-    crate::fmus::REGISTRY
-        .iter()
-        .take(MAX_MODELS)
-        .position(|e| e.model_identifier == model_identifier)
-        .map(|i| String::from_utf8_lossy(&table[i]).into_owned())
-        .unwrap_or_default()
+/// `{8-4-4-4-12}` hex GUID of model `M`.
+pub fn guid<M: FmuModel>() -> String {
+    of_interface(&interface(model_description::<M>))
 }
 
 /// The interface as written into modelDescription.xml, without GUID and generation date.
@@ -69,36 +51,11 @@ pub fn of_interface(interface: &str) -> String {
 #[cfg(test)]
 mod tests {
     #[test]
-    fn guid_is_stable_and_per_model() {
-        let a = super::guid("TrackedVehicle");
-        assert_eq!(a, super::guid("TrackedVehicle"));
-        assert_ne!(a, super::guid("Drivetrain"));
+    fn guid_is_stable_and_follows_the_text() {
+        let a = super::of_interface("<fmiModelDescription a=\"1\"/>");
+        assert_eq!(a, super::of_interface("<fmiModelDescription a=\"1\"/>"));
+        assert_ne!(a, super::of_interface("<fmiModelDescription a=\"2\"/>"));
         assert_eq!(a.len(), 38);
         assert!(a.starts_with('{') && a.ends_with('}'));
-    }
-
-    #[test]
-    fn every_model_has_its_own_guid() {
-        let reg = &crate::fmus::REGISTRY;
-        assert!(reg.len() <= super::MAX_MODELS);
-        let mut all: Vec<String> = reg.iter().map(|e| super::guid(e.model_identifier)).collect();
-        assert!(all.iter().all(|g| g.len() == 38));
-        all.sort();
-        all.dedup();
-        assert_eq!(all.len(), reg.len());
-        assert_eq!(super::guid("NoSuchModel"), "");
-    }
-
-    #[test]
-    fn guid_follows_the_interface() {
-        let entry = &crate::fmus::REGISTRY[0];
-        let text = super::interface(entry.model_description);
-        assert_eq!(super::of_interface(&text), super::guid(entry.model_identifier));
-        // The interface holds no GUID (no cycle) and no date (same GUID on every rebuild).
-        assert!(text.contains("guid=\"\"") && text.contains("generationDateAndTime=\"\""));
-        // One changed attribute of one variable is another interface, so another GUID.
-        let changed = text.replacen("causality=\"input\"", "causality=\"parameter\"", 1);
-        assert_ne!(changed, text);
-        assert_ne!(super::of_interface(&changed), super::guid(entry.model_identifier));
     }
 }

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from test_fmi_c_host import fmi2_headers
+from conftest import fmi2_functions, fmi2_headers
 
 ROOT = Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmu"
@@ -119,12 +119,10 @@ def test_win64_dll_imports_only_windows10_system_dlls(libs):
 
 
 def test_win64_dll_exports_exactly_the_fmi2_cs_api(libs):
-    from test_fmi import fmi2_exports
-
     text = objdump("-p", libs["win64"])
     table = text.split("[Ordinal/Name Pointer] Table", 1)[1].split("\n\n", 1)[0]
     exported = sorted(re.findall(r"\]\s+(\S+)", table))
-    assert exported == sorted(fmi2_exports())
+    assert exported == sorted(fmi2_functions("Co-Simulation"))
 
 
 # -- running them ---------------------------------------------------------------------------------
@@ -389,7 +387,7 @@ def test_vendor_files_pass_fmpys_validator(tmp_path):
 # -- the C-API fuzzer on win64 ------------------------------------------------------------------
 
 FUZZ_SEED = "5eed" * 16  # fixed: the same call sequences on every run
-FUZZ_SECONDS = "8"
+FUZZ_CASES = "200"  # call sequences per model: the same cases on every run
 
 
 def test_fuzzer_runs_on_win64(hosts, tmp_path):
@@ -413,13 +411,13 @@ def test_fuzzer_runs_on_win64(hosts, tmp_path):
     shutil.copy(Path(hosts("win64", "host.c")[0][-1]).parent / "bcryptprimitives.dll",
                 Path(exe).parent)
     env = {**hosts("win64", "host.c")[1], "TVFMU_FUZZ_SEED": FUZZ_SEED,
-           "TVFMU_FUZZ_SECONDS": FUZZ_SECONDS}
+           "TVFMU_FUZZ_CASES": FUZZ_CASES}
     p = subprocess.run([shutil.which("wine"), exe, "--test-threads=1", "--nocapture"],
                        capture_output=True, text=True, timeout=900, env=env)
     out = p.stdout + p.stderr
     assert p.returncode == 0 and "1 passed" in out, out[-4000:]
-    calls = int(re.search(r"fuzz: \d+ sequences, (\d+) calls", out).group(1))
-    assert calls > 1000, out[-2000:]
+    calls = [int(n) for n in re.findall(r"fuzz: \w+: \d+ sequences, (\d+) calls in", out)]
+    assert len(calls) == len(MODELS) and min(calls) > 1000, out[-2000:]
     print("\n".join(line for line in out.splitlines() if line.startswith("fuzz:")))
 
 
