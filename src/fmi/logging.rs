@@ -76,9 +76,7 @@ impl Category {
 
     pub fn description(self) -> &'static str {
         match self {
-            Category::Events => {
-                "Model events: a discrete condition of the model set or cleared over a step"
-            }
+            Category::Events => "Model events: a discrete condition of the model set or cleared over a step",
             Category::StatusWarning => "Messages with status fmi2Warning (on unless switched off)",
             Category::StatusDiscard => {
                 "Messages with status fmi2Discard: a step that failed (on unless switched off)"

@@ -87,10 +87,7 @@ pub fn build_fmu(entry: &PackEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, 
     let mut extra = Vec::new();
     add_tree(inputs.extra_dir, "", &mut extra)?;
     // Every FMU of ours documents itself (FMI 2.0, section 2.4: documentation/index.html).
-    if !extra
-        .iter()
-        .any(|(name, _)| name == "documentation/index.html.in")
-    {
+    if !extra.iter().any(|(name, _)| name == "documentation/index.html.in") {
         return Err(io::Error::other(format!(
             "{}: no documentation/index.html.in",
             inputs.extra_dir.display()
