@@ -1,6 +1,6 @@
 //! `cargo bench --bench fmu_capi -- [--quick] [--json FILE] [--fmu FILE] [--no-callgrind]`
 //!
-//! The FMU's cost through its C API (issue 7): the built `target/fmu/TrackedVehicle.fmu` is
+//! The FMU's cost through its C API: the built `target/fmu/TrackedVehicle.fmu` is
 //! unpacked and its shared library dlopened by the `fmi` crate (a thin Rust host: every call
 //! is one call through a function pointer into the FMU), then run the way a co-simulation
 //! master runs it. Part of `scripts/bench`, which combines this harness's JSON with the fmpy,
@@ -36,6 +36,16 @@ use tracked_vehicle::fmus::vehicle::max_steps;
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock, Stats};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
+
+#[path = "fmu_capi/callgrind.rs"]
+mod callgrind;
+#[path = "fmu_capi/calls.rs"]
+mod calls;
+use callgrind::{callgrind, callgrind_child};
+use calls::per_call_costs;
+#[path = "fmu_capi/rhs.rs"]
+mod rhs;
+use rhs::{rhs_ns, rhs_ns_fixed};
 
 /// What a master reads every step (the tvfmu sweeps read the same nine).
 const CHANNELS: [&str; 9] = [
@@ -232,43 +242,6 @@ fn trajectory(case: &Case) -> Vec<State> {
         out.push(y);
     }
     out
-}
-
-/// ns per `rhs` over `states` (cycled), median of `reps` sweeps of `n` evaluations.
-fn rhs_ns(vehicle: &Vehicle, states: &[State], n: usize, reps: usize) -> f64 {
-    let mut dy = State::zeros();
-    median_secs(reps, || {
-        for i in 0..n {
-            vehicle.rhs(0.0, black_box(&states[i % states.len()]), &mut dy);
-            black_box(&dy);
-        }
-    }) / n as f64
-        * 1e9
-}
-
-/// As `benches/model.rs`: one state, with u nudged to defeat hoisting.
-fn rhs_ns_fixed(n_sections: u32, n: usize, reps: usize) -> f64 {
-    let vehicle = Vehicle::new(
-        Params {
-            n_sections,
-            ..Params::default()
-        },
-        Inputs {
-            omega_left: 20.0,
-            omega_right: 11.0,
-        },
-    );
-    let y = State::new(1.0, 2.0, 0.3, 4.0, -0.3, 0.7);
-    let mut dy = State::zeros();
-    median_secs(reps, || {
-        let mut yy = y;
-        for i in 0..n {
-            yy[idx::U] = 4.0 + (i & 7) as f64 * 1e-3;
-            vehicle.rhs(0.0, black_box(&yy), &mut dy);
-            black_box(&dy);
-        }
-    }) / n as f64
-        * 1e9
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -475,70 +448,6 @@ fn measure(fmu: &Fmu, refs: &Refs, case: Case, host: HostLoop, reps: usize) -> R
 }
 
 // ---------------------------------------------------------------------------------------------
-// Callgrind
-
-/// Child mode: one run through the C API, or the integrator driven directly, nothing else
-/// (under valgrind).
-fn callgrind_child(fmu_path: &PathBuf, case: &str, h: f64, direct: bool) {
-    let case = match case {
-        "fig11" => Case::fig11(h),
-        _ => Case::straight(h),
-    };
-    let y = if direct {
-        run_direct(&case).0
-    } else {
-        let fmu = Fmu::load(fmu_path);
-        let refs = Refs::new(&fmu);
-        capi_run(&fmu, &refs, &case, HostLoop::DoStep).1
-    };
-    println!("final {}", json_vec(y.as_slice()));
-}
-
-/// Instructions executed inside fmi2DoStep (and what it calls) for one run, or inside
-/// `run_direct` (`direct`), or why not.
-fn callgrind(fmu_path: &PathBuf, case: &str, h: f64, direct: bool) -> Result<(u64, u64), String> {
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let out = std::env::temp_dir().join(format!(
-        "tvfmu-callgrind-{}-{case}-{}-{direct}.out",
-        std::process::id(),
-        (h * 1e3) as u32
-    ));
-    let toggle = if direct { "*run_direct*" } else { "fmi2DoStep" };
-    let status = Command::new("valgrind")
-        .arg("--tool=callgrind")
-        .arg(format!("--callgrind-out-file={}", out.display()))
-        .arg("--collect-atstart=no")
-        .arg(format!("--toggle-collect={toggle}"))
-        .arg(&exe)
-        .arg("--callgrind-child")
-        .arg(case)
-        .arg(format!("{h:?}"))
-        .arg(if direct { "direct" } else { "capi" })
-        .arg("--fmu")
-        .arg(fmu_path)
-        .output()
-        .map_err(|e| format!("valgrind: {e}"))?;
-    if !status.status.success() {
-        return Err(format!(
-            "valgrind failed: {}",
-            String::from_utf8_lossy(&status.stderr)
-        ));
-    }
-    let text = std::fs::read_to_string(&out).map_err(|e| e.to_string())?;
-    let _ = std::fs::remove_file(&out);
-    let total = text
-        .lines()
-        .find_map(|l| {
-            l.strip_prefix("totals:")
-                .or_else(|| l.strip_prefix("summary:"))
-        })
-        .and_then(|v| v.split_whitespace().next()?.parse::<u64>().ok())
-        .ok_or("no totals in the callgrind output")?;
-    let steps = (60.0 / h).round() as u64;
-    Ok((total, steps))
-}
-
-// ---------------------------------------------------------------------------------------------
 
 struct Args {
     /// Run by `cargo test` (no `--bench` argument): a smoke run only.
@@ -668,6 +577,16 @@ fn main() {
             runs.push(measure(&fmu, &refs, case, host, r));
         }
     }
+
+    let costs = per_call_costs(&fmu, &refs);
+    let names = ["get9_first", "get9_again", "set2", "clock"];
+    println!("\nper call, each timed on its own (median, quartiles) [us]");
+    let mut items = Vec::new();
+    for (name, (m, lo, hi)) in names.iter().zip(costs) {
+        println!("  {name:11} {m:.3} ({lo:.3}-{hi:.3})");
+        items.push(format!("\"{name}\": [{m:?}, {lo:?}, {hi:?}]"));
+    }
+    let _ = write!(json, "\"per_call_us\": {{{}}}, ", items.join(", "));
 
     println!("\nthe integrator alone over 60 s with no communication points (one advance call)");
     let mut free = Vec::new();

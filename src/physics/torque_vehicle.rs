@@ -6,7 +6,7 @@
 
 use super::{idx, Forces, Inputs, Params, State, Vehicle, N_STATES};
 use crate::integrator::jacobian::central_difference;
-use crate::integrator::OdeSystem;
+use crate::integrator::{OdeSystem, Pose};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -82,6 +82,9 @@ impl TorqueVehicle {
 }
 
 impl OdeSystem<N_TORQUE_STATES> for TorqueVehicle {
+    /// The vehicle's pose: nothing depends on `X, Y, psi` here either.
+    const POSE: Option<Pose> = Some(super::vehicle::POSE);
+
     fn rhs(&self, _t: f64, y: &TorqueState, dy: &mut TorqueState) {
         *dy = self.derivatives_and_forces(y).0;
     }
