@@ -396,15 +396,17 @@ def test_fuzzer_runs_on_win64(hosts, tmp_path):
     import json
 
     hosts("win64", "host.c")  # wine set up, and the stand-in DLL built
+    # As scripts/build-fmu builds win64: rustup's std, else std (and test) from Debian's sources.
     build = subprocess.run(
-        ["bash", "-c", ". scripts/setup-cross >&2 && exec env"
+        ["bash", "-c", ". scripts/setup-cross >&2 && std=() &&"
+         " if [ $TVFMU_STD_x86_64_pc_windows_gnu = build-std ]; then"
+         " export RUSTC_BOOTSTRAP=1 RUSTC=/usr/bin/rustc PATH=/usr/bin:$PATH;"
+         " std=(-Zbuild-std=std,panic_unwind,test); fi && exec env"
          " BINDGEN_EXTRA_CLANG_ARGS_x86_64_pc_windows_gnu=-I$TVFMU_CLANG_INCLUDE"
          " CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=$PWD/scripts/mingw-link"
          " cargo test --quiet --target x86_64-pc-windows-gnu --test fuzz_c_api --no-run"
-         " --message-format=json --target-dir target/cross/win64-test"],
+         " \"${std[@]}\" --message-format=json --target-dir target/cross/win64-test"],
         cwd=ROOT, capture_output=True, text=True, timeout=1800)
-    if build.returncode != 0 and "can't find crate for `std`" in build.stderr:
-        need("rustup's x86_64-pc-windows-gnu std (for a win64 test build)", False)
     assert build.returncode == 0, build.stderr[-3000:]
     exe = [json.loads(line)["executable"] for line in build.stdout.splitlines()
            if '"executable":"' in line and "fuzz_c_api" in line][-1]
