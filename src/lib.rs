@@ -6,6 +6,7 @@
 pub mod fmi;
 pub mod fmus;
 pub mod integrator;
+mod one_libm; // the same math functions on every platform
 pub mod physics;
 
 /// The C API: the FMI 2.0 Co-Simulation functions for every FMU of [`fmus::REGISTRY`].

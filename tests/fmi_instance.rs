@@ -380,7 +380,14 @@ fn c_path_null_arrays() {
 #[test]
 fn instantiate_rejects_what_it_must() {
     use tracked_vehicle::ffi::*;
-    let guid = std::ffi::CString::new(tracked_vehicle::fmi::guid::guid("TrackedVehicle")).unwrap();
+    let guid = std::ffi::CString::new(
+        tracked_vehicle::fmus::REGISTRY
+            .iter()
+            .find(|e| e.model_identifier == "TrackedVehicle")
+            .map(|e| (e.guid)())
+            .unwrap(),
+    )
+    .unwrap();
     let callbacks = c::fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,

@@ -135,7 +135,7 @@ fn state_from_bits(bits: u16) -> Option<State> {
 impl<M: FmuModel> Snapshot<M> {
     /// The serialized form.
     pub fn encode(&self) -> Result<Vec<u8>, String> {
-        let id = guid(M::MODEL_IDENTIFIER);
+        let id = guid::<M>();
         let body = BodyOut {
             guid: &id,
             model_identifier: M::MODEL_IDENTIFIER,
@@ -206,7 +206,7 @@ impl<M: FmuModel> Snapshot<M> {
                 rest.len()
             ));
         }
-        let ours = guid(M::MODEL_IDENTIFIER);
+        let ours = guid::<M>();
         if body.guid != ours {
             return Err(format!(
                 "serialized FMU state is of {} with GUID {}; this instance is {} with GUID {ours} (another build or another FMU)",

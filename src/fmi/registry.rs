@@ -9,12 +9,16 @@ use super::xml;
 /// One FMU this library can be: `fmi2Instantiate` picks the entry whose GUID the host passes.
 pub struct ModelEntry {
     pub model_identifier: &'static str,
+    /// The GUID (src/fmi/guid.rs: from the interface).
+    pub guid: fn() -> String,
     pub create: fn(Context, Logger, bool) -> Box<dyn Slave>,
 }
 
 /// What the packer writes of one model.
 pub struct PackEntry {
     pub model_identifier: &'static str,
+    /// The GUID (src/fmi/guid.rs: from the interface).
+    pub guid: fn() -> String,
     /// modelDescription.xml from the template and the variable table.
     pub model_description: fn(&xml::Template) -> String,
     /// The HTML variable table for documentation/index.html.
@@ -31,6 +35,7 @@ impl ModelEntry {
     pub const fn of<M: FmuModel>() -> ModelEntry {
         ModelEntry {
             model_identifier: M::MODEL_IDENTIFIER,
+            guid: super::guid::guid::<M>,
             create: create::<M>,
         }
     }
@@ -40,6 +45,7 @@ impl PackEntry {
     pub const fn of<M: FmuModel>() -> PackEntry {
         PackEntry {
             model_identifier: M::MODEL_IDENTIFIER,
+            guid: super::guid::guid::<M>,
             model_description: xml::model_description::<M>,
             documentation_table: xml::documentation_table::<M>,
             check_table: xml::check_table::<M>,

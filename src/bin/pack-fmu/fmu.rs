@@ -101,10 +101,7 @@ pub fn build_fmu(entry: &PackEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, 
             Some(stem) => {
                 let text = String::from_utf8_lossy(&data)
                     .replace("@VARIABLE_TABLE@", &(entry.documentation_table)())
-                    .replace(
-                        "@GUID@",
-                        &tracked_vehicle::fmi::guid::guid(entry.model_identifier),
-                    )
+                    .replace("@GUID@", &(entry.guid)())
                     .replace("@VERSION@", inputs.template.version)
                     .replace("@MODEL_IDENTIFIER@", entry.model_identifier);
                 (stem.to_string(), text.into_bytes())

@@ -7,7 +7,6 @@
 use super::{c_str, c_str_array, call, call_with_states, slice, slice_mut, Component, StateTable};
 use super::{NULL_STATE, UNKNOWN_STATE};
 use crate::fmi::calling_sequence::Func;
-use crate::fmi::guid;
 use crate::fmi::instance::SavedState;
 use crate::fmi::logging::{log_without_instance, Logger, Status};
 use crate::fmi::model::Context;
@@ -65,13 +64,10 @@ pub unsafe fn instantiate(
             return fail(&name, "fmuGUID is NULL");
         };
         let given = given.to_string_lossy();
-        let Some(entry) = registry
-            .iter()
-            .find(|e| guid::guid(e.model_identifier) == given)
-        else {
+        let Some(entry) = registry.iter().find(|e| (e.guid)() == given) else {
             let expected: Vec<String> = registry
                 .iter()
-                .map(|e| format!("{} {}", e.model_identifier, guid::guid(e.model_identifier)))
+                .map(|e| format!("{} {}", e.model_identifier, (e.guid)()))
                 .collect();
             return fail(
                 &name,
