@@ -213,6 +213,18 @@ pub fn boolean_parameter<M: FmuModel>(
     )
 }
 
+/// The table getter of FMU type `$fmu` that reads `$get: fn(&System) -> f64` of its system.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! system_getter {
+    ($fmu:ty, $get:expr) => {
+        |m, _| {
+            let get: fn(&<$fmu as $crate::fmus::shell::HasSystem>::System) -> f64 = $get;
+            get(&m.system)
+        }
+    };
+}
+
 /// A Real parameter of FMU type `$fmu` read by `$get: fn(&System) -> f64` and written by
 /// `$set: fn(&mut System, f64)`, checked against `$range`.
 #[macro_export]
@@ -223,10 +235,7 @@ macro_rules! parameter {
             $unit,
             $range,
             $desc,
-            |m, _| {
-                let get: fn(&<$fmu as $crate::fmus::shell::HasSystem>::System) -> f64 = $get;
-                get(&m.system)
-            },
+            $crate::system_getter!($fmu, $get),
             |m, x| m.set_param($range, x, $set),
         )
     };
@@ -241,10 +250,7 @@ macro_rules! input {
             $unit,
             $range,
             $desc,
-            |m, _| {
-                let get: fn(&<$fmu as $crate::fmus::shell::HasSystem>::System) -> f64 = $get;
-                get(&m.system)
-            },
+            $crate::system_getter!($fmu, $get),
             |m, x| m.set_input($range, x, $get, $set),
         )
     };

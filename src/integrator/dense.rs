@@ -80,16 +80,9 @@ impl<const N: usize> Rosenbrock<N> {
                 return Ok(());
             }
         }
-        // Steps to take: a plain copy (no heap) is the cheapest way to promise "unchanged on
-        // Err", and it is paid once per call that steps, beside 4 rhs evaluations a step.
-        let saved = self.clone();
-        match self.advance_dense_inner(sys, t, y, t_end, h_cap) {
-            Ok(()) => Ok(()),
-            Err(e) => {
-                *self = saved;
-                Err(e)
-            }
-        }
+        // Steps to take: the copy that keeps `self` unchanged on Err is paid once per call that
+        // steps, beside 4 rhs evaluations a step.
+        self.unchanged_on_err(|me| me.advance_dense_inner(sys, t, y, t_end, h_cap))
     }
 
     fn advance_dense_inner<S: OdeSystem<N>>(

@@ -254,15 +254,17 @@ impl<const N: usize> Rosenbrock<N> {
         y: &mut SVector<f64, N>,
         t_end: f64,
     ) -> Result<(), IntegratorError> {
-        // Plain copy (no heap): the cheapest way to promise "unchanged on Err".
+        self.unchanged_on_err(|me| me.advance_inner(sys, t, y, t_end).map(|_| ()))
+    }
+
+    /// Runs `f` on `self`; on `Err`, puts `self` back as it was. A plain copy (no heap) is the
+    /// cheapest way to promise "unchanged on Err".
+    pub(super) fn unchanged_on_err<T>(
+        &mut self,
+        f: impl FnOnce(&mut Self) -> Result<T, IntegratorError>,
+    ) -> Result<T, IntegratorError> {
         let saved = self.clone();
-        match self.advance_inner(sys, t, y, t_end) {
-            Ok(_) => Ok(()),
-            Err(e) => {
-                *self = saved;
-                Err(e)
-            }
-        }
+        f(self).inspect_err(|_| *self = saved)
     }
 
     /// Does the work of `advance()`; returns the final time (always exactly `t_end`).
