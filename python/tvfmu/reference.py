@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from . import reference_options as _options
 from .kinematics import sprocket_speeds
 from .units import PAPER_GRAVITY
 
@@ -60,6 +61,15 @@ class Params:
     nSections: int = 0
     weightTransfer: bool = True
     slipRegularization: float = 1e-3
+    # Beyond the paper (SPEC section 8; tvfmu.reference_options): the defaults are the paper.
+    slopeAngle: float = 0.0
+    slopeHeading: float = 0.0
+    rollingResistance: float = 0.0
+    cgOffset: float = 0.0
+    longitudinalWeightTransfer: bool = False
+    muRightFactor: float = 1.0
+    trackModel: int = 0
+    shearModulus: float = 0.025
 
     @property
     def C(self) -> float:
@@ -197,6 +207,8 @@ def _loads(phy_l, phy_r, p: Params):
 
 def forces(y, omega_l, omega_r, p: Params):
     """All forces for state y = (X, Y, psi, u, v, r). Returns a dict (the FMU's variable names)."""
+    if _options.has_options(p):
+        return _options.solve(y, omega_l, omega_r, p)
     u, v, r = y[3], y[4], y[5]
     C, Rs = p.C, p.sprocketRadius
     us = np.array([u + C * r - Rs * omega_l, u - C * r - Rs * omega_r])
@@ -213,6 +225,8 @@ def forces(y, omega_l, omega_r, p: Params):
 
 def rhs(t, y, omega_l, omega_r, p: Params):
     """Right-hand side of eqs. 11-13 and 21 for y = (X, Y, psi, u, v, r)."""
+    if _options.has_options(p):
+        return _options.rhs(y, omega_l, omega_r, p)[0]
     psi, u, v, r = y[2], y[3], y[4], y[5]
     C, Rs = p.C, p.sprocketRadius
     us = np.array([u + C * r - Rs * omega_l, u - C * r - Rs * omega_r])
@@ -240,6 +254,7 @@ def outputs(t, y, omega_l, omega_r, p: Params):
     speed = np.hypot(u, v)
     return {
         "speed": speed,
+        "yawAcceleration": d[5],
         "latac": d[4] + u * r,
         "longac": d[3] - v * r,
         "VX": d[0], "VY": d[1],
