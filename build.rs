@@ -14,7 +14,7 @@ fn main() {
     // own version script makes every upstream `#[no_mangle]` global (a second version script
     // does not help: GNU ld merges them, global wins). Hiding the symbols of all upstream
     // archives (rlibs and C archives) leaves exactly this crate's FMI functions; a test compares
-    // the dynamic symbol table with FMI2_CS_EXPORTS. (The MinGW DLL: scripts/mingw-link.)
+    // the dynamic symbol table with FMI2_EXPORTS. (The MinGW DLL: scripts/mingw-link.)
     let os = env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
     println!("cargo:rerun-if-env-changed=RUSTC_LINKER");
     println!("cargo:rerun-if-changed=src/fmi/exports.rs");
@@ -23,7 +23,7 @@ fn main() {
         // zig's driver (cargo-zigbuild, the glibc 2.17 builds) refuses --exclude-libs, and
         // passes only the last version script to its lld: ours, with exactly the FMI functions.
         let map = Path::new(&env::var("OUT_DIR").expect("OUT_DIR")).join("fmi2.map");
-        let names: String = exports::FMI2_CS_EXPORTS
+        let names: String = exports::FMI2_EXPORTS
             .iter()
             .map(|n| format!("    {n};\n"))
             .collect();

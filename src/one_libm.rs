@@ -5,7 +5,7 @@
 //! and a trajectory grows that (stick-slip switching) to 1e-7 between linux64 and win64.
 //! The definitions bind inside this library only: ELF marks them hidden (below), the Windows
 //! export list is cut to the FMI functions (scripts/mingw-link), zig's version script lists only
-//! those; tests compare the exports with FMI2_CS_EXPORTS.
+//! those; tests compare the exports with FMI2_EXPORTS.
 macro_rules! unary {
     ($($name:ident),*) => {$(
         #[no_mangle]

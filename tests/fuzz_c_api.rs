@@ -29,7 +29,7 @@ use std::ptr::{null, null_mut};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 use tracked_vehicle::ffi::*;
-use tracked_vehicle::fmi::exports::FMI2_CS_EXPORTS;
+use tracked_vehicle::fmi::exports::FMI2_EXPORTS;
 use tracked_vehicle::fmi::logging::Status;
 
 /// Release builds may take steps the integrator cannot finish (each ends at the work bound,
@@ -475,7 +475,7 @@ impl Fuzz {
     /// on a NULL component, which has no logger).
     fn apply(&mut self, op: &Op) -> Result<(c::fmi2Status, Option<&'static str>), TestCaseError> {
         let cc = self.host.c;
-        let name = |i: usize| Some(FMI2_CS_EXPORTS[i]);
+        let name = |i: usize| Some(FMI2_EXPORTS[i]);
         let skip = match op {
             Op::SetState(Handle::Live(i)) | Op::Serialize(Handle::Live(i), ..) => {
                 self.slots[*i].is_null()
@@ -856,7 +856,7 @@ impl Fuzz {
             self.host.take();
             let (status, func) = self.apply(op)?;
             CALLS.fetch_add(1, Ordering::Relaxed);
-            if let Some(i) = func.and_then(|f| FMI2_CS_EXPORTS.iter().position(|n| *n == f)) {
+            if let Some(i) = func.and_then(|f| FMI2_EXPORTS.iter().position(|n| *n == f)) {
                 OUTCOMES[i][(status != OK) as usize].fetch_add(1, Ordering::Relaxed);
             }
             let records = self.host.take();
@@ -1051,7 +1051,7 @@ fn fuzz_model(
         calls as f64 / elapsed,
         f64::from_bits(MAX_STEP_SECONDS.load(Ordering::Relaxed)),
     );
-    let outcomes: Vec<String> = FMI2_CS_EXPORTS
+    let outcomes: Vec<String> = FMI2_EXPORTS
         .iter()
         .zip(&OUTCOMES)
         .map(|(f, [ok, not])| (f, ok.load(Ordering::Relaxed), not.load(Ordering::Relaxed)))

@@ -1,5 +1,8 @@
-//! The Co-Simulation calling sequence of FMI 2.0.4, section 4.2.4, as data: one set of allowed
-//! states per function, checked on entry of every call.
+//! The calling sequences of FMI 2.0.4 as data: Co-Simulation (section 4.2.4) and Model Exchange
+//! (section 3.2.3). One set of allowed states per function, checked on entry of every call. The
+//! two state machines share their first and last states (instantiated, initializationMode,
+//! terminated, error, fatal) and allow the same calls there, so one mask per function serves
+//! both; [`Func::interface`] keeps an instance of one interface from the other's functions.
 
 use std::fmt;
 
@@ -17,10 +20,13 @@ pub enum State {
     Terminated = 1 << 7,
     Error = 1 << 8,
     Fatal = 1 << 9,
+    /// Model Exchange only (section 3.2.3).
+    EventMode = 1 << 10,
+    ContinuousTimeMode = 1 << 11,
 }
 
 impl State {
-    pub const ALL: [State; 10] = [
+    pub const ALL: [State; 12] = [
         State::StartAndEnd,
         State::Instantiated,
         State::InitializationMode,
@@ -31,6 +37,8 @@ impl State {
         State::Terminated,
         State::Error,
         State::Fatal,
+        State::EventMode,
+        State::ContinuousTimeMode,
     ];
 
     /// The standard's name of the state.
@@ -46,6 +54,8 @@ impl State {
             State::Terminated => "terminated",
             State::Error => "error",
             State::Fatal => "fatal",
+            State::EventMode => "eventMode",
+            State::ContinuousTimeMode => "continuousTimeMode",
         }
     }
 }
@@ -87,7 +97,15 @@ impl fmt::Display for States {
     }
 }
 
-/// Every function of the FMI 2.0 common and Co-Simulation API.
+/// Which interface a function belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    Common,
+    CoSimulation,
+    ModelExchange,
+}
+
+/// Every function of the FMI 2.0 API: common, Co-Simulation, Model Exchange.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Func {
     GetTypesPlatform,
@@ -124,6 +142,16 @@ pub enum Func {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
 }
 
 use State::*;
@@ -139,6 +167,8 @@ const ANY: States = States::of(&[
     Terminated,
     Error,
     Fatal,
+    EventMode,
+    ContinuousTimeMode,
 ]);
 const SET_DEBUG_LOGGING: States = States::of(&[
     Instantiated,
@@ -149,6 +179,8 @@ const SET_DEBUG_LOGGING: States = States::of(&[
     StepCanceled,
     Terminated,
     Error,
+    EventMode,
+    ContinuousTimeMode,
 ]);
 /// fmi2FreeInstance, fmi2Reset and the FMU-state functions.
 const INSTANCE_ALIVE: States = States::of(&[
@@ -159,6 +191,8 @@ const INSTANCE_ALIVE: States = States::of(&[
     StepCanceled,
     Terminated,
     Error,
+    EventMode,
+    ContinuousTimeMode,
 ]);
 const GET: States = States::of(&[
     InitializationMode,
@@ -167,14 +201,24 @@ const GET: States = States::of(&[
     StepCanceled,
     Terminated,
     Error,
+    EventMode,
+    ContinuousTimeMode,
 ]);
-const SET: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
+const SET: States = States::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    EventMode,
+    ContinuousTimeMode,
+]);
+/// fmi2GetDerivatives (not in initializationMode: section 3.2.3).
+const ME_GET: States = States::of(&[EventMode, ContinuousTimeMode, Terminated, Error]);
 const OUTPUT_DERIVATIVES: States =
     States::of(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 const STATUS: States = States::of(&[StepComplete, StepInProgress, StepFailed, Terminated]);
 
 impl Func {
-    pub const ALL: [Func; 34] = [
+    pub const ALL: [Func; 44] = [
         Func::GetTypesPlatform,
         Func::GetVersion,
         Func::SetDebugLogging,
@@ -209,14 +253,52 @@ impl Func {
         Func::GetIntegerStatus,
         Func::GetBooleanStatus,
         Func::GetStringStatus,
+        Func::EnterEventMode,
+        Func::NewDiscreteStates,
+        Func::EnterContinuousTimeMode,
+        Func::CompletedIntegratorStep,
+        Func::SetTime,
+        Func::SetContinuousStates,
+        Func::GetDerivatives,
+        Func::GetEventIndicators,
+        Func::GetContinuousStates,
+        Func::GetNominalsOfContinuousStates,
     ];
 
     /// The C name, `fmi2...`.
     pub fn name(self) -> &'static str {
-        super::exports::FMI2_CS_EXPORTS[self as usize]
+        super::exports::FMI2_EXPORTS[self as usize]
     }
 
-    /// The states in which the standard allows the call (FMI 2.0.4, section 4.2.4 table).
+    /// The interface the function belongs to: an instance refuses the other one's.
+    pub fn interface(self) -> Interface {
+        use Func::*;
+        match self {
+            SetRealInputDerivatives
+            | GetRealOutputDerivatives
+            | DoStep
+            | CancelStep
+            | GetStatus
+            | GetRealStatus
+            | GetIntegerStatus
+            | GetBooleanStatus
+            | GetStringStatus => Interface::CoSimulation,
+            EnterEventMode
+            | NewDiscreteStates
+            | EnterContinuousTimeMode
+            | CompletedIntegratorStep
+            | SetTime
+            | SetContinuousStates
+            | GetDerivatives
+            | GetEventIndicators
+            | GetContinuousStates
+            | GetNominalsOfContinuousStates => Interface::ModelExchange,
+            _ => Interface::Common,
+        }
+    }
+
+    /// The states in which the standard allows the call (FMI 2.0.4, the tables of sections
+    /// 3.2.3 and 4.2.4).
     pub fn allowed(self) -> States {
         use Func::*;
         match self {
@@ -232,7 +314,7 @@ impl Func {
             | DeSerializeFMUstate => INSTANCE_ALIVE,
             SetupExperiment | EnterInitializationMode => States::of(&[Instantiated]),
             ExitInitializationMode => States::of(&[InitializationMode]),
-            Terminate => States::of(&[StepComplete, StepFailed]),
+            Terminate => States::of(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode]),
             GetReal | GetInteger | GetBoolean | GetString | GetDirectionalDerivative => GET,
             SetReal | SetInteger | SetBoolean | SetString => SET,
             SetRealInputDerivatives => SET,
@@ -242,6 +324,24 @@ impl Func {
             GetStatus | GetRealStatus | GetIntegerStatus | GetBooleanStatus | GetStringStatus => {
                 STATUS
             }
+            EnterEventMode | SetTime => States::of(&[EventMode, ContinuousTimeMode]),
+            NewDiscreteStates | EnterContinuousTimeMode => States::of(&[EventMode]),
+            CompletedIntegratorStep | SetContinuousStates => States::of(&[ContinuousTimeMode]),
+            GetDerivatives => ME_GET,
+            GetEventIndicators | GetContinuousStates => States::of(&[
+                InitializationMode,
+                EventMode,
+                ContinuousTimeMode,
+                Terminated,
+                Error,
+            ]),
+            GetNominalsOfContinuousStates => States::of(&[
+                Instantiated,
+                EventMode,
+                ContinuousTimeMode,
+                Terminated,
+                Error,
+            ]),
         }
     }
 }
@@ -284,7 +384,36 @@ mod tests {
         }
         assert_eq!(
             Func::Terminate.allowed().to_string(),
-            "stepComplete, stepFailed"
+            "stepComplete, stepFailed, eventMode, continuousTimeMode"
         );
+        assert!(Func::SetContinuousStates
+            .allowed()
+            .contains(ContinuousTimeMode));
+        assert!(!Func::SetContinuousStates.allowed().contains(EventMode));
+        assert!(!Func::GetDerivatives.allowed().contains(InitializationMode));
+        assert!(Func::GetEventIndicators
+            .allowed()
+            .contains(InitializationMode));
+        assert!(Func::GetNominalsOfContinuousStates
+            .allowed()
+            .contains(Instantiated));
+        assert!(!Func::DoStep.allowed().contains(ContinuousTimeMode));
+        assert!(!Func::NewDiscreteStates
+            .allowed()
+            .contains(ContinuousTimeMode));
+        // An ME state never admits a Co-Simulation function, nor a CS state an ME one.
+        for f in Func::ALL {
+            let (me, cs) = (
+                f.allowed().contains(EventMode) || f.allowed().contains(ContinuousTimeMode),
+                [StepComplete, StepFailed, StepInProgress, StepCanceled]
+                    .iter()
+                    .any(|s| f.allowed().contains(*s)),
+            );
+            match f.interface() {
+                Interface::CoSimulation => assert!(!me, "{f}"),
+                Interface::ModelExchange => assert!(!cs, "{f}"),
+                Interface::Common => {}
+            }
+        }
     }
 }

@@ -1,9 +1,10 @@
-// The C symbols this library exports: exactly the FMI 2.0 common and Co-Simulation API
-// (FMI 2.0.4, sections 2.1 and 4.2). `Func` names come from it, and the tests compare it with
+// The C symbols this library exports: exactly the FMI 2.0 common, Co-Simulation and Model
+// Exchange API (FMI 2.0.4, sections 2.1, 4.2 and 3.2). `Func` names come from it, and the tests compare it with
 // the library's dynamic symbol table (`nm -D --defined-only`).
 
-/// Every function of the FMI 2.0 common API and the Co-Simulation API, in the standard's order.
-pub const FMI2_CS_EXPORTS: [&str; 34] = [
+/// Every function of the FMI 2.0 common API, the Co-Simulation API and the Model Exchange API,
+/// each part in the standard's order.
+pub const FMI2_EXPORTS: [&str; 44] = [
     // common functions (section 2.1)
     "fmi2GetTypesPlatform",
     "fmi2GetVersion",
@@ -40,4 +41,15 @@ pub const FMI2_CS_EXPORTS: [&str; 34] = [
     "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
+    // Model Exchange functions (section 3.2)
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
 ];

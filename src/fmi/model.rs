@@ -218,6 +218,16 @@ pub struct Variable<M: FmuModel> {
     /// (`<InitialUnknowns>`: inputs, parameters and variables with `initial="exact"`).
     pub depends_on: &'static [&'static str],
     pub access: Access<M>,
+    /// `Some(i)`: the variable is continuous state `i` (Model Exchange: fmi2GetContinuousStates
+    /// order; its row index is what `derivative=` points to).
+    pub state: Option<usize>,
+    /// `Some(i)`: the variable is the derivative of continuous state `i` (a `local`, written
+    /// with `derivative=` and listed in `<Derivatives>`).
+    pub derivative_of: Option<usize>,
+    /// For a Real output whose getter is not a read of one field of the outputs (directional
+    /// derivatives read the getters on the outputs' tangent, which is exact only for a linear
+    /// getter): its directional derivative along the states' seed.
+    pub tangent: Option<fn(&M, &[f64]) -> f64>,
 }
 
 impl<M: FmuModel> Variable<M> {
@@ -344,5 +354,101 @@ pub trait FmuModel: Sized + Clone + Serialize + DeserializeOwned + 'static {
     /// then refused and nothing changes.
     fn check_restored(&self) -> Result<(), ModelError> {
         Ok(())
+    }
+    /// The model's Model Exchange side, if it has one: `Some(ContinuousFns::of())` for a
+    /// [`ContinuousModel`]. (Rust has no specialization, so the layer, generic over `FmuModel`,
+    /// asks for it.) `None`: Co-Simulation only, no directional derivatives.
+    fn continuous() -> Option<ContinuousFns<Self>> {
+        None
+    }
+}
+
+/// What a model with continuous states offers an importer that integrates it (Model Exchange,
+/// FMI 2.0.4 chapter 3; FMI 3.0 has the same needs), and the directional derivatives of both
+/// interfaces. Version-free: plain slices and the model's own errors; the instance checks the
+/// calling sequence, every length and every value reference before calling in.
+pub trait ContinuousModel: FmuModel {
+    /// Continuous states, in the order of the table's rows with `state: Some(i)`.
+    const N_STATES: usize;
+    /// Event indicators: a state event is where one changes sign.
+    const N_EVENT_INDICATORS: usize;
+    /// What each event indicator is (for the documentation), `N_EVENT_INDICATORS` of them.
+    const EVENT_INDICATORS: &'static [&'static str];
+
+    /// The states, `x.len() == N_STATES`.
+    fn states(&self, x: &mut [f64]);
+    /// Sets every state. `Err` names a value the model cannot take; nothing changes then.
+    fn set_states(&mut self, x: &[f64]) -> Result<(), ModelError>;
+    /// The states' nominal values (what the declared `nominal` attributes say).
+    fn nominals(&self, nominals: &mut [f64]);
+    /// `dx/dt` at time `t` and the current states and inputs, `dx.len() == N_STATES`.
+    fn derivatives(&self, t: f64, dx: &mut [f64]);
+    /// The event indicators, `z.len() == N_EVENT_INDICATORS`; each finite.
+    fn event_indicators(&self, t: f64, z: &mut [f64]);
+    /// One round of event iteration at time `t` (a state event, a step event, or new inputs in
+    /// Event Mode): update the discrete state and say what changed.
+    fn event_update(&mut self, t: f64) -> EventUpdate;
+    /// The directional derivative of the `unknowns` along `seed` on the `knowns` (value
+    /// references the instance has checked: knowns are states or continuous inputs, unknowns
+    /// Real outputs, states or derivatives; `seed.len() == knowns.len()`, `out.len() ==
+    /// unknowns.len()`), at the current states and inputs.
+    fn directional_derivative(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    );
+}
+
+/// What one round of event iteration found (FMI 2.0's fmi2EventInfo, FMI 3.0's
+/// fmi3UpdateDiscreteStates outputs). Default: nothing more to do.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventUpdate {
+    /// Another round is needed before continuous time may resume.
+    pub discrete_states_need_update: bool,
+    pub terminate_simulation: bool,
+    pub nominals_changed: bool,
+    pub states_changed: bool,
+    /// The next time event, if any.
+    pub next_event_time: Option<f64>,
+}
+
+/// [`ContinuousModel`]'s constants and functions for model `M`, as values (see
+/// [`FmuModel::continuous`]).
+pub struct ContinuousFns<M> {
+    pub n_states: usize,
+    pub n_event_indicators: usize,
+    pub event_indicators_doc: &'static [&'static str],
+    pub states: fn(&M, &mut [f64]),
+    pub set_states: fn(&mut M, &[f64]) -> Result<(), ModelError>,
+    pub nominals: fn(&M, &mut [f64]),
+    pub derivatives: fn(&M, f64, &mut [f64]),
+    pub event_indicators: fn(&M, f64, &mut [f64]),
+    pub event_update: fn(&mut M, f64) -> EventUpdate,
+    pub directional_derivative: fn(&M, &[u32], &[u32], &[f64], &mut [f64]),
+}
+
+impl<M> Clone for ContinuousFns<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M> Copy for ContinuousFns<M> {}
+
+impl<M: ContinuousModel> ContinuousFns<M> {
+    pub fn of() -> Self {
+        ContinuousFns {
+            n_states: M::N_STATES,
+            n_event_indicators: M::N_EVENT_INDICATORS,
+            event_indicators_doc: M::EVENT_INDICATORS,
+            states: M::states,
+            set_states: M::set_states,
+            nominals: M::nominals,
+            derivatives: M::derivatives,
+            event_indicators: M::event_indicators,
+            event_update: M::event_update,
+            directional_derivative: M::directional_derivative,
+        }
     }
 }

@@ -30,6 +30,9 @@ static TOY_VARS: [Variable<Toy>; 2] = [
         max: Some(1e3),
         nominal: Some(2.0),
         depends_on: &[],
+        state: None,
+        derivative_of: None,
+        tangent: None,
         access: Access::Real {
             get: |m, _| m.x,
             set: Some(|m, x| {
@@ -51,6 +54,9 @@ static TOY_VARS: [Variable<Toy>; 2] = [
         max: None,
         nominal: None,
         depends_on: &[],
+        state: None,
+        derivative_of: None,
+        tangent: None,
         access: Access::Real {
             get: |m, _| m.mode,
             set: Some(|m, x| {

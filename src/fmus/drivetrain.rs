@@ -241,7 +241,7 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
 pub type Drivetrain = Shell<SpeedDrive, N_SPEED_DRIVE_STATES>;
 pub type DrivetrainTorque = Shell<TorqueDrive, N_TORQUE_DRIVE_STATES>;
 
-static SPEED_VARIABLES: LazyLock<[Variable<Drivetrain>; 26]> = LazyLock::new(|| {
+static SPEED_VARIABLES: LazyLock<[Variable<Drivetrain>; 30]> = LazyLock::new(|| {
     type Fmu = Drivetrain;
     let mut rows = command_inputs();
     rows.extend([
@@ -263,10 +263,23 @@ static SPEED_VARIABLES: LazyLock<[Variable<Drivetrain>; 26]> = LazyLock::new(|| 
         ],
     };
     rows.extend(drive_rows(names, true));
+    // J domega/dt = T - T_load; dI/dt = e + Kaw (T - T_raw) / Ki.
+    macro_rules! deps {
+        ($omega:literal, $integral:literal, $($extra:literal),*) => {
+            &["speedCommand", "steerRatio", $omega, $integral, "sprocketRadius", "torqueLimit",
+              "powerLimit", "speedGain", "integralGain", $($extra),*]
+        };
+    }
+    rows.extend([
+        crate::derivative!(Fmu; "omegaLeft", "rad/s2", 0, deps!("omegaLeft", "controllerIntegralLeft", "loadTorqueLeft", "driveInertia")),
+        crate::derivative!(Fmu; "omegaRight", "rad/s2", 1, deps!("omegaRight", "controllerIntegralRight", "loadTorqueRight", "driveInertia")),
+        crate::derivative!(Fmu; "controllerIntegralLeft", "rad/s", 2, deps!("omegaLeft", "controllerIntegralLeft", "antiWindupGain")),
+        crate::derivative!(Fmu; "controllerIntegralRight", "rad/s", 3, deps!("omegaRight", "controllerIntegralRight", "antiWindupGain")),
+    ]);
     super::table::numbered(rows)
 });
 
-static TORQUE_VARIABLES: LazyLock<[Variable<DrivetrainTorque>; 23]> = LazyLock::new(|| {
+static TORQUE_VARIABLES: LazyLock<[Variable<DrivetrainTorque>; 25]> = LazyLock::new(|| {
     type Fmu = DrivetrainTorque;
     let mut rows = command_inputs();
     rows.extend([
@@ -286,5 +299,9 @@ static TORQUE_VARIABLES: LazyLock<[Variable<DrivetrainTorque>; 23]> = LazyLock::
         ],
     };
     rows.extend(drive_rows(names, false));
+    rows.extend([
+        crate::derivative!(Fmu; "controllerIntegralLeft", "rad/s", 0, &["speedCommand", "steerRatio", "sprocketSpeedLeft", "controllerIntegralLeft", "sprocketRadius", "torqueLimit", "powerLimit", "speedGain", "integralGain", "antiWindupGain"]),
+        crate::derivative!(Fmu; "controllerIntegralRight", "rad/s", 1, &["speedCommand", "steerRatio", "sprocketSpeedRight", "controllerIntegralRight", "sprocketRadius", "torqueLimit", "powerLimit", "speedGain", "integralGain", "antiWindupGain"]),
+    ]);
     super::table::numbered(rows)
 });

@@ -1,6 +1,7 @@
 //! The FMUs this library contains. Each is an ODE system of [`crate::physics`] inside the one
 //! integration shell ([`shell::Shell`]) plus its variable table, made of the builders in
 //! [`table`]; adding one is a page and its entry in [`REGISTRY`].
+pub mod continuous;
 pub mod drivetrain;
 pub mod shell;
 pub mod table;

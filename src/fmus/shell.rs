@@ -8,7 +8,7 @@
 //! clones it back, and serde writes it out.
 
 use crate::fmi::model::{
-    Context, DefaultExperiment, FmuModel, ModelError, StepFailure, Unit, Variable,
+    Context, ContinuousFns, DefaultExperiment, FmuModel, ModelError, StepFailure, Unit, Variable,
 };
 use crate::integrator::{OdeSystem, Rosenbrock};
 use crate::physics::params::Range;
@@ -28,7 +28,14 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 /// What an FMU supplies: its ODE system (parameters and held inputs inside), how its state is
 /// scaled and bounded, what it outputs and which discrete conditions it reports.
 pub trait OdeFmu<const N: usize>:
-    OdeSystem<N> + Clone + Debug + Default + Serialize + DeserializeOwned + 'static
+    OdeSystem<N>
+    + super::continuous::Switches<N>
+    + Clone
+    + Debug
+    + Default
+    + Serialize
+    + DeserializeOwned
+    + 'static
 {
     /// Everything computed from the system at a state (outputs, forces), recomputed lazily.
     type Outputs: Default;
@@ -170,6 +177,14 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
         Ok(())
     }
 
+    /// Logs the conditions that changed since they were last looked at (Model Exchange events).
+    pub(super) fn update_conditions(&mut self) {
+        let now = self.system.conditions(&self.state);
+        if now != self.conditions {
+            self.log_condition_changes(now);
+        }
+    }
+
     fn log_condition_changes(&mut self, now: u32) {
         let changed = self.conditions ^ now;
         for (bit, (set, cleared)) in S::CONDITIONS.iter().enumerate() {
@@ -253,6 +268,10 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
 
     fn take_events(&mut self) -> Vec<String> {
         std::mem::take(&mut self.events)
+    }
+
+    fn continuous() -> Option<ContinuousFns<Self>> {
+        Some(ContinuousFns::of())
     }
 
     fn check_restored(&self) -> Result<(), ModelError> {

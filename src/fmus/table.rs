@@ -40,6 +40,9 @@ fn row<M: FmuModel>(
         max: None,
         nominal: None,
         depends_on: &[],
+        state: None,
+        derivative_of: None,
+        tangent: None,
         access,
     }
 }
@@ -59,6 +62,11 @@ const OUTPUT: (Causality, Variability, Option<Initial>) = (
 const EVENT_OUTPUT: (Causality, Variability, Option<Initial>) = (
     Causality::Output,
     Variability::Discrete,
+    Some(Initial::Calculated),
+);
+const DERIVATIVE: (Causality, Variability, Option<Initial>) = (
+    Causality::Local,
+    Variability::Continuous,
     Some(Initial::Calculated),
 );
 const PARAMETER: (Causality, Variability, Option<Initial>) = (
@@ -102,9 +110,9 @@ pub fn input<M: FmuModel>(
     bounded(v, range)
 }
 
-/// A continuous state: an output with `initial="exact"`, set before initialization. Its
+/// Continuous state `index`: an output with `initial="exact"`, set before initialization. Its
 /// `nominal` is the scale of its absolute tolerance (`atol = rtol * nominal`), as the FMU's own
-/// integrator uses it.
+/// integrator uses it (and a Model Exchange importer's should).
 #[allow(clippy::too_many_arguments)]
 pub fn state<M: FmuModel>(
     name: &'static str,
@@ -113,6 +121,7 @@ pub fn state<M: FmuModel>(
     range: Range,
     nominal: f64,
     description: &'static str,
+    index: usize,
     get: Get<M>,
     set: Set<M>,
 ) -> Variable<M> {
@@ -120,7 +129,26 @@ pub fn state<M: FmuModel>(
     Variable {
         display_unit,
         nominal: Some(nominal),
+        state: Some(index),
         ..bounded(v, range)
+    }
+}
+
+/// The time derivative of continuous state `index` (`der(x)` of Model Exchange): a calculated
+/// local, written with `derivative=` and listed in `<Derivatives>`. Its dependencies are those
+/// of the right-hand side row, by name.
+pub fn derivative<M: FmuModel>(
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    index: usize,
+    depends_on: &'static [&'static str],
+    get: Get<M>,
+) -> Variable<M> {
+    Variable {
+        derivative_of: Some(index),
+        depends_on,
+        ..real(name, unit, description, DERIVATIVE, get, None)
     }
 }
 
@@ -267,8 +295,25 @@ macro_rules! state {
             $range,
             <$fmu>::ATOL_SCALE[$i],
             $desc,
+            $i,
             |m, _| m.state[$i],
             |m, x| m.set_state($range, $i, x),
+        )
+    };
+}
+
+/// `der($state)`, the derivative of state `$i` of FMU type `$fmu`, in `$unit`, depending on the
+/// Knowns `$deps`.
+#[macro_export]
+macro_rules! derivative {
+    ($fmu:ty; $state:literal, $unit:literal, $i:expr, $deps:expr) => {
+        $crate::fmus::table::derivative::<$fmu>(
+            concat!("der(", $state, ")"),
+            $unit,
+            concat!("Time derivative of ", $state),
+            $i,
+            $deps,
+            |m, _| m.derivative($i),
         )
     };
 }

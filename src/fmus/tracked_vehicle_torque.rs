@@ -8,8 +8,8 @@
 use super::shell::{OdeFmu, Shell};
 use super::table::output;
 use super::vehicle::{
-    body_states, lift_off_conditions, max_steps, vehicle_outputs, vehicle_parameters,
-    VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
+    body_derivatives, body_states, lift_off_conditions, max_steps, vehicle_outputs,
+    vehicle_parameters, VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
 };
 use crate::fmi::model::Variable;
 use crate::physics::params::Range;
@@ -71,7 +71,7 @@ impl VehicleSystem<N_TORQUE_STATES> for TorqueVehicle {
     }
 }
 
-static VARIABLES: LazyLock<[Variable<Fmu>; 52]> = LazyLock::new(|| {
+static VARIABLES: LazyLock<[Variable<Fmu>; 60]> = LazyLock::new(|| {
     let mut rows = vec![
         crate::input!(Fmu; "driveTorqueLeft", "N.m", DRIVE_TORQUE, "Torque the left drive applies to the left sprocket (positive drives forward)", |s| s.drive_torque.0, |s, x| s.drive_torque.0 = x),
         crate::input!(Fmu; "driveTorqueRight", "N.m", DRIVE_TORQUE, "Torque the right drive applies to the right sprocket (positive drives forward)", |s| s.drive_torque.1, |s, x| s.drive_torque.1 = x),
@@ -83,9 +83,48 @@ static VARIABLES: LazyLock<[Variable<Fmu>; 52]> = LazyLock::new(|| {
     ]);
     rows.extend(vehicle_outputs());
     rows.extend([
-        output("kineticEnergy", "J", None, "Kinetic energy of hull (translation, yaw) and both drives (J omega^2 / 2 each)", &["u", "v", "r", "omegaLeft", "omegaRight", "mass", "yawInertia", "sprocketInertia"], |m: &Fmu, _| m.system.kinetic_energy(&m.state)),
+        Variable {
+            // Not a field of the outputs: its directional derivative, sum of (momentum x seed).
+            tangent: Some(|m: &Fmu, dy| {
+                use crate::physics::idx::{R, U, V};
+                let (p, y, j) = (&m.system.params, &m.state, m.system.sprocket_inertia);
+                p.mass * (y[U] * dy[U] + y[V] * dy[V]) + p.yaw_inertia * y[R] * dy[R]
+                    + j * (y[OMEGA_L] * dy[OMEGA_L] + y[OMEGA_R] * dy[OMEGA_R])
+            }),
+            ..output("kineticEnergy", "J", None, "Kinetic energy of hull (translation, yaw) and both drives (J omega^2 / 2 each)", &["u", "v", "r", "omegaLeft", "omegaRight", "mass", "yawInertia", "sprocketInertia"], |m: &Fmu, _| m.system.kinetic_energy(&m.state))
+        },
         crate::parameter!(Fmu; "sprocketInertia", "kg.m2", SPROCKET_INERTIA, "Inertia of each side (track, sprocket, final drive, motor rotor) referred to the sprocket J", |s| s.sprocket_inertia, |s, x| s.sprocket_inertia = x),
     ]);
     rows.extend(vehicle_parameters());
+    rows.extend(body_derivatives());
+    // J domega/dt = T_drive - Rs Fx: Fx of each track depends on both sprocket speeds (the
+    // weight transfer couples the tracks).
+    macro_rules! omega_deps {
+        ($torque:literal) => {
+            &[
+                $torque,
+                "omegaLeft",
+                "omegaRight",
+                "u",
+                "v",
+                "r",
+                "trackGauge",
+                "contactLength",
+                "cgHeight",
+                "mu",
+                "sprocketRadius",
+                "gravity",
+                "nSections",
+                "weightTransfer",
+                "slipRegularization",
+                "mass",
+                "sprocketInertia",
+            ]
+        };
+    }
+    rows.extend([
+        crate::derivative!(Fmu; "omegaLeft", "rad/s2", OMEGA_L, omega_deps!("driveTorqueLeft")),
+        crate::derivative!(Fmu; "omegaRight", "rad/s2", OMEGA_R, omega_deps!("driveTorqueRight")),
+    ]);
     super::table::numbered(rows)
 });

@@ -97,6 +97,18 @@ pub fn body_states<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<
     ]
 }
 
+/// `der(X) ... der(r)`: the derivatives of [`body_states`] (eqs. 11-13 and 21).
+pub fn body_derivatives<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
+    vec![
+        crate::derivative!(Shell<S, N>; "X", "m/s", idx::X, &["psi", "u", "v"]),
+        crate::derivative!(Shell<S, N>; "Y", "m/s", idx::Y, &["psi", "u", "v"]),
+        crate::derivative!(Shell<S, N>; "psi", "rad/s", idx::PSI, &["r"]),
+        crate::derivative!(Shell<S, N>; "u", "m/s2", idx::U, force_deps!("mass")),
+        crate::derivative!(Shell<S, N>; "v", "m/s2", idx::V, force_deps!("mass")),
+        crate::derivative!(Shell<S, N>; "r", "rad/s2", idx::R, force_deps!("mass", "yawInertia")),
+    ]
+}
+
 /// Every output computed from the vehicle's [`Outputs`]: motion, both tracks, lift-off.
 pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs>>() -> Vec<Variable<M>> {
     macro_rules! track {
