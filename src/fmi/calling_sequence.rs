@@ -297,6 +297,17 @@ impl Func {
         }
     }
 
+    /// Whether an instance of `interface` may be in `state` when it calls `f` (the states of
+    /// the other interface's state machine excluded).
+    pub fn admits(self, interface: Interface, state: State) -> bool {
+        let other: &[State] = match interface {
+            Interface::CoSimulation => &[EventMode, ContinuousTimeMode],
+            Interface::ModelExchange => &[StepComplete, StepInProgress, StepFailed, StepCanceled],
+            Interface::Common => &[],
+        };
+        self.allowed().contains(state) && !other.contains(&state)
+    }
+
     /// The states in which the standard allows the call (FMI 2.0.4, the tables of sections
     /// 3.2.3 and 4.2.4).
     pub fn allowed(self) -> States {

@@ -1,6 +1,7 @@
 //! What the exported functions and the packer need to know of each model in this library, in
 //! two lists made from one ([`fmi_models!`](crate::fmi_models)): the FMU's library refers only
 //! to the first, so the XML writer (about 100 kB of code) stays in the packer.
+use super::calling_sequence::Interface;
 use super::instance::{Instance, Slave};
 use super::logging::Logger;
 use super::model::{Context, FmuModel};
@@ -11,7 +12,9 @@ pub struct ModelEntry {
     pub model_identifier: &'static str,
     /// The GUID (src/fmi/guid.rs: from the interface).
     pub guid: fn() -> String,
-    pub create: fn(Context, Logger, bool) -> Box<dyn Slave>,
+    /// Whether the model offers Model Exchange besides Co-Simulation.
+    pub model_exchange: fn() -> bool,
+    pub create: fn(Interface, Context, Logger, bool) -> Box<dyn Slave>,
 }
 
 /// What the packer writes of one model.
@@ -27,8 +30,19 @@ pub struct PackEntry {
     pub check_table: fn() -> Vec<String>,
 }
 
-fn create<M: FmuModel>(context: Context, logger: Logger, logging_on: bool) -> Box<dyn Slave> {
-    Box::new(Instance::<M>::new(context, logger, logging_on))
+fn create<M: FmuModel>(
+    interface: Interface,
+    context: Context,
+    logger: Logger,
+    logging_on: bool,
+) -> Box<dyn Slave> {
+    Box::new(Instance::<M>::of_interface(
+        interface, context, logger, logging_on,
+    ))
+}
+
+fn has_model_exchange<M: FmuModel>() -> bool {
+    M::continuous().is_some()
 }
 
 impl ModelEntry {
@@ -36,6 +50,7 @@ impl ModelEntry {
         ModelEntry {
             model_identifier: M::MODEL_IDENTIFIER,
             guid: super::guid::guid::<M>,
+            model_exchange: has_model_exchange::<M>,
             create: create::<M>,
         }
     }

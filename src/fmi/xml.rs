@@ -17,6 +17,7 @@ use std::fmt::Write as _;
 
 /// The Co-Simulation capability flags. Each states what the FMI layer actually does; change
 /// one only together with the code it describes (e.g. the FMU-state functions in `ffi`).
+/// `providesDirectionalDerivative` follows the model (see [`directional`]).
 pub const CO_SIMULATION_CAPABILITIES: &[(&str, &str)] = &[
     ("needsExecutionTool", "false"),
     ("canHandleVariableCommunicationStepSize", "true"),
@@ -33,8 +34,29 @@ pub const CO_SIMULATION_CAPABILITIES: &[(&str, &str)] = &[
     // fmi2Get/Set/FreeFMUstate and the serialization functions (`fmu_state`, `ffi`).
     ("canGetAndSetFMUstate", "true"),
     ("canSerializeFMUstate", "true"),
-    ("providesDirectionalDerivative", "false"),
 ];
+
+/// The Model Exchange capability flags (a model with a continuous side only), as above.
+pub const MODEL_EXCHANGE_CAPABILITIES: &[(&str, &str)] = &[
+    ("needsExecutionTool", "false"),
+    // fmi2CompletedIntegratorStep keeps nothing and never asks for an event: every switch of
+    // the model has its event indicator (instance/model_exchange.rs).
+    ("completedIntegratorStepNotNeeded", "true"),
+    ("canBeInstantiatedOnlyOncePerProcess", "false"),
+    ("canNotUseMemoryManagementFunctions", "true"),
+    ("canGetAndSetFMUstate", "true"),
+    ("canSerializeFMUstate", "true"),
+];
+
+/// `providesDirectionalDerivative`: fmi2GetDirectionalDerivative works in both interfaces for
+/// a model with a continuous side ([`FmuModel::continuous`]), and returns fmi2Error otherwise.
+fn directional<M: FmuModel>() -> (&'static str, &'static str) {
+    let provided = M::continuous().is_some();
+    (
+        "providesDirectionalDerivative",
+        if provided { "true" } else { "false" },
+    )
+}
 
 /// The template and the values the build fills in.
 pub struct Template<'a> {
@@ -184,6 +206,9 @@ fn model_variables<M: FmuModel>() -> String {
         }
         s.push_str(">\n");
         let _ = write!(s, "      <{}", v.var_type().as_str());
+        if let Some(i) = v.derivative_of.and_then(state_row::<M>) {
+            let _ = write!(s, " derivative=\"{}\"", i + 1);
+        }
         if let Some(unit) = v.unit {
             let _ = write!(s, " unit=\"{}\"", escape(unit));
         }
@@ -204,12 +229,43 @@ fn model_variables<M: FmuModel>() -> String {
     s
 }
 
+/// The row index of continuous state `i`.
+fn state_row<M: FmuModel>(i: usize) -> Option<usize> {
+    M::variables().iter().position(|v| v.state == Some(i))
+}
+
+/// An output or a state derivative computed in Initialization Mode (FMI 2.0.4, section 2.2.8).
 fn is_initial_unknown<M: FmuModel>(v: &Variable<M>) -> bool {
-    v.causality == Causality::Output
+    (v.causality == Causality::Output || v.derivative_of.is_some())
         && matches!(
             v.effective_initial(),
             Some(Initial::Approx) | Some(Initial::Calculated)
         )
+}
+
+/// The Knowns of `<Outputs>` and `<Derivatives>`: inputs, and the continuous states of a model
+/// with Model Exchange (section 2.2.8). A state output depends on itself.
+fn time_varying_dependencies<M: FmuModel>(
+    v: &Variable<M>,
+    index: &HashMap<&'static str, usize>,
+) -> String {
+    if M::continuous().is_none() {
+        return dependency_list(v, index, true);
+    }
+    let vars = M::variables();
+    let mut set: BTreeSet<usize> = v
+        .depends_on
+        .iter()
+        .filter_map(|name| index.get(name).copied())
+        .filter(|&i| vars[i - 1].causality == Causality::Input || vars[i - 1].state.is_some())
+        .collect();
+    if v.state.is_some() {
+        set.insert(index[v.name]);
+    }
+    set.iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 fn model_structure<M: FmuModel>() -> String {
@@ -224,11 +280,26 @@ fn model_structure<M: FmuModel>() -> String {
                     s,
                     "      <Unknown index=\"{}\" dependencies=\"{}\"/>",
                     i + 1,
-                    dependency_list(v, &index, true)
+                    time_varying_dependencies(v, &index)
                 );
             }
         }
         s.push_str("    </Outputs>\n");
+    }
+    if let Some(c) = M::continuous() {
+        // In state order: the i-th Unknown is the derivative of the i-th state.
+        s.push_str("    <Derivatives>\n");
+        for i in 0..c.n_states {
+            if let Some(row) = vars.iter().position(|v| v.derivative_of == Some(i)) {
+                let _ = writeln!(
+                    s,
+                    "      <Unknown index=\"{}\" dependencies=\"{}\"/>",
+                    row + 1,
+                    time_varying_dependencies(&vars[row], &index)
+                );
+            }
+        }
+        s.push_str("    </Derivatives>\n");
     }
     if vars.iter().any(is_initial_unknown) {
         s.push_str("    <InitialUnknowns>\n");
@@ -259,11 +330,27 @@ fn default_experiment<M: FmuModel>() -> String {
     )
 }
 
-fn capabilities() -> String {
-    CO_SIMULATION_CAPABILITIES
+fn capabilities(flags: &[(&str, &str)], directional: (&str, &str)) -> String {
+    flags
         .iter()
+        .chain([&directional])
         .map(|(k, v)| format!("\n    {k}=\"{v}\""))
         .collect()
+}
+
+/// The `<ModelExchange>` element and `numberOfEventIndicators`, for a model with them.
+fn model_exchange<M: FmuModel>() -> (String, String) {
+    match M::continuous() {
+        None => (String::new(), String::new()),
+        Some(c) => (
+            format!(
+                "  <ModelExchange\n    modelIdentifier=\"{}\"{}/>\n",
+                escape(M::MODEL_IDENTIFIER),
+                capabilities(MODEL_EXCHANGE_CAPABILITIES, directional::<M>())
+            ),
+            format!("\n  numberOfEventIndicators=\"{}\"", c.n_event_indicators),
+        ),
+    }
 }
 
 /// The complete modelDescription.xml of model `M`.
@@ -274,7 +361,10 @@ pub fn model_description<M: FmuModel>(t: &Template) -> String {
         true => t.text.replace("@GUID@", &guid::<M>()),
         false => t.text.to_string(),
     };
-    let replacements: [(&str, String); 11] = [
+    let (model_exchange, event_indicators) = model_exchange::<M>();
+    let replacements: [(&str, String); 13] = [
+        ("@MODEL_EXCHANGE@", model_exchange),
+        ("@NUMBER_OF_EVENT_INDICATORS@", event_indicators),
         ("@MODEL_NAME@", escape(M::MODEL_IDENTIFIER)),
         ("@MODEL_IDENTIFIER@", escape(M::MODEL_IDENTIFIER)),
         ("@DESCRIPTION@", escape(M::DESCRIPTION)),
@@ -283,7 +373,10 @@ pub fn model_description<M: FmuModel>(t: &Template) -> String {
             "@GENERATION_DATE_AND_TIME@",
             escape(t.generation_date_and_time),
         ),
-        ("@CO_SIMULATION_CAPABILITIES@", capabilities()),
+        (
+            "@CO_SIMULATION_CAPABILITIES@",
+            capabilities(CO_SIMULATION_CAPABILITIES, directional::<M>()),
+        ),
         ("@UNIT_DEFINITIONS@", unit_definitions::<M>()),
         ("@LOG_CATEGORIES@", log_categories()),
         ("@DEFAULT_EXPERIMENT@", default_experiment::<M>()),
@@ -416,8 +509,15 @@ pub fn check_table<M: FmuModel>() -> Vec<String> {
                 }
             }
         }
-        if v.causality != Causality::Output && !v.depends_on.is_empty() {
-            problems.push(format!("{}: only outputs declare dependencies", v.name));
+        if v.causality != Causality::Output && v.derivative_of.is_none() && !v.depends_on.is_empty()
+        {
+            problems.push(format!(
+                "{}: only outputs and derivatives declare dependencies",
+                v.name
+            ));
+        }
+        if v.state.is_some() && v.derivative_of.is_some() {
+            problems.push(format!("{}: a state and a derivative at once", v.name));
         }
         for dep in v.depends_on {
             match by_name.get(dep) {
@@ -452,6 +552,28 @@ pub fn check_table<M: FmuModel>() -> Vec<String> {
             if lo > hi {
                 problems.push(format!("{}: min > max", v.name));
             }
+        }
+    }
+    if let Some(c) = M::continuous() {
+        for i in 0..c.n_states {
+            for (what, n) in [
+                ("state", vars.iter().filter(|v| v.state == Some(i)).count()),
+                (
+                    "derivative",
+                    vars.iter().filter(|v| v.derivative_of == Some(i)).count(),
+                ),
+            ] {
+                if n != 1 {
+                    problems.push(format!("continuous state {i}: {n} {what} rows, not 1"));
+                }
+            }
+        }
+        let n_states = vars.iter().filter(|v| v.state.is_some()).count();
+        if n_states != c.n_states {
+            problems.push(format!("{n_states} state rows for {} states", c.n_states));
+        }
+        if c.event_indicators_doc.len() != c.n_event_indicators {
+            problems.push("an event indicator without its description".to_string());
         }
     }
     problems

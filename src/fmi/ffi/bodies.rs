@@ -6,7 +6,7 @@
 
 use super::{c_str, c_str_array, call, call_with_states, slice, slice_mut, Component, StateTable};
 use super::{NULL_STATE, UNKNOWN_STATE};
-use crate::fmi::calling_sequence::Func;
+use crate::fmi::calling_sequence::{Func, Interface};
 use crate::fmi::instance::SavedState;
 use crate::fmi::logging::{log_without_instance, Logger, Status};
 use crate::fmi::model::Context;
@@ -53,12 +53,16 @@ pub unsafe fn instantiate(
             return fail("", "instanceName is NULL");
         };
         let name = name.to_string_lossy().into_owned();
-        if fmuType != c::fmi2Type_fmi2CoSimulation {
-            return fail(
+        let interface = match fmuType {
+            c::fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
+            c::fmi2Type_fmi2ModelExchange => Interface::ModelExchange,
+            _ => return fail(
                 &name,
-                &format!("fmuType = {fmuType}: this FMU implements Co-Simulation (fmi2CoSimulation = 1) only"),
-            );
-        }
+                &format!(
+                    "fmuType = {fmuType} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+                ),
+            ),
+        };
         // SAFETY: as above.
         let Some(given) = (unsafe { c_str(fmuGUID) }) else {
             return fail(&name, "fmuGUID is NULL");
@@ -77,6 +81,12 @@ pub unsafe fn instantiate(
                 ),
             );
         };
+        if interface == Interface::ModelExchange && !(entry.model_exchange)() {
+            return fail(
+                &name,
+                &format!("fmuType = fmi2ModelExchange: {} implements Co-Simulation (fmi2CoSimulation = 1) only", entry.model_identifier),
+            );
+        }
         // SAFETY: as above.
         let location =
             unsafe { c_str(fmuResourceLocation) }.map(|s| s.to_string_lossy().into_owned());
@@ -84,7 +94,7 @@ pub unsafe fn instantiate(
             resources: resource_path(location.as_deref()),
         };
         let logger = Logger::new(callbacks.logger, env, &name, loggingOn != 0);
-        Component::into_raw((entry.create)(context, logger, loggingOn != 0))
+        Component::into_raw((entry.create)(interface, context, logger, loggingOn != 0))
     });
     result.unwrap_or(ptr::null_mut())
 }
@@ -359,6 +369,83 @@ pub unsafe fn do_step(
                 communicationStepSize,
                 noSetFMUStatePriorToCurrentPoint != 0,
             )
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for every instance function; `fmi2eventInfo` NULL (an error) or writable.
+pub unsafe fn new_discrete_states(
+    c: c::fmi2Component,
+    fmi2eventInfo: *mut c::fmi2EventInfo,
+) -> c::fmi2Status {
+    // SAFETY: `c` per `call`'s contract; the event info NULL or writable.
+    unsafe {
+        call(c, Func::NewDiscreteStates, |s| {
+            let mut update = crate::fmi::model::EventUpdate::default();
+            let out = fmi2eventInfo.as_mut();
+            let status = s.new_discrete_states(out.is_some().then_some(&mut update));
+            if let (Some(info), Status::Ok) = (out, status) {
+                *info = c::fmi2EventInfo {
+                    newDiscreteStatesNeeded: update.discrete_states_need_update as c::fmi2Boolean,
+                    terminateSimulation: update.terminate_simulation as c::fmi2Boolean,
+                    nominalsOfContinuousStatesChanged: update.nominals_changed as c::fmi2Boolean,
+                    valuesOfContinuousStatesChanged: update.states_changed as c::fmi2Boolean,
+                    nextEventTimeDefined: update.next_event_time.is_some() as c::fmi2Boolean,
+                    nextEventTime: update.next_event_time.unwrap_or(0.0),
+                };
+            }
+            status
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for every instance function; both flags NULL (an error) or writable.
+pub unsafe fn completed_integrator_step(
+    c: c::fmi2Component,
+    noSetFMUStatePriorToCurrentPoint: c::fmi2Boolean,
+    enterEventMode: *mut c::fmi2Boolean,
+    terminateSimulation: *mut c::fmi2Boolean,
+) -> c::fmi2Status {
+    // SAFETY: `c` per `call`'s contract; the flags NULL or writable.
+    unsafe {
+        call(c, Func::CompletedIntegratorStep, |s| {
+            let (mut event, mut terminate) = (false, false);
+            let (e, t) = (enterEventMode.as_mut(), terminateSimulation.as_mut());
+            let status = s.completed_integrator_step(
+                noSetFMUStatePriorToCurrentPoint != 0,
+                e.is_some().then_some(&mut event),
+                t.is_some().then_some(&mut terminate),
+            );
+            if let (Some(e), Some(t), Status::Ok) = (e, t, status) {
+                *e = event as c::fmi2Boolean;
+                *t = terminate as c::fmi2Boolean;
+            }
+            status
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for every instance function; each array NULL or of the length given.
+pub unsafe fn get_directional_derivative(
+    c: c::fmi2Component,
+    vUnknown_ref: *const c::fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const c::fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const c::fmi2Real,
+    dvUnknown: *mut c::fmi2Real,
+) -> c::fmi2Status {
+    // SAFETY: host arrays per the standard; `c` per `call`'s contract.
+    unsafe {
+        let unknowns = slice(vUnknown_ref, nUnknown);
+        let knowns = slice(vKnown_ref, nKnown);
+        let seed = slice(dvKnown, nKnown);
+        let out = slice_mut(dvUnknown, nUnknown);
+        call(c, Func::GetDirectionalDerivative, |s| {
+            s.get_directional_derivative(unknowns, knowns, seed, out)
         })
     }
 }

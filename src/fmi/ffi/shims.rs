@@ -1,11 +1,11 @@
-//! The exported functions, generated: [`crate::export_fmi2`] lists the 34 functions of the FMI 2.0
-//! common and Co-Simulation API once, each with its shape; `__fmi2_shim` turns a shape into the
+//! The exported functions, generated: [`crate::export_fmi2`] lists the 44 functions of the FMI 2.0
+//! common, Co-Simulation and Model Exchange API once, each with its shape; `__fmi2_shim` turns a shape into the
 //! `#[no_mangle] extern "C"` function, its safety contract, and a compile-time check of its
 //! signature against fmi-sys's typedef (`const _: fmi2XxxTYPE = Some(fmi2Xxx)`). Every shim on an
 //! instance goes through [`super::call`], the one panic boundary; fmi2Instantiate and
 //! fmi2FreeInstance, which have no instance yet or any more, catch panics in [`super::bodies`].
 
-/// Generates the exported FMI 2.0 Co-Simulation API for the models of `$registry` (the
+/// Generates the exported FMI 2.0 API (Co-Simulation and Model Exchange) for the models of `$registry` (the
 /// `&[ModelEntry]` static of [`fmi_models!`](crate::fmi_models), by absolute path), as public
 /// functions of the module it is invoked in. Invoke it once per library: the symbols are global.
 ///
@@ -106,11 +106,11 @@ macro_rules! export_fmi2 {
                 => deserialize_fmu_state(c: c::fmi2Component, serializedState: *const c::fmi2Byte,
                     size: usize, FMUstate: *mut c::fmi2FMUstate) -> c::fmi2Status);
 
-            shim!(unsupported fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE
-                => GetDirectionalDerivative, "providesDirectionalDerivative is false",
-                (vUnknown_ref: *const c::fmi2ValueReference, nUnknown: usize,
-                 vKnown_ref: *const c::fmi2ValueReference, nKnown: usize,
-                 dvKnown: *const c::fmi2Real, dvUnknown: *mut c::fmi2Real));
+            shim!(custom fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE
+                => get_directional_derivative(c: c::fmi2Component,
+                    vUnknown_ref: *const c::fmi2ValueReference, nUnknown: usize,
+                    vKnown_ref: *const c::fmi2ValueReference, nKnown: usize,
+                    dvKnown: *const c::fmi2Real, dvUnknown: *mut c::fmi2Real) -> c::fmi2Status);
             shim!(unsupported fmi2SetRealInputDerivatives: fmi2SetRealInputDerivativesTYPE
                 => SetRealInputDerivatives,
                 "canInterpolateInputs is false: inputs are held constant over a step",
@@ -135,6 +135,32 @@ macro_rules! export_fmi2 {
                 => GetBooleanStatus, get_boolean_status, fmi2Boolean);
             shim!(status fmi2GetStringStatus: fmi2GetStringStatusTYPE
                 => GetStringStatus, get_string_status, fmi2String);
+
+            // Model Exchange (section 3.2).
+            shim!(plain fmi2EnterEventMode: fmi2EnterEventModeTYPE
+                => EnterEventMode, enter_event_mode);
+            shim!(custom fmi2NewDiscreteStates: fmi2NewDiscreteStatesTYPE
+                => new_discrete_states(c: c::fmi2Component,
+                    fmi2eventInfo: *mut c::fmi2EventInfo) -> c::fmi2Status);
+            shim!(plain fmi2EnterContinuousTimeMode: fmi2EnterContinuousTimeModeTYPE
+                => EnterContinuousTimeMode, enter_continuous_time_mode);
+            shim!(custom fmi2CompletedIntegratorStep: fmi2CompletedIntegratorStepTYPE
+                => completed_integrator_step(c: c::fmi2Component,
+                    noSetFMUStatePriorToCurrentPoint: c::fmi2Boolean,
+                    enterEventMode: *mut c::fmi2Boolean,
+                    terminateSimulation: *mut c::fmi2Boolean) -> c::fmi2Status);
+            shim!(real fmi2SetTime: fmi2SetTimeTYPE => SetTime, set_time);
+            shim!(reals_in fmi2SetContinuousStates: fmi2SetContinuousStatesTYPE
+                => SetContinuousStates, set_continuous_states);
+            shim!(reals_out fmi2GetDerivatives: fmi2GetDerivativesTYPE
+                => GetDerivatives, get_derivatives);
+            shim!(reals_out fmi2GetEventIndicators: fmi2GetEventIndicatorsTYPE
+                => GetEventIndicators, get_event_indicators);
+            shim!(reals_out fmi2GetContinuousStates: fmi2GetContinuousStatesTYPE
+                => GetContinuousStates, get_continuous_states);
+            shim!(reals_out fmi2GetNominalsOfContinuousStates:
+                fmi2GetNominalsOfContinuousStatesTYPE
+                => GetNominalsOfContinuousStates, get_nominals_of_continuous_states);
         }
     };
 }
@@ -197,6 +223,53 @@ macro_rules! __fmi2_shim {
             unsafe {
                 let (vr, values) = (slice(vr, nvr), $read(value, nvr));
                 call(c, Func::$func, |s| s.$method(vr, values.as_deref()))
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // A call with one Real argument (fmi2SetTime).
+    (real $name:ident: $ty:ident => $func:ident, $method:ident) => {
+        /// # Safety
+        /// `c` as for every instance function.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: c::fmi2Component, x: c::fmi2Real) -> c::fmi2Status {
+            // SAFETY: `c` per `call`'s contract.
+            unsafe { call(c, Func::$func, |s| s.$method(x)) }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // An array of `n` Reals in (fmi2SetContinuousStates).
+    (reals_in $name:ident: $ty:ident => $func:ident, $method:ident) => {
+        /// # Safety
+        /// `c` as for every instance function; `x` NULL or `n` elements.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: c::fmi2Component,
+            x: *const c::fmi2Real,
+            n: usize,
+        ) -> c::fmi2Status {
+            // SAFETY: a host array of n elements per the standard; `c` per `call`'s contract.
+            unsafe {
+                let x = slice(x, n);
+                call(c, Func::$func, |s| s.$method(x))
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // An array of `n` Reals out (fmi2GetDerivatives and its siblings).
+    (reals_out $name:ident: $ty:ident => $func:ident, $method:ident) => {
+        /// # Safety
+        /// `c` as for every instance function; `x` NULL or `n` writable elements.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: c::fmi2Component,
+            x: *mut c::fmi2Real,
+            n: usize,
+        ) -> c::fmi2Status {
+            // SAFETY: a host array of n elements per the standard; `c` per `call`'s contract.
+            unsafe {
+                let x = slice_mut(x, n);
+                call(c, Func::$func, |s| s.$method(x))
             }
         }
         const _: c::$ty = Some($name);

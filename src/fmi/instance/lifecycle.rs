@@ -1,7 +1,7 @@
 //! Setup, initialization, stepping, termination and reset.
 
 use super::{fmt_real, Instance};
-use crate::fmi::calling_sequence::{Func, State};
+use crate::fmi::calling_sequence::{Func, Interface, State};
 use crate::fmi::fmu_state::Snapshot;
 use crate::fmi::logging::{Category, Status};
 use crate::fmi::model::FmuModel;
@@ -124,7 +124,11 @@ impl<M: FmuModel> Lifecycle for Instance<M> {
             return self.error(f, &message);
         }
         self.outputs_stale = true;
-        self.sim.state = State::StepComplete;
+        // Model Exchange starts in Event Mode (FMI 2.0.4, section 3.2.3).
+        self.sim.state = match self.interface {
+            Interface::ModelExchange => State::EventMode,
+            _ => State::StepComplete,
+        };
         Status::Ok
     }
 

@@ -1,8 +1,10 @@
 //! The safe instance layer: one FMU instance of any [`FmuModel`], split by concern into files
 //! (each implementing one sub-trait of [`Slave`]): `lifecycle` ([`Lifecycle`]: setup,
 //! initialization, stepping, termination, reset), `values` ([`Values`]: get/set by value
-//! reference), `status` ([`StatusQueries`]), `states` ([`FmuStates`]: FMU state) and `log`
-//! (the rest of [`Slave`]: debug logging, poisoning). No `unsafe` here: the C shims in [`super::ffi`] turn
+//! reference), `status` ([`StatusQueries`]), `states` ([`FmuStates`]: FMU state),
+//! `model_exchange` ([`ModelExchange`]: the Model Exchange calls and directional derivatives)
+//! and `log` (the rest of [`Slave`]: debug logging, poisoning). An instance is of one
+//! interface, chosen at instantiation; the other interface's functions are refused. No `unsafe` here: the C shims in [`super::ffi`] turn
 //! pointers into `Option<&[T]>` (`None` = a NULL array with `n > 0`) and C strings into `&CStr`
 //! before calling in.
 //!
@@ -12,25 +14,27 @@
 
 mod lifecycle;
 mod log;
+mod model_exchange;
 mod states;
 mod status;
 mod values;
 
 pub use lifecycle::Lifecycle;
+pub use model_exchange::ModelExchange;
 pub use states::{FmuStates, SavedState, StateArg};
 pub use status::StatusQueries;
 pub use values::Values;
 
-use super::calling_sequence::{Func, State};
+use super::calling_sequence::{Func, Interface, State};
 use super::fmu_state::Snapshot;
 use super::logging::{Category, Logger, Status};
-use super::model::{Context, FmuModel, Variable};
+use super::model::{Context, ContinuousFns, FmuModel, Variable};
 use std::ffi::{CStr, CString};
 
 /// What the C shims need from an instance, whatever its model: object-safe, so that one set of
 /// exported functions serves every model this library contains. The calls are grouped by
 /// concern into the supertraits, each implemented in its own file.
-pub trait Slave: Lifecycle + Values + StatusQueries + FmuStates {
+pub trait Slave: Lifecycle + Values + StatusQueries + FmuStates + ModelExchange {
     fn logger(&self) -> &Logger;
     fn state(&self) -> State;
     /// A panic escaped the model during `f`: log it and make the instance unusable.
@@ -47,6 +51,10 @@ pub struct Instance<M: FmuModel> {
     /// Time, stop time, state-machine state, last step's status and the model: exactly what
     /// an FMU state saves (`clone`) and restores (`clone_from`).
     sim: Snapshot<M>,
+    /// Co-Simulation or Model Exchange.
+    interface: Interface,
+    /// The model's Model Exchange side, if it has one (also its directional derivatives).
+    continuous: Option<ContinuousFns<M>>,
     context: Context,
     logger: Logger,
     logging_on_at_instantiation: bool,
@@ -66,7 +74,19 @@ pub fn fmt_real(x: f64) -> String {
 }
 
 impl<M: FmuModel> Instance<M> {
+    /// A Co-Simulation instance.
     pub fn new(context: Context, logger: Logger, logging_on: bool) -> Self {
+        Self::of_interface(Interface::CoSimulation, context, logger, logging_on)
+    }
+
+    /// An instance of `interface` (`Interface::ModelExchange` needs a model with a
+    /// continuous side: see [`FmuModel::continuous`]).
+    pub fn of_interface(
+        interface: Interface,
+        context: Context,
+        logger: Logger,
+        logging_on: bool,
+    ) -> Self {
         let vars = M::variables();
         let max_vr = vars.iter().map(|v| v.vr).max().unwrap_or(0) as usize;
         let mut by_vr = vec![NO_VAR; max_vr + 1];
@@ -76,6 +96,8 @@ impl<M: FmuModel> Instance<M> {
         let model = M::instantiate(&context);
         Instance {
             sim: Snapshot::start(model),
+            interface,
+            continuous: M::continuous(),
             context,
             logger,
             logging_on_at_instantiation: logging_on,
@@ -113,8 +135,20 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
     /// Checks the calling sequence on entry of `f`.
     fn enter(&mut self, f: Func) -> Result<(), Status> {
+        if !matches!(f.interface(), Interface::Common) && f.interface() != self.interface {
+            let message = match self.interface {
+                Interface::CoSimulation => "a Model Exchange function, and this instance is Co-Simulation (fmi2CoSimulation)",
+                Interface::ModelExchange => "a Co-Simulation function, and this instance is Model Exchange (fmi2ModelExchange)",
+                Interface::Common => unreachable!("an instance has one interface"),
+            };
+            return Err(self.error(f, &format!("illegal call sequence: {message}")));
+        }
         if f.allowed().contains(self.sim.state) {
             Ok(())
         } else {

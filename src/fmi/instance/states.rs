@@ -106,6 +106,14 @@ impl<M: FmuModel> FmuStates for Instance<M> {
         self.trace(f, || {
             format!("time={}, state={}", fmt_real(snap.time), snap.state)
         });
+        // A serialized state may come from an instance of the other interface.
+        if !Func::GetFMUstate.admits(self.interface, snap.state) {
+            let message = format!(
+                "FMUstate was saved in state {}, which a {:?} instance does not have",
+                snap.state, self.interface
+            );
+            return self.error(f, &message);
+        }
         // The saved state-machine state comes back too: a state saved in stepComplete can be
         // stepped again from stepFailed, terminated or error (FMI 2.0.4, section 2.1.3 on
         // fmi2Error: "it can be tried to restart the simulation from a formerly stored FMU

@@ -96,7 +96,15 @@ impl<M: FmuModel> Instance<M> {
                     Some("only inputs and variables with initial=\"exact\" may be set in initialization mode")
                 }
             }
-            State::StepComplete => {
+            // Continuous-Time Mode: continuous inputs only (FMI 2.0.4, section 3.2.3).
+            State::ContinuousTimeMode => {
+                if input && v.variability == Variability::Continuous {
+                    None
+                } else {
+                    Some("only continuous inputs may be set in continuous-time mode (tunable parameters and discrete inputs in event mode)")
+                }
+            }
+            State::StepComplete | State::EventMode => {
                 if input
                     || (v.causality == Causality::Parameter
                         && v.variability == Variability::Tunable)

@@ -1,0 +1,333 @@
+//! Model Exchange (FMI 2.0.4, chapter 3): time, continuous states, derivatives, event
+//! indicators and event iteration, over the model's [`ContinuousFns`]; and directional
+//! derivatives, which both interfaces offer (section 2.1.9).
+//!
+//! Every array must have exactly the length the model has (number of states, of event
+//! indicators); anything else is fmi2Error with one log line, as is a non-finite value in.
+
+use super::{fmt_real, Instance, Slave};
+use crate::fmi::calling_sequence::{Func, Interface, State};
+use crate::fmi::logging::{Category, Status};
+use crate::fmi::model::{
+    Causality, ContinuousFns, EventUpdate, FmuModel, VarType, Variability, Variable,
+};
+
+/// The Model Exchange calls, and fmi2GetDirectionalDerivative (both interfaces).
+pub trait ModelExchange {
+    fn enter_event_mode(&mut self) -> Status;
+    /// One round of event iteration; `info` receives what it found.
+    fn new_discrete_states(&mut self, info: Option<&mut EventUpdate>) -> Status;
+    fn enter_continuous_time_mode(&mut self) -> Status;
+    /// `(enterEventMode, terminateSimulation)` on success.
+    fn completed_integrator_step(
+        &mut self,
+        no_set_fmu_state_prior: bool,
+        enter_event_mode: Option<&mut bool>,
+        terminate_simulation: Option<&mut bool>,
+    ) -> Status;
+    fn set_time(&mut self, t: f64) -> Status;
+    fn set_continuous_states(&mut self, x: Option<&[f64]>) -> Status;
+    fn get_derivatives(&mut self, dx: Option<&mut [f64]>) -> Status;
+    fn get_event_indicators(&mut self, z: Option<&mut [f64]>) -> Status;
+    fn get_continuous_states(&mut self, x: Option<&mut [f64]>) -> Status;
+    fn get_nominals_of_continuous_states(&mut self, x: Option<&mut [f64]>) -> Status;
+    fn get_directional_derivative(
+        &mut self,
+        unknowns: Option<&[u32]>,
+        knowns: Option<&[u32]>,
+        seed: Option<&[f64]>,
+        out: Option<&mut [f64]>,
+    ) -> Status;
+}
+
+/// What an array argument holds, for the error messages.
+#[derive(Clone, Copy)]
+enum Count {
+    States,
+    EventIndicators,
+}
+
+impl<M: FmuModel> Instance<M> {
+    /// The model's continuous side on entry of `f` (calling sequence checked), or the error.
+    fn enter_continuous(&mut self, f: Func) -> Result<ContinuousFns<M>, Status> {
+        self.enter(f)?;
+        self.trace(f, String::new);
+        match self.continuous {
+            Some(c) => Ok(c),
+            // Unreachable through the C API: such a model has no Model Exchange interface.
+            None => Err(self.error(f, "this model has no continuous states")),
+        }
+    }
+
+    /// Checks an array argument: not NULL, and exactly as long as the model's count.
+    fn check_len(
+        &mut self,
+        f: Func,
+        c: &ContinuousFns<M>,
+        what: Count,
+        len: Option<usize>,
+    ) -> Result<(), Status> {
+        let (name, n, arg, noun) = match what {
+            Count::States => (
+                "x[]",
+                c.n_states,
+                "nx",
+                "continuous states (fmi2GetNominalsOfContinuousStates lists them)",
+            ),
+            Count::EventIndicators => (
+                "eventIndicators[]",
+                c.n_event_indicators,
+                "ni",
+                "event indicators (numberOfEventIndicators)",
+            ),
+        };
+        match len {
+            None => Err(self.error(f, &format!("{name} is NULL with {arg} > 0"))),
+            Some(k) if k != n => {
+                Err(self.error(f, &format!("{arg} = {k}, but this model has {n} {noun}")))
+            }
+            Some(_) => Ok(()),
+        }
+    }
+
+    /// One of the four getters of an array of the model's values.
+    fn get_array(
+        &mut self,
+        f: Func,
+        what: Count,
+        out: Option<&mut [f64]>,
+        read: impl FnOnce(&ContinuousFns<M>, &M, f64, &mut [f64]),
+    ) -> Status {
+        let c = match self.enter_continuous(f) {
+            Ok(c) => c,
+            Err(s) => return s,
+        };
+        let len = out.as_ref().map(|o| o.len());
+        if let Err(s) = self.check_len(f, &c, what, len) {
+            return s;
+        }
+        let out = out.expect("checked");
+        read(&c, &self.sim.model, self.sim.time, out);
+        if let Some(i) = out.iter().position(|x| !x.is_finite()) {
+            // The model keeps every value finite; if it ever does not, say so, not pass it on.
+            let message = format!("value [{i}] = {} is not finite", fmt_real(out[i]));
+            return self.error(f, &message);
+        }
+        Status::Ok
+    }
+
+    /// Why row `v` cannot be a Known (`known`) or an Unknown of a directional derivative now,
+    /// or `None` if it can (FMI 2.0.4, sections 2.1.9 and 3.2.1: in Model Exchange the Knowns
+    /// are the states and inputs, the Unknowns derivatives and outputs; in Co-Simulation the
+    /// inputs and the outputs, and in Initialization Mode also the states (`initial="exact"`,
+    /// Knowns there) and the derivatives among the InitialUnknowns).
+    fn not_directional(&self, v: &Variable<M>, known: bool) -> Option<&'static str> {
+        let continuous_real =
+            v.var_type() == VarType::Real && v.variability == Variability::Continuous;
+        let with_states = self.interface == Interface::ModelExchange
+            || self.sim.state == State::InitializationMode;
+        if !continuous_real {
+            return Some("not a continuous Real variable");
+        }
+        if known {
+            match (v.causality, v.state) {
+                (Causality::Input, _) => None,
+                (_, Some(_)) if with_states => None,
+                (_, Some(_)) => {
+                    Some("a state is a Known only in Model Exchange and in initialization mode")
+                }
+                _ => Some("a Known must be a continuous input or a continuous state"),
+            }
+        } else {
+            match (v.causality, v.derivative_of) {
+                (Causality::Output, _) => None,
+                (_, Some(_)) if with_states => None,
+                (_, Some(_)) => Some("a state derivative is an Unknown only in Model Exchange and in initialization mode"),
+                _ => Some("an Unknown must be an output or a state derivative"),
+            }
+        }
+    }
+
+    /// Checks the value references of a directional derivative (a NULL array is caught before).
+    fn check_directional(&mut self, f: Func, vrs: &[u32], known: bool) -> Result<(), Status> {
+        let arg = if known { "vKnown_ref" } else { "vUnknown_ref" };
+        for (i, &vr) in vrs.iter().enumerate() {
+            let why = match self.variable(vr) {
+                None => format!("{arg}[{i}] = {vr} is not a value reference of this FMU"),
+                Some(v) => match self.not_directional(v, known) {
+                    None => continue,
+                    Some(why) => format!(
+                        "{arg}[{i}] = {vr} is {} (causality {}, variability {}): {why}",
+                        v.name,
+                        v.causality.as_str(),
+                        v.variability.as_str()
+                    ),
+                },
+            };
+            return Err(self.error(f, &why));
+        }
+        Ok(())
+    }
+}
+
+impl<M: FmuModel> ModelExchange for Instance<M> {
+    fn enter_event_mode(&mut self) -> Status {
+        if let Err(s) = self.enter_continuous(Func::EnterEventMode) {
+            return s;
+        }
+        self.sim.state = State::EventMode;
+        Status::Ok
+    }
+
+    fn new_discrete_states(&mut self, info: Option<&mut EventUpdate>) -> Status {
+        let f = Func::NewDiscreteStates;
+        let c = match self.enter_continuous(f) {
+            Ok(c) => c,
+            Err(s) => return s,
+        };
+        let Some(info) = info else {
+            return self.error(f, "fmi2eventInfo is NULL");
+        };
+        *info = (c.event_update)(&mut self.sim.model, self.sim.time);
+        self.outputs_stale = true;
+        for event in self.sim.model.take_events() {
+            self.logger.log(
+                Status::Ok,
+                Category::Events,
+                &format!("t = {}: {event}", fmt_real(self.sim.time)),
+            );
+        }
+        Status::Ok
+    }
+
+    fn enter_continuous_time_mode(&mut self) -> Status {
+        if let Err(s) = self.enter_continuous(Func::EnterContinuousTimeMode) {
+            return s;
+        }
+        self.sim.state = State::ContinuousTimeMode;
+        Status::Ok
+    }
+
+    fn completed_integrator_step(
+        &mut self,
+        no_set_fmu_state_prior: bool,
+        enter_event_mode: Option<&mut bool>,
+        terminate_simulation: Option<&mut bool>,
+    ) -> Status {
+        let _ = no_set_fmu_state_prior; // nothing is kept for a rollback either way
+        let f = Func::CompletedIntegratorStep;
+        if let Err(s) = self.enter_continuous(f) {
+            return s;
+        }
+        let (Some(event), Some(terminate)) = (enter_event_mode, terminate_simulation) else {
+            return self.error(f, "enterEventMode or terminateSimulation is NULL");
+        };
+        // No step events: every switch has its event indicator.
+        *event = false;
+        *terminate = false;
+        Status::Ok
+    }
+
+    fn set_time(&mut self, t: f64) -> Status {
+        let f = Func::SetTime;
+        if let Err(s) = self.enter_continuous(f) {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.error(f, &format!("time = {} is not finite", fmt_real(t)));
+        }
+        self.sim.time = t;
+        Status::Ok
+    }
+
+    fn set_continuous_states(&mut self, x: Option<&[f64]>) -> Status {
+        let f = Func::SetContinuousStates;
+        let c = match self.enter_continuous(f) {
+            Ok(c) => c,
+            Err(s) => return s,
+        };
+        if let Err(s) = self.check_len(f, &c, Count::States, x.map(|x| x.len())) {
+            return s;
+        }
+        match (c.set_states)(&mut self.sim.model, x.expect("checked")) {
+            Ok(()) => {
+                self.outputs_stale = true;
+                Status::Ok
+            }
+            Err(e) => {
+                let message = e.to_string();
+                self.error(f, &message)
+            }
+        }
+    }
+
+    fn get_derivatives(&mut self, dx: Option<&mut [f64]>) -> Status {
+        self.get_array(Func::GetDerivatives, Count::States, dx, |c, m, t, out| {
+            (c.derivatives)(m, t, out)
+        })
+    }
+
+    fn get_event_indicators(&mut self, z: Option<&mut [f64]>) -> Status {
+        let f = Func::GetEventIndicators;
+        self.get_array(f, Count::EventIndicators, z, |c, m, t, out| {
+            (c.event_indicators)(m, t, out)
+        })
+    }
+
+    fn get_continuous_states(&mut self, x: Option<&mut [f64]>) -> Status {
+        self.get_array(
+            Func::GetContinuousStates,
+            Count::States,
+            x,
+            |c, m, _, out| (c.states)(m, out),
+        )
+    }
+
+    fn get_nominals_of_continuous_states(&mut self, x: Option<&mut [f64]>) -> Status {
+        let f = Func::GetNominalsOfContinuousStates;
+        self.get_array(f, Count::States, x, |c, m, _, out| (c.nominals)(m, out))
+    }
+
+    fn get_directional_derivative(
+        &mut self,
+        unknowns: Option<&[u32]>,
+        knowns: Option<&[u32]>,
+        seed: Option<&[f64]>,
+        out: Option<&mut [f64]>,
+    ) -> Status {
+        let f = Func::GetDirectionalDerivative;
+        if let Err(s) = self.enter(f) {
+            return s;
+        }
+        let Some(c) = self.continuous else {
+            return self.unsupported(f, "providesDirectionalDerivative is false");
+        };
+        let (Some(unknowns), Some(knowns), Some(seed), Some(out)) = (unknowns, knowns, seed, out)
+        else {
+            return self.error(
+                f,
+                "vUnknown_ref[], vKnown_ref[], dvKnown[] or dvUnknown[] is NULL with a length > 0",
+            );
+        };
+        self.trace(f, || {
+            format!("nUnknown={}, nKnown={}", unknowns.len(), knowns.len())
+        });
+        if let Err(s) = self.check_directional(f, knowns, true) {
+            return s;
+        }
+        if let Err(s) = self.check_directional(f, unknowns, false) {
+            return s;
+        }
+        if let Some(i) = seed.iter().position(|x| !x.is_finite()) {
+            let message = format!("dvKnown[{i}] = {} is not finite", fmt_real(seed[i]));
+            return self.error(f, &message);
+        }
+        (c.directional_derivative)(&self.sim.model, unknowns, knowns, seed, out);
+        if let Some(i) = out.iter().position(|x| !x.is_finite()) {
+            let name = self.variable(unknowns[i]).map_or("?", |v| v.name);
+            let message = format!("the derivative of {name} is not finite at this state");
+            return self.error(f, &message);
+        }
+        Status::Ok
+    }
+}
