@@ -72,6 +72,13 @@ impl TorqueVehicle {
         (dy, f)
     }
 
+    /// Both tracks' normal loads before the lift-off clamp at state `y`: the event indicators
+    /// of lift-off ([`Vehicle::unclamped_loads`]).
+    pub fn unclamped_loads(&self, y: &TorqueState) -> (f64, f64) {
+        self.vehicle(y)
+            .unclamped_loads(y[idx::U], y[idx::V], y[idx::R])
+    }
+
     /// Kinetic energy of the hull and of both sides' drives [J].
     pub fn kinetic_energy(&self, y: &TorqueState) -> f64 {
         let p = &self.params;

@@ -101,25 +101,33 @@ pub struct Vehicle {
 /// `Fz_r (1 - a) = W (1/2 - mu k phi_l)` (docs/model.md; the two forms keep left and right
 /// mirror images to the last bit). A load below zero is a lift-off: it is held at zero.
 pub fn track_loads(weight: f64, mu: f64, k: f64, phi_l: f64, phi_r: f64) -> (f64, f64, bool) {
-    let a = mu * k * (phi_l - phi_r);
-    let (num_l, num_r) = (
-        weight * (0.5 + mu * k * phi_r),
-        weight * (0.5 - mu * k * phi_l),
-    );
-    let (fz_l, fz_r) = if 1.0 - a > 0.0 {
-        (num_l / (1.0 - a), num_r / (1.0 - a))
-    } else if num_l > num_r {
-        // Slope >= 1: the interior solution is unstable; the load runs to the heavier side.
-        (weight, 0.0)
-    } else {
-        (0.0, weight)
-    };
+    let (fz_l, fz_r) = unclamped_track_loads(weight, mu, k, phi_l, phi_r);
     if fz_r <= 0.0 {
         (weight, 0.0, true)
     } else if fz_l <= 0.0 {
         (0.0, weight, true)
     } else {
         (fz_l, fz_r, false)
+    }
+}
+
+/// The loads of [`track_loads`] before the lift-off clamp: the right track lifts off exactly
+/// where `Fz_r <= 0`, else the left exactly where `Fz_l <= 0`, so each is an event indicator
+/// of the clamp. Where `1 - a <= 0` (the interior solution unstable: the load runs to the
+/// heavier side) they are `(W, -W)` or `(-W, W)`: never zero, and of the sign they have on
+/// approaching `a = 1` (the side with the smaller numerator goes to minus infinity).
+pub fn unclamped_track_loads(weight: f64, mu: f64, k: f64, phi_l: f64, phi_r: f64) -> (f64, f64) {
+    let a = mu * k * (phi_l - phi_r);
+    let (num_l, num_r) = (
+        weight * (0.5 + mu * k * phi_r),
+        weight * (0.5 - mu * k * phi_l),
+    );
+    if 1.0 - a > 0.0 {
+        (num_l / (1.0 - a), num_r / (1.0 - a))
+    } else if num_l > num_r {
+        (weight, -weight)
+    } else {
+        (-weight, weight)
     }
 }
 
@@ -131,30 +139,15 @@ impl Vehicle {
     /// Track forces for body velocities `(u, v, r)`.
     pub fn forces(&self, u: f64, v: f64, r: f64) -> Forces {
         let p = &self.params;
-        let (c, l) = (p.half_gauge(), p.half_length());
+        let l = p.half_length();
         let rs = p.sprocket_radius;
         let (om_l, om_r) = (self.inputs.omega_left, self.inputs.omega_right);
-        // Left track at y = -C: u_t = u + C r; right at y = +C: u_t = u - C r (docs/model.md).
-        let kin_l = Sliding {
-            u_s: u + c * r - rs * om_l,
-            v,
-            r,
-        };
-        let kin_r = Sliding {
-            u_s: u - c * r - rs * om_r,
-            v,
-            r,
-        };
+        let (kin_l, kin_r) = self.sliding(u, v, r);
         let phi_l = coefficients(kin_l, l, p.n_sections, p.slip_regularization);
         let phi_r = coefficients(kin_r, l, p.n_sections, p.slip_regularization);
 
         let weight = p.mass * p.gravity;
-        let k = if p.weight_transfer {
-            p.cg_height / p.track_gauge
-        } else {
-            0.0
-        };
-        let (fz_l, fz_r, lift_off) = track_loads(weight, p.mu, k, phi_l.y, phi_r.y);
+        let (fz_l, fz_r, lift_off) = track_loads(weight, p.mu, self.transfer(), phi_l.y, phi_r.y);
 
         let track = |phi: ForceCoefficients, fz: f64, kin: Sliding, omega: f64| {
             let load = p.mu * fz;
@@ -175,6 +168,47 @@ impl Vehicle {
             left: track(phi_l, fz_l, kin_l, om_l),
             right: track(phi_r, fz_r, kin_r, om_r),
             lift_off,
+        }
+    }
+
+    /// Both tracks' normal loads `(Fz_l, Fz_r)` at body velocities `(u, v, r)` before the
+    /// lift-off clamp ([`unclamped_track_loads`]): the event indicators of lift-off, by the
+    /// same arithmetic as [`Vehicle::forces`]. Without weight transfer both are `W / 2`.
+    pub fn unclamped_loads(&self, u: f64, v: f64, r: f64) -> (f64, f64) {
+        let p = &self.params;
+        let (kin_l, kin_r) = self.sliding(u, v, r);
+        let phi_l = coefficients(kin_l, p.half_length(), p.n_sections, p.slip_regularization);
+        let phi_r = coefficients(kin_r, p.half_length(), p.n_sections, p.slip_regularization);
+        unclamped_track_loads(p.mass * p.gravity, p.mu, self.transfer(), phi_l.y, phi_r.y)
+    }
+
+    /// Both tracks' sliding kinematics. Left track at `y = -C`: `u_t = u + C r`; right at
+    /// `y = +C`: `u_t = u - C r` (docs/model.md).
+    fn sliding(&self, u: f64, v: f64, r: f64) -> (Sliding, Sliding) {
+        let p = &self.params;
+        let (c, rs) = (p.half_gauge(), p.sprocket_radius);
+        let (om_l, om_r) = (self.inputs.omega_left, self.inputs.omega_right);
+        (
+            Sliding {
+                u_s: u + c * r - rs * om_l,
+                v,
+                r,
+            },
+            Sliding {
+                u_s: u - c * r - rs * om_r,
+                v,
+                r,
+            },
+        )
+    }
+
+    /// `k = H / 2C` of eqs. 14-15, 0 without weight transfer.
+    fn transfer(&self) -> f64 {
+        let p = &self.params;
+        if p.weight_transfer {
+            p.cg_height / p.track_gauge
+        } else {
+            0.0
         }
     }
 
@@ -385,6 +419,72 @@ mod tests {
         assert_eq!(f.right.fz, 0.0);
         assert_eq!((f.right.fx, f.right.fy, f.right.mz), (0.0, 0.0, 0.0));
         assert!((f.left.fz - p.mass * p.gravity).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_unclamped_loads_change_sign_exactly_where_a_track_lifts_off() {
+        // cgHeight 3 m: lift-off in tight turns; the loads are the clamp's, to the bit.
+        let p = Params {
+            cg_height: 3.0,
+            ..Params::default()
+        };
+        let mut seen = [0; 3];
+        for n in [0, 10] {
+            let p = Params { n_sections: n, ..p };
+            for (ol, or) in [(20.0, 11.0), (11.0, 20.0), (0.0, 0.0), (-5.0, 15.0)] {
+                let veh = Vehicle::new(
+                    p,
+                    Inputs {
+                        omega_left: ol,
+                        omega_right: or,
+                    },
+                );
+                for i in 0..400 {
+                    let t = i as f64;
+                    let (u, v, r) = (
+                        4.0 * (0.37 * t).sin(),
+                        2.5 * (0.91 * t).cos(),
+                        3.0 * (0.53 * t).sin(),
+                    );
+                    let f = veh.forces(u, v, r);
+                    let (zl, zr) = veh.unclamped_loads(u, v, r);
+                    let right = f.lift_off && f.right.fz == 0.0;
+                    let left = f.lift_off && f.left.fz == 0.0;
+                    assert_eq!(right, zr <= 0.0, "{u} {v} {r}");
+                    assert_eq!(left, zr > 0.0 && zl <= 0.0, "{u} {v} {r}");
+                    if !f.lift_off {
+                        assert_eq!((f.left.fz, f.right.fz), (zl, zr));
+                    }
+                    seen[left as usize + 2 * right as usize] += 1;
+                }
+            }
+        }
+        assert!(seen.iter().all(|&k| k > 0), "{seen:?}");
+        let tv = crate::physics::torque_vehicle::TorqueVehicle {
+            params: p,
+            ..Default::default()
+        };
+        let y = crate::physics::torque_vehicle::TorqueState::from_fn(|i, _| {
+            [0.0, 0.0, 0.0, 1.4, -2.5, 2.8, 20.0, 11.0][i]
+        });
+        let veh = Vehicle::new(
+            p,
+            Inputs {
+                omega_left: 20.0,
+                omega_right: 11.0,
+            },
+        );
+        assert_eq!(tv.unclamped_loads(&y), veh.unclamped_loads(1.4, -2.5, 2.8));
+    }
+
+    #[test]
+    fn the_unclamped_loads_past_the_unstable_slope_have_the_clamps_sign() {
+        // 1 - a <= 0 (a = 1.6): the load runs to the heavier side.
+        let w = 1000.0;
+        assert_eq!(unclamped_track_loads(w, 1.0, 2.0, 0.5, -0.3), (w, -w));
+        assert_eq!(track_loads(w, 1.0, 2.0, 0.5, -0.3), (w, 0.0, true));
+        assert_eq!(unclamped_track_loads(w, 1.0, 2.0, 0.3, -0.5), (-w, w));
+        assert_eq!(track_loads(w, 1.0, 2.0, 0.3, -0.5), (0.0, w, true));
     }
 
     #[test]
