@@ -182,25 +182,17 @@ const LIFT_OFF_INDICATORS: &[&str] = &[
     "right track: normal load before the lift-off clamp (lift-off where it falls through 0)",
 ];
 
-/// Lift-off indicators of the plain vehicle at body state `y`.
-fn lift_off_indicators<const N: usize>(v: &Vehicle, y: &SVector<f64, N>, z: &mut [f64]) {
-    // TEMPORARY until branch ad lands (its loads before the clamp): the clamped loads.
-    let f = v.forces(y[idx::U], y[idx::V], y[idx::R]);
-    z[0] = f.left.fz;
-    z[1] = f.right.fz;
-}
-
 impl Switches<N_STATES> for Vehicle {
     const INDICATORS: &'static [&'static str] = LIFT_OFF_INDICATORS;
     fn indicators(&self, y: &SVector<f64, N_STATES>, z: &mut [f64]) {
-        lift_off_indicators(self, y, z);
+        (z[0], z[1]) = self.unclamped_loads(y[idx::U], y[idx::V], y[idx::R]);
     }
 }
 
 impl Switches<N_TORQUE_STATES> for TorqueVehicle {
     const INDICATORS: &'static [&'static str] = LIFT_OFF_INDICATORS;
     fn indicators(&self, y: &SVector<f64, N_TORQUE_STATES>, z: &mut [f64]) {
-        lift_off_indicators(&self.vehicle(y), y, z);
+        (z[0], z[1]) = self.unclamped_loads(y);
     }
 }
 
