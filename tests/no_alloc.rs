@@ -318,3 +318,116 @@ fn the_counter_sees_an_allocation() {
     });
     assert_eq!(n, 1);
 }
+
+/// The number of event indicators modelDescription.xml declares.
+fn event_indicator_count(m: &Model) -> usize {
+    let at = m.xml.find("numberOfEventIndicators=\"").expect("declared") + 25;
+    m.xml[at..at + m.xml[at..].find('"').unwrap()]
+        .parse()
+        .unwrap()
+}
+
+/// What a Model Exchange importer does between and at events, for every FMU: time, states,
+/// derivatives, event indicators, completed steps (explicit Euler in the loop), input changes
+/// with event iteration, and outputs read back; none of it allocates.
+#[test]
+fn model_exchange_calls_and_event_iteration_allocate_nothing() {
+    for m in models() {
+        let guid = CString::new(m.guid.as_str()).unwrap();
+        let callbacks = common::no_callbacks();
+        let ok = c::fmi2Status_fmi2OK;
+        let (states, _) = common::Host::me_of(m).state_vrs();
+        let (nx, nz) = (states.len(), event_indicator_count(m));
+        let inputs: Vec<u32> = m.inputs().iter().map(|v| v.vr).collect();
+        let values: Vec<Vec<f64>> = (0..100).map(|k| m.varying(k)).collect();
+        let reals = m.real_vrs();
+        let (mut x, mut dx, mut z, mut nominal, mut r) = (
+            vec![0.0; nx],
+            vec![0.0; nx],
+            vec![0.0; nz],
+            vec![0.0; nx],
+            vec![0.0; reals.len()],
+        );
+        let mut info = c::fmi2EventInfo {
+            newDiscreteStatesNeeded: 0,
+            terminateSimulation: 0,
+            nominalsOfContinuousStatesChanged: 0,
+            valuesOfContinuousStatesChanged: 0,
+            nextEventTimeDefined: 0,
+            nextEventTime: 0.0,
+        };
+        // SAFETY: valid strings and callbacks; every array has the length passed; the
+        // component is freed at the end.
+        unsafe {
+            let inst = fmi2Instantiate(
+                c"no-alloc-me".as_ptr(),
+                c::fmi2Type_fmi2ModelExchange,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &callbacks,
+                0,
+                0,
+            );
+            assert!(!inst.is_null(), "{}", m.id);
+            assert_eq!(fmi2SetupExperiment(inst, 1, 1e-6, 0.0, 0, 0.0), ok);
+            assert_eq!(fmi2EnterInitializationMode(inst), ok);
+            assert_eq!(fmi2ExitInitializationMode(inst), ok);
+            let h = 1e-4;
+            let mut run = |k0: usize, k1: usize| {
+                for k in k0..k1 {
+                    if k % 100 == 0 {
+                        // An input change: an event of the importer's.
+                        if k > 0 {
+                            assert_eq!(fmi2EnterEventMode(inst), ok);
+                        }
+                        let v = &values[k / 100 % values.len()];
+                        assert_eq!(
+                            fmi2SetReal(inst, inputs.as_ptr(), inputs.len(), v.as_ptr()),
+                            ok
+                        );
+                        assert_eq!(fmi2NewDiscreteStates(inst, &mut info), ok);
+                        assert_eq!(info.newDiscreteStatesNeeded, 0);
+                        assert_eq!(fmi2EnterContinuousTimeMode(inst), ok);
+                        assert_eq!(fmi2GetContinuousStates(inst, x.as_mut_ptr(), nx), ok);
+                        assert_eq!(
+                            fmi2GetNominalsOfContinuousStates(inst, nominal.as_mut_ptr(), nx),
+                            ok
+                        );
+                    }
+                    assert_eq!(fmi2SetTime(inst, k as f64 * h), ok);
+                    assert_eq!(fmi2SetContinuousStates(inst, x.as_ptr(), nx), ok);
+                    assert_eq!(fmi2GetDerivatives(inst, dx.as_mut_ptr(), nx), ok);
+                    assert_eq!(fmi2GetEventIndicators(inst, z.as_mut_ptr(), nz), ok);
+                    let (mut enter, mut terminate) = (1, 1);
+                    assert_eq!(
+                        fmi2CompletedIntegratorStep(inst, 1, &mut enter, &mut terminate),
+                        ok
+                    );
+                    assert_eq!((enter, terminate), (0, 0));
+                    for (xi, di) in x.iter_mut().zip(&dx) {
+                        *xi += h * di;
+                    }
+                    if k % 10 == 0 {
+                        assert_eq!(
+                            fmi2GetReal(inst, reals.as_ptr(), reals.len(), r.as_mut_ptr()),
+                            ok
+                        );
+                    }
+                }
+            };
+            run(0, 1);
+            let n = allocations(|| run(1, 3000));
+            assert_eq!(
+                n, 0,
+                "{}: {n} allocations in 3000 Model Exchange steps",
+                m.id
+            );
+            assert!(
+                x.iter().chain(&z).all(|v| v.is_finite()),
+                "{}: {x:?} {z:?}",
+                m.id
+            );
+            fmi2FreeInstance(inst);
+        }
+    }
+}

@@ -151,8 +151,9 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
         if scale == 0.0 {
             return 0.0;
         }
-        let h = 1e-7 * (1.0 + self.state.norm()) / scale;
+        let h = 1e-6 * (1.0 + self.state.norm()) / scale;
         let at = |sign: f64| {
+            // `sign` scales the step `h` along (dy, du).
             let mut m = self.clone();
             m.state += dy * (sign * h);
             let inputs = Self::variables()
@@ -170,7 +171,9 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
             }
             Self::value(&m, v)
         };
-        (at(1.0) - at(-1.0)) / (2.0 * h)
+        // Richardson-extrapolated central differences (error O(h^4)).
+        let (d1, d2) = ((at(1.0) - at(-1.0)) / 2.0, (at(0.5) - at(-0.5)));
+        (4.0 * d2 - d1) / (3.0 * h)
     }
 }
 

@@ -12,6 +12,7 @@ pub mod xml;
 use fmi_sys::fmi2 as c;
 use std::sync::{Arc, Mutex, OnceLock};
 use tracked_vehicle::ffi::*;
+use tracked_vehicle::fmi::calling_sequence::Interface;
 use tracked_vehicle::fmi::instance::Slave;
 use tracked_vehicle::fmi::logging::{Logger, Record, Status};
 use tracked_vehicle::fmi::model::Context;
@@ -28,7 +29,7 @@ pub struct Model {
     pub guid: String,
     pub xml: String,
     pub vars: Vec<Var>,
-    create: fn(Context, Logger, bool) -> Box<dyn Slave>,
+    create: fn(Interface, Context, Logger, bool) -> Box<dyn Slave>,
 }
 
 /// Every FMU in the registry, in registry order.
@@ -173,9 +174,18 @@ impl Host {
 
     /// A new instance of `model` in state `instantiated`, its log captured.
     pub fn of(model: &'static Model) -> Host {
+        Host::of_interface(model, Interface::CoSimulation)
+    }
+
+    /// A new Model Exchange instance of `model` in state `instantiated`, its log captured.
+    pub fn me_of(model: &'static Model) -> Host {
+        Host::of_interface(model, Interface::ModelExchange)
+    }
+
+    pub fn of_interface(model: &'static Model, interface: Interface) -> Host {
         let log: Log = Default::default();
         let logger = Logger::to_records(log.clone(), "host", false);
-        let slave = (model.create)(Context::default(), logger, false);
+        let slave = (model.create)(interface, Context::default(), logger, false);
         Host {
             model,
             c: Component::into_raw(slave),
@@ -303,6 +313,78 @@ impl Host {
             unsafe { fmi2GetRealStatus(self.c, c::fmi2StatusKind_fmi2LastSuccessfulTime, &mut t) };
         assert_eq!(s, OK);
         t
+    }
+
+    /// The continuous states' value references, in state order (each `der(x)` row names its
+    /// state), and the derivatives'.
+    pub fn state_vrs(&self) -> (Vec<u32>, Vec<u32>) {
+        let states: Vec<u32> = self
+            .model
+            .vars
+            .iter()
+            .filter(|v| v.name.starts_with("der("))
+            .map(|v| self.vr(&v.name[4..v.name.len() - 1]))
+            .collect();
+        let ders = states
+            .iter()
+            .map(|&vr| {
+                let name = &self.model.vars.iter().find(|v| v.vr == vr).unwrap().name;
+                self.vr(&format!("der({name})"))
+            })
+            .collect();
+        (states, ders)
+    }
+
+    /// Model Exchange: fmi2GetDerivatives.
+    pub fn derivatives(&self, n: usize) -> Vec<f64> {
+        let mut dx = vec![f64::NAN; n];
+        // SAFETY: n writable elements.
+        let s = unsafe { fmi2GetDerivatives(self.c, dx.as_mut_ptr(), n) };
+        assert_eq!(s, OK, "{:?}", self.take());
+        dx
+    }
+
+    /// Model Exchange: fmi2SetContinuousStates.
+    pub fn set_states(&self, x: &[f64]) -> c::fmi2Status {
+        // SAFETY: x.len() readable elements.
+        unsafe { fmi2SetContinuousStates(self.c, x.as_ptr(), x.len()) }
+    }
+
+    /// Model Exchange: fmi2GetContinuousStates.
+    pub fn states(&self, n: usize) -> Vec<f64> {
+        let mut x = vec![f64::NAN; n];
+        // SAFETY: n writable elements.
+        let s = unsafe { fmi2GetContinuousStates(self.c, x.as_mut_ptr(), n) };
+        assert_eq!(s, OK, "{:?}", self.take());
+        x
+    }
+
+    /// Model Exchange: fmi2GetEventIndicators.
+    pub fn event_indicators(&self, n: usize) -> Vec<f64> {
+        let mut z = vec![f64::NAN; n];
+        // SAFETY: n writable elements.
+        let s = unsafe { fmi2GetEventIndicators(self.c, z.as_mut_ptr(), n) };
+        assert_eq!(s, OK, "{:?}", self.take());
+        z
+    }
+
+    /// fmi2GetDirectionalDerivative of `unknowns` along `seed` on `knowns`.
+    pub fn directional(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64]) -> Vec<f64> {
+        let mut out = vec![f64::NAN; unknowns.len()];
+        // SAFETY: arrays of the lengths passed.
+        let s = unsafe {
+            fmi2GetDirectionalDerivative(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        assert_eq!(s, OK, "{:?}", self.take());
+        out
     }
 
     /// fmi2GetFMUstate into a new state.

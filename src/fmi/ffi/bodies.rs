@@ -56,12 +56,14 @@ pub unsafe fn instantiate(
         let interface = match fmuType {
             c::fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
             c::fmi2Type_fmi2ModelExchange => Interface::ModelExchange,
-            _ => return fail(
-                &name,
-                &format!(
+            _ => {
+                return fail(
+                    &name,
+                    &format!(
                     "fmuType = {fmuType} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
                 ),
-            ),
+                )
+            }
         };
         // SAFETY: as above.
         let Some(given) = (unsafe { c_str(fmuGUID) }) else {
