@@ -328,7 +328,9 @@ impl Func {
             Terminate => States::of(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode]),
             GetReal | GetInteger | GetBoolean | GetString | GetDirectionalDerivative => GET,
             SetReal | SetInteger | SetBoolean | SetString => SET,
-            SetRealInputDerivatives => SET,
+            SetRealInputDerivatives => {
+                States::of(&[Instantiated, InitializationMode, StepComplete])
+            }
             GetRealOutputDerivatives => OUTPUT_DERIVATIVES,
             DoStep => States::of(&[StepComplete]),
             CancelStep => States::of(&[StepInProgress]),

@@ -3,7 +3,7 @@ use super::drivetrain::{Drivetrain, DrivetrainTorque};
 use super::tracked_vehicle::TrackedVehicle;
 use super::tracked_vehicle_torque::TrackedVehicleTorque;
 use super::vehicle::can_lift_off;
-use crate::fmi::model::{Access, Causality, Context, FmuModel, Initial, Variable};
+use crate::fmi::model::{Access, Causality, Context, FmuModel, Variable};
 use crate::fmi::xml::check_table;
 use crate::physics::{Inputs, Params, Vehicle};
 use std::collections::BTreeSet;
@@ -71,12 +71,7 @@ fn perturb<M: FmuModel>(m: &mut M, k: &Variable<M>) {
 /// and points where none is).
 fn declared_dependencies_are_the_actual_ones<M: FmuModel>(scales: &[f64]) {
     let vars = M::variables();
-    let knowns: Vec<&Variable<M>> = vars
-        .iter()
-        .filter(|v| {
-            v.causality != Causality::Output || v.effective_initial() == Some(Initial::Exact)
-        })
-        .collect();
+    let knowns: Vec<&Variable<M>> = vars.iter().filter(|v| v.access.has_setter()).collect();
     let mut rnd = xorshift(0x2545_f491_4f6c_dd1d);
     let mut found: Vec<BTreeSet<&str>> = vec![BTreeSet::new(); vars.len()];
     for &scale in scales.iter().cycle().take(4 * scales.len()) {

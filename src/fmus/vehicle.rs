@@ -103,8 +103,9 @@ pub fn body_derivatives<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<S
         crate::derivative!(Shell<S, N>; "X", "m/s", idx::X, &["psi", "u", "v"]),
         crate::derivative!(Shell<S, N>; "Y", "m/s", idx::Y, &["psi", "u", "v"]),
         crate::derivative!(Shell<S, N>; "psi", "rad/s", idx::PSI, &["r"]),
-        crate::derivative!(Shell<S, N>; "u", "m/s2", idx::U, force_deps!("mass")),
-        crate::derivative!(Shell<S, N>; "v", "m/s2", idx::V, force_deps!("mass")),
+        // The forces are proportional to the weight: their accelerations do not see the mass.
+        crate::derivative!(Shell<S, N>; "u", "m/s2", idx::U, force_deps!()),
+        crate::derivative!(Shell<S, N>; "v", "m/s2", idx::V, force_deps!()),
         crate::derivative!(Shell<S, N>; "r", "rad/s2", idx::R, force_deps!("mass", "yawInertia")),
     ]
 }
