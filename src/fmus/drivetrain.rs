@@ -17,6 +17,7 @@ use crate::physics::drive::{
     ranges, Command, DriveOutputs, DriveParams, SpeedDrive, SpeedDriveState, TorqueDrive,
     TorqueDriveState, N_SPEED_DRIVE_STATES, N_TORQUE_DRIVE_STATES,
 };
+use crate::physics::dual::{along, along_inputs};
 use crate::physics::params::Range;
 use std::sync::LazyLock;
 
@@ -28,7 +29,7 @@ const INTEGRAL: Range = Range::symmetric(1e9);
 
 /// A drive in either causality: what the shared rows read and write.
 pub trait DriveSystem<const N: usize>:
-    OdeFmu<N, Outputs = DriveOutputs> + WithParams<Params = DriveParams>
+    OdeFmu<N, Outputs = DriveOutputs<N>> + WithParams<Params = DriveParams>
 {
     fn command(&self) -> &Command;
     fn command_mut(&mut self) -> &mut Command;
@@ -59,7 +60,7 @@ fn validate_drive<S: DriveSystem<N>, const N: usize>(
 }
 
 impl OdeFmu<N_SPEED_DRIVE_STATES> for SpeedDrive {
-    type Outputs = DriveOutputs;
+    type Outputs = DriveOutputs<N_SPEED_DRIVE_STATES>;
     const MODEL_IDENTIFIER: &'static str = "Drivetrain";
     const DESCRIPTION: &'static str = "Example electric drivetrain for TrackedVehicle (speed causality): per side a speed-controlled motor with torque and power limits that integrates the shaft and sprocket inertia; load torques in, sprocket speeds out";
     const ATOL_SCALE: [f64; N_SPEED_DRIVE_STATES] = [1e-2; N_SPEED_DRIVE_STATES];
@@ -73,13 +74,36 @@ impl OdeFmu<N_SPEED_DRIVE_STATES> for SpeedDrive {
     fn max_steps(&self) -> u64 {
         MAX_STEPS
     }
-    fn outputs(&self, y: &SpeedDriveState) -> DriveOutputs {
+    fn outputs(&self, y: &SpeedDriveState) -> Self::Outputs {
         SpeedDrive::outputs(self, y)
+    }
+    /// Inputs `[speedCommand, steerRatio, loadTorqueLeft, loadTorqueRight]`.
+    fn outputs_tangent(
+        &self,
+        y: &SpeedDriveState,
+        dy: &SpeedDriveState,
+        du: &[f64],
+    ) -> (Self::Outputs, Self::Outputs) {
+        let c = &self.command;
+        let [speed, steer, load_l, load_r] = along_inputs(
+            [
+                c.speed,
+                c.steer_ratio,
+                self.load_torque[0],
+                self.load_torque[1],
+            ],
+            du,
+        );
+        self.outputs_at(&along(y, dy), [speed, steer], [load_l, load_r])
+            .split()
+    }
+    fn state_derivatives(o: &Self::Outputs) -> SpeedDriveState {
+        o.derivatives.into()
     }
 }
 
 impl OdeFmu<N_TORQUE_DRIVE_STATES> for TorqueDrive {
-    type Outputs = DriveOutputs;
+    type Outputs = DriveOutputs<N_TORQUE_DRIVE_STATES>;
     const MODEL_IDENTIFIER: &'static str = "DrivetrainTorque";
     const DESCRIPTION: &'static str = "Example electric drivetrain for TrackedVehicleTorque (torque causality): per side a speed-controlled motor with torque and power limits; sprocket speeds in, drive torques out";
     const ATOL_SCALE: [f64; N_TORQUE_DRIVE_STATES] = [1e-2; N_TORQUE_DRIVE_STATES];
@@ -96,8 +120,31 @@ impl OdeFmu<N_TORQUE_DRIVE_STATES> for TorqueDrive {
     fn max_steps(&self) -> u64 {
         MAX_STEPS
     }
-    fn outputs(&self, y: &TorqueDriveState) -> DriveOutputs {
+    fn outputs(&self, y: &TorqueDriveState) -> Self::Outputs {
         TorqueDrive::outputs(self, y)
+    }
+    /// Inputs `[speedCommand, steerRatio, sprocketSpeedLeft, sprocketSpeedRight]`.
+    fn outputs_tangent(
+        &self,
+        y: &TorqueDriveState,
+        dy: &TorqueDriveState,
+        du: &[f64],
+    ) -> (Self::Outputs, Self::Outputs) {
+        let c = &self.command;
+        let [speed, steer, omega_l, omega_r] = along_inputs(
+            [
+                c.speed,
+                c.steer_ratio,
+                self.sprocket_speed[0],
+                self.sprocket_speed[1],
+            ],
+            du,
+        );
+        self.outputs_at(&along(y, dy), [speed, steer], [omega_l, omega_r])
+            .split()
+    }
+    fn state_derivatives(o: &Self::Outputs) -> TorqueDriveState {
+        o.derivatives.into()
     }
 }
 
@@ -151,7 +198,7 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             None,
             "Torque the left drive applies to the left sprocket",
             names.torque[0],
-            |_, o: &DriveOutputs| o.side[0].torque,
+            |_, o: &DriveOutputs<N>| o.side[0].torque,
         ),
         output(
             "driveTorqueRight",
@@ -159,7 +206,7 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             None,
             "Torque the right drive applies to the right sprocket",
             names.torque[1],
-            |_, o: &DriveOutputs| o.side[1].torque,
+            |_, o: &DriveOutputs<N>| o.side[1].torque,
         ),
         output(
             "omegaCommandLeft",
@@ -167,7 +214,7 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             None,
             "Commanded left sprocket speed (eqs. 17-20)",
             cmd_deps,
-            |_, o: &DriveOutputs| o.side[0].omega_command,
+            |_, o: &DriveOutputs<N>| o.side[0].omega_command,
         ),
         output(
             "omegaCommandRight",
@@ -175,7 +222,7 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             None,
             "Commanded right sprocket speed (eqs. 17-20)",
             cmd_deps,
-            |_, o: &DriveOutputs| o.side[1].omega_command,
+            |_, o: &DriveOutputs<N>| o.side[1].omega_command,
         ),
         output(
             "drivePowerLeft",
@@ -183,7 +230,7 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             None,
             "Power of the left drive, driveTorqueLeft times the sprocket speed",
             names.torque[0],
-            |_, o: &DriveOutputs| o.side[0].power,
+            |_, o: &DriveOutputs<N>| o.side[0].power,
         ),
         output(
             "drivePowerRight",
@@ -191,7 +238,7 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             None,
             "Power of the right drive, driveTorqueRight times the sprocket speed",
             names.torque[1],
-            |_, o: &DriveOutputs| o.side[1].power,
+            |_, o: &DriveOutputs<N>| o.side[1].power,
         ),
         output(
             "torqueBoundLeft",
@@ -199,7 +246,7 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             None,
             "Available torque of the left drive, min(torqueLimit, powerLimit / |omega|)",
             names.bound[0],
-            |_, o: &DriveOutputs| o.side[0].torque_bound,
+            |_, o: &DriveOutputs<N>| o.side[0].torque_bound,
         ),
         output(
             "torqueBoundRight",
@@ -207,19 +254,19 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             None,
             "Available torque of the right drive, min(torqueLimit, powerLimit / |omega|)",
             names.bound[1],
-            |_, o: &DriveOutputs| o.side[1].torque_bound,
+            |_, o: &DriveOutputs<N>| o.side[1].torque_bound,
         ),
         flag(
             "torqueLimitedLeft",
             "The left drive is at its torque or power limit",
             names.torque[0],
-            |_, o: &DriveOutputs| o.side[0].limited,
+            |_, o: &DriveOutputs<N>| o.side[0].limited,
         ),
         flag(
             "torqueLimitedRight",
             "The right drive is at its torque or power limit",
             names.torque[1],
-            |_, o: &DriveOutputs| o.side[1].limited,
+            |_, o: &DriveOutputs<N>| o.side[1].limited,
         ),
         crate::param_field!(Fmu<S, N>; "sprocketRadius", "m", ranges::SPROCKET_RADIUS, "Sprocket pitch radius Rs (converts speedCommand into sprocket speeds)", sprocket_radius),
     ];

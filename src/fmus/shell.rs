@@ -54,6 +54,20 @@ pub trait OdeFmu<const N: usize>:
     /// The integrator's work bound for one fmi2DoStep (step attempts).
     fn max_steps(&self) -> u64;
     fn outputs(&self, y: &SVector<f64, N>) -> Self::Outputs;
+    /// The outputs at `y` and their directional derivative along the states' seed `dy` and the
+    /// continuous inputs' seed `du` (`du[k]` seeds the k-th `input` row of the FMU's variable
+    /// table, in table order; `du.len()` is that count): exact (forward-mode differentiation of
+    /// the model's own code), no allocation. The tangent is an `Outputs` whose every field is
+    /// the derivative of that field, so the table's (linear, field-reading) getters read it.
+    /// The first is [`OdeFmu::outputs`] to the bit.
+    fn outputs_tangent(
+        &self,
+        y: &SVector<f64, N>,
+        dy: &SVector<f64, N>,
+        du: &[f64],
+    ) -> (Self::Outputs, Self::Outputs);
+    /// The state derivatives `dy/dt` held in an `Outputs` (so the tangent's are d(dy/dt)).
+    fn state_derivatives(o: &Self::Outputs) -> SVector<f64, N>;
     /// Discrete conditions at `y`, one bit each (bit `i` named by `CONDITIONS[i]`); a change
     /// over a step is logged in `logEvents`. Default: none.
     fn conditions(&self, _y: &SVector<f64, N>) -> u32 {

@@ -6,6 +6,7 @@ use super::vehicle::{
     VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
 };
 use crate::fmi::model::Variable;
+use crate::physics::dual::{along, along_inputs};
 use crate::physics::vehicle::ATOL_SCALE;
 use crate::physics::{Outputs, State, Vehicle, N_STATES};
 use std::sync::LazyLock;
@@ -40,6 +41,15 @@ impl OdeFmu<N_STATES> for Vehicle {
     }
     fn outputs(&self, y: &State) -> Outputs {
         Vehicle::outputs(self, y)
+    }
+    /// Inputs `[omegaLeft, omegaRight]`.
+    fn outputs_tangent(&self, y: &State, dy: &State, du: &[f64]) -> (Outputs, Outputs) {
+        let omega = [self.inputs.omega_left, self.inputs.omega_right];
+        self.outputs_at(&along(y, dy), along_inputs(omega, du))
+            .split()
+    }
+    fn state_derivatives(o: &Outputs) -> State {
+        o.derivatives.into()
     }
     fn conditions(&self, y: &State) -> u32 {
         lift_off_conditions(self, y)

@@ -12,6 +12,7 @@ use super::vehicle::{
     VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
 };
 use crate::fmi::model::Variable;
+use crate::physics::dual::{along, along_inputs};
 use crate::physics::params::Range;
 use crate::physics::torque_vehicle::{
     TorqueState, TorqueVehicle, N_TORQUE_STATES, OMEGA_L, OMEGA_R,
@@ -30,7 +31,7 @@ pub const DRIVE_TORQUE: Range = Range::symmetric(1e9);
 pub const SPROCKET_INERTIA: Range = Range::new(1e-6, 1e6);
 
 impl OdeFmu<N_TORQUE_STATES> for TorqueVehicle {
-    type Outputs = Outputs;
+    type Outputs = Outputs<N_TORQUE_STATES>;
     const MODEL_IDENTIFIER: &'static str = "TrackedVehicleTorque";
     const DESCRIPTION: &'static str = "Skid-steered tracked vehicle (Purdy and Wormell 2003) in torque causality: drive torques in, sprocket speeds out; integrates the sprocket and track inertias itself";
     /// The vehicle's scales, and 1e-2 rad/s for the sprocket speeds.
@@ -57,8 +58,22 @@ impl OdeFmu<N_TORQUE_STATES> for TorqueVehicle {
     fn max_steps(&self) -> u64 {
         max_steps(self.params.n_sections)
     }
-    fn outputs(&self, y: &TorqueState) -> Outputs {
-        self.vehicle(y).outputs(&TorqueVehicle::body(y))
+    fn outputs(&self, y: &TorqueState) -> Self::Outputs {
+        self.outputs_at(&(*y).into(), self.torques())
+    }
+    /// Inputs `[driveTorqueLeft, driveTorqueRight]`.
+    fn outputs_tangent(
+        &self,
+        y: &TorqueState,
+        dy: &TorqueState,
+        du: &[f64],
+    ) -> (Self::Outputs, Self::Outputs) {
+        let torque = [self.drive_torque.0, self.drive_torque.1];
+        self.outputs_at(&along(y, dy), along_inputs(torque, du))
+            .split()
+    }
+    fn state_derivatives(o: &Self::Outputs) -> TorqueState {
+        o.derivatives.into()
     }
     fn conditions(&self, y: &TorqueState) -> u32 {
         lift_off_conditions(&self.vehicle(y), y)
@@ -83,7 +98,7 @@ static VARIABLES: LazyLock<[Variable<Fmu>; 52]> = LazyLock::new(|| {
     ]);
     rows.extend(vehicle_outputs());
     rows.extend([
-        output("kineticEnergy", "J", None, "Kinetic energy of hull (translation, yaw) and both drives (J omega^2 / 2 each)", &["u", "v", "r", "omegaLeft", "omegaRight", "mass", "yawInertia", "sprocketInertia"], |m: &Fmu, _| m.system.kinetic_energy(&m.state)),
+        output::<Fmu>("kineticEnergy", "J", None, "Kinetic energy of hull (translation, yaw) and both drives (J omega^2 / 2 each)", &["u", "v", "r", "omegaLeft", "omegaRight", "mass", "yawInertia", "sprocketInertia"], |_, o| o.kinetic_energy),
         crate::parameter!(Fmu; "sprocketInertia", "kg.m2", SPROCKET_INERTIA, "Inertia of each side (track, sprocket, final drive, motor rotor) referred to the sprocket J", |s| s.sprocket_inertia, |s, x| s.sprocket_inertia = x),
     ]);
     rows.extend(vehicle_parameters());

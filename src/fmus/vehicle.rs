@@ -31,7 +31,7 @@ pub fn max_steps(n_sections: u32) -> u64 {
 
 /// A system that is the vehicle at some sprocket speeds.
 pub trait VehicleSystem<const N: usize>:
-    OdeFmu<N, Outputs = Outputs> + WithParams<Params = Params>
+    OdeFmu<N, Outputs = Outputs<N>> + WithParams<Params = Params>
 {
     /// The plain vehicle at the sprocket speeds state `y` implies.
     fn vehicle(&self, y: &SVector<f64, N>) -> Vehicle;
@@ -98,7 +98,7 @@ pub fn body_states<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<
 }
 
 /// Every output computed from the vehicle's [`Outputs`]: motion, both tracks, lift-off.
-pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs>>() -> Vec<Variable<M>> {
+pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> Vec<Variable<M>> {
     macro_rules! track {
         ($side:literal, $f:ident, $u_t:literal, $deps_slip:expr) => {
             vec![

@@ -15,6 +15,7 @@
 //!
 //! States `[omega_l, omega_r, I_l, I_r]`. No losses: all the drive power reaches the sprocket.
 
+use super::dual::{Dual, Real};
 use super::params::{check_field, ParamError};
 use super::sprocket_speeds;
 use super::torque_vehicle::DEFAULT_SPROCKET_INERTIA;
@@ -133,49 +134,112 @@ impl Command {
 
     /// Commanded sprocket speeds `[left, right]` (eqs. 17-20).
     pub fn omegas(&self, sprocket_radius: f64) -> [f64; 2] {
-        let (l, r) = sprocket_speeds(self.steer_ratio, self.speed, sprocket_radius);
-        [l, r]
+        command_omegas(self.steer_ratio, self.speed, sprocket_radius)
     }
+}
+
+/// Commanded sprocket speeds `[left, right]` at steer ratio `n` and speed `vn` (eqs. 17-20).
+pub fn command_omegas<T: Real>(n: T, vn: T, sprocket_radius: f64) -> [T; 2] {
+    let (l, r) = sprocket_speeds(n, vn, sprocket_radius);
+    [l, r]
 }
 
 /// One side's controller output.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SideOutput {
+pub struct SideOutput<T = f64> {
     /// Commanded sprocket speed [rad/s].
-    pub omega_command: f64,
+    pub omega_command: T,
     /// Sprocket speed the controller acts on [rad/s].
-    pub omega: f64,
+    pub omega: T,
     /// Unsaturated controller torque `Kp e + Ki I` [N.m].
-    pub raw_torque: f64,
+    pub raw_torque: T,
     /// Torque applied to the sprocket [N.m].
-    pub torque: f64,
+    pub torque: T,
     /// `min(T_max, P_max / |omega|)` [N.m].
-    pub torque_bound: f64,
+    pub torque_bound: T,
     /// `torque * omega` [W].
-    pub power: f64,
+    pub power: T,
     /// The torque or power limit is active.
     pub limited: bool,
 }
 
-/// Both sides.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct DriveOutputs {
-    pub side: [SideOutput; 2],
+impl<T: Copy> SideOutput<T> {
+    /// Every real field through `f`.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> SideOutput<U> {
+        SideOutput {
+            omega_command: f(self.omega_command),
+            omega: f(self.omega),
+            raw_torque: f(self.raw_torque),
+            torque: f(self.torque),
+            torque_bound: f(self.torque_bound),
+            power: f(self.power),
+            limited: self.limited,
+        }
+    }
+}
+
+/// Both sides, and the state derivatives of the `N`-state system they belong to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveOutputs<const N: usize, T = f64> {
+    pub side: [SideOutput<T>; 2],
+    /// `dy/dt`.
+    pub derivatives: [T; N],
+}
+
+impl<const N: usize, T: Real> Default for DriveOutputs<N, T> {
+    fn default() -> Self {
+        let z = T::default();
+        let side = SideOutput {
+            omega_command: z,
+            omega: z,
+            raw_torque: z,
+            torque: z,
+            torque_bound: z,
+            power: z,
+            limited: false,
+        };
+        DriveOutputs {
+            side: [side; 2],
+            derivatives: [z; N],
+        }
+    }
+}
+
+impl<const N: usize, T: Copy> DriveOutputs<N, T> {
+    /// Every real field through `f`.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> DriveOutputs<N, U> {
+        DriveOutputs {
+            side: [self.side[0].map(&f), self.side[1].map(&f)],
+            derivatives: self.derivatives.map(&f),
+        }
+    }
+}
+
+impl<const N: usize> DriveOutputs<N, Dual<1>> {
+    /// The values and the tangents, each as plain outputs.
+    pub fn split(&self) -> (DriveOutputs<N>, DriveOutputs<N>) {
+        (self.map(|x| x.re), self.map(|x| x.eps[0]))
+    }
 }
 
 /// The torque bound at sprocket speed `omega`: the torque limit up to the corner speed
 /// `P_max / T_max`, the power limit above it.
-pub fn torque_bound(p: &DriveParams, omega: f64) -> f64 {
-    if omega.abs() * p.torque_limit > p.power_limit {
-        p.power_limit / omega.abs()
+pub fn torque_bound<T: Real>(p: &DriveParams, omega: T) -> T {
+    if omega.abs().re() * p.torque_limit > p.power_limit {
+        T::cst(p.power_limit) / omega.abs()
     } else {
-        p.torque_limit
+        T::cst(p.torque_limit)
     }
 }
 
 /// The speed controller of one side.
-pub fn controller(p: &DriveParams, omega_command: f64, omega: f64, integral: f64) -> SideOutput {
-    let raw = p.kp * (omega_command - omega) + p.ki * integral;
+pub fn controller<T: Real>(
+    p: &DriveParams,
+    omega_command: T,
+    omega: T,
+    integral: T,
+) -> SideOutput<T> {
+    let raw = (omega_command - omega) * p.kp + integral * p.ki;
     let bound = torque_bound(p, omega);
     let torque = raw.clamp(-bound, bound);
     SideOutput {
@@ -185,33 +249,36 @@ pub fn controller(p: &DriveParams, omega_command: f64, omega: f64, integral: f64
         torque,
         torque_bound: bound,
         power: torque * omega,
-        limited: raw.abs() > bound,
+        limited: raw.abs().re() > bound.re(),
     }
 }
 
-impl SideOutput {
+impl<T: Real> SideOutput<T> {
     /// `dI/dt`: the speed error, plus back-calculation while saturated.
-    pub fn integral_rate(&self, p: &DriveParams) -> f64 {
+    pub fn integral_rate(&self, p: &DriveParams) -> T {
         let e = self.omega_command - self.omega;
         if p.ki > 0.0 {
-            e + p.anti_windup * (self.torque - self.raw_torque) / p.ki
+            e + (self.torque - self.raw_torque) * p.anti_windup / p.ki
         } else {
             e
         }
     }
 }
 
-/// Both sides' controllers at sprocket speeds `omega` and controller integrals `integral`.
-pub fn drive_outputs(
+/// Both sides' controllers at commanded speeds `cmd`, sprocket speeds `omega` and controller
+/// integrals `integral`.
+pub fn drive_sides<T: Real>(
     p: &DriveParams,
-    command: &Command,
-    omega: [f64; 2],
-    integral: [f64; 2],
-) -> DriveOutputs {
-    let cmd = command.omegas(p.sprocket_radius);
-    DriveOutputs {
-        side: [0, 1].map(|i| controller(p, cmd[i], omega[i], integral[i])),
-    }
+    cmd: [T; 2],
+    omega: [T; 2],
+    integral: [T; 2],
+) -> [SideOutput<T>; 2] {
+    [0, 1].map(|i| controller(p, cmd[i], omega[i], integral[i]))
+}
+
+/// `[speed, steer ratio]` of a command as constants of type `T`.
+fn command_at<T: Real>(c: &Command) -> [T; 2] {
+    [T::cst(c.speed), T::cst(c.steer_ratio)]
 }
 
 /// The drive in speed causality: it integrates its own inertia, `J domega/dt = T - T_load`,
@@ -226,19 +293,34 @@ pub struct SpeedDrive {
 }
 
 impl SpeedDrive {
-    pub fn outputs(&self, y: &SpeedDriveState) -> DriveOutputs {
-        drive_outputs(&self.params, &self.command, [y[0], y[1]], [y[2], y[3]])
+    pub fn outputs(&self, y: &SpeedDriveState) -> DriveOutputs<N_SPEED_DRIVE_STATES> {
+        let load = self.load_torque.map(f64::cst);
+        self.outputs_at(&(*y).into(), command_at(&self.command), load)
+    }
+
+    /// The outputs and `dy/dt` at state `y`, command `[speed, steer ratio]` and load torques
+    /// `load` (the held inputs are not read).
+    pub fn outputs_at<T: Real>(
+        &self,
+        y: &[T; N_SPEED_DRIVE_STATES],
+        command: [T; 2],
+        load: [T; 2],
+    ) -> DriveOutputs<N_SPEED_DRIVE_STATES, T> {
+        let p = &self.params;
+        let cmd = command_omegas(command[1], command[0], p.sprocket_radius);
+        let side = drive_sides(p, cmd, [y[0], y[1]], [y[2], y[3]]);
+        let mut derivatives = [T::default(); N_SPEED_DRIVE_STATES];
+        for i in 0..2 {
+            derivatives[i] = (side[i].torque - load[i]) / p.inertia;
+            derivatives[2 + i] = side[i].integral_rate(p);
+        }
+        DriveOutputs { side, derivatives }
     }
 }
 
 impl OdeSystem<N_SPEED_DRIVE_STATES> for SpeedDrive {
     fn rhs(&self, _t: f64, y: &SpeedDriveState, dy: &mut SpeedDriveState) {
-        let out = self.outputs(y);
-        for i in 0..2 {
-            let s = &out.side[i];
-            dy[i] = (s.torque - self.load_torque[i]) / self.params.inertia;
-            dy[2 + i] = s.integral_rate(&self.params);
-        }
+        *dy = self.outputs(y).derivatives.into();
     }
 
     fn time_derivative(
@@ -265,22 +347,30 @@ pub struct TorqueDrive {
 }
 
 impl TorqueDrive {
-    pub fn outputs(&self, y: &TorqueDriveState) -> DriveOutputs {
-        drive_outputs(
-            &self.params,
-            &self.command,
-            self.sprocket_speed,
-            [y[0], y[1]],
-        )
+    pub fn outputs(&self, y: &TorqueDriveState) -> DriveOutputs<N_TORQUE_DRIVE_STATES> {
+        let speed = self.sprocket_speed.map(f64::cst);
+        self.outputs_at(&(*y).into(), command_at(&self.command), speed)
+    }
+
+    /// The outputs and `dy/dt` at state `y`, command `[speed, steer ratio]` and sprocket
+    /// speeds `omega` (the held inputs are not read).
+    pub fn outputs_at<T: Real>(
+        &self,
+        y: &[T; N_TORQUE_DRIVE_STATES],
+        command: [T; 2],
+        omega: [T; 2],
+    ) -> DriveOutputs<N_TORQUE_DRIVE_STATES, T> {
+        let p = &self.params;
+        let cmd = command_omegas(command[1], command[0], p.sprocket_radius);
+        let side = drive_sides(p, cmd, omega, *y);
+        let derivatives = [side[0].integral_rate(p), side[1].integral_rate(p)];
+        DriveOutputs { side, derivatives }
     }
 }
 
 impl OdeSystem<N_TORQUE_DRIVE_STATES> for TorqueDrive {
     fn rhs(&self, _t: f64, y: &TorqueDriveState, dy: &mut TorqueDriveState) {
-        let out = self.outputs(y);
-        for i in 0..2 {
-            dy[i] = out.side[i].integral_rate(&self.params);
-        }
+        *dy = self.outputs(y).derivatives.into();
     }
 
     fn time_derivative(

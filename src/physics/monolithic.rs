@@ -2,9 +2,9 @@
 //! the torque-driven vehicle converges to as the communication step shrinks.
 
 use super::drive::{controller, DriveOutputs, DriveParams};
+use super::dual::Real;
 use super::torque_vehicle::{TorqueState, TorqueVehicle, N_TORQUE_STATES, OMEGA_L, OMEGA_R};
 use super::{sprocket_speeds, Params};
-use crate::integrator::jacobian::central_difference;
 use crate::integrator::OdeSystem;
 use nalgebra::{SMatrix, SVector};
 
@@ -30,39 +30,53 @@ impl Monolithic {
         )
     }
 
-    /// The controller outputs, the vehicle ODE with those torques, and its derivatives.
+    /// The controller outputs (with the integrals' rates), the vehicle ODE with those torques,
+    /// and its state.
     pub fn evaluate(
         &self,
         y: &MonolithicState,
-    ) -> (MonolithicState, DriveOutputs, TorqueVehicle, TorqueState) {
-        let (yv, integral) = Self::split(y);
+    ) -> (MonolithicState, DriveOutputs<2>, TorqueVehicle, TorqueState) {
+        let (dy, drive, veh) = self.evaluate_at(&(*y).into());
+        (dy.into(), drive, veh, Self::split(y).0)
+    }
+
+    /// `dy/dt`, the controller outputs and the vehicle ODE at state `y` (of any scalar).
+    pub fn evaluate_at<T: Real>(
+        &self,
+        y: &[T; N_MONOLITHIC],
+    ) -> ([T; N_MONOLITHIC], DriveOutputs<2, T>, TorqueVehicle) {
+        let yv: [T; N_TORQUE_STATES] = std::array::from_fn(|i| y[i]);
+        let integral = [y[N_TORQUE_STATES], y[N_TORQUE_STATES + 1]];
         let (cl, cr) = sprocket_speeds(
             self.steer_ratio,
             self.speed_command,
             self.drive.sprocket_radius,
         );
-        let l = controller(&self.drive, cl, yv[OMEGA_L], integral[0]);
-        let r = controller(&self.drive, cr, yv[OMEGA_R], integral[1]);
+        let l = controller(&self.drive, T::cst(cl), yv[OMEGA_L], integral[0]);
+        let r = controller(&self.drive, T::cst(cr), yv[OMEGA_R], integral[1]);
         let veh = TorqueVehicle {
             params: self.vehicle,
             sprocket_inertia: self.drive.inertia,
-            drive_torque: (l.torque, r.torque),
+            drive_torque: (l.torque.re(), r.torque.re()),
         };
-        let (dyv, _) = veh.derivatives_and_forces(&yv);
-        let mut dy = MonolithicState::zeros();
-        dy.fixed_rows_mut::<N_TORQUE_STATES>(0).copy_from(&dyv);
-        dy[N_TORQUE_STATES] = l.integral_rate(&self.drive);
-        dy[N_TORQUE_STATES + 1] = r.integral_rate(&self.drive);
-        (dy, DriveOutputs { side: [l, r] }, veh, yv)
+        let (dyv, _) = veh.derivatives_at(&yv, [l.torque, r.torque]);
+        let mut dy = [T::default(); N_MONOLITHIC];
+        dy[..N_TORQUE_STATES].copy_from_slice(&dyv);
+        let rates = [l.integral_rate(&self.drive), r.integral_rate(&self.drive)];
+        dy[N_TORQUE_STATES..].copy_from_slice(&rates);
+        let drive = DriveOutputs {
+            side: [l, r],
+            derivatives: rates,
+        };
+        (dy, drive, veh)
     }
 }
 
 impl OdeSystem<N_MONOLITHIC> for Monolithic {
     fn rhs(&self, _t: f64, y: &MonolithicState, dy: &mut MonolithicState) {
-        *dy = self.evaluate(y).0;
+        *dy = self.evaluate_at(&(*y).into()).0.into();
     }
 
-    /// Central differences, with a perturbation below the slip regularisation for velocities.
     fn jacobian(
         &self,
         _t: f64,
@@ -86,7 +100,7 @@ impl OdeSystem<N_MONOLITHIC> for Monolithic {
         ];
         let all: [usize; N_MONOLITHIC] = std::array::from_fn(|i| i);
         let f = |y: &MonolithicState| self.evaluate(y).0;
-        central_difference(f, y, &all, &all, &floors, jac)
+        crate::integrator::jacobian::central_difference(f, y, &all, &all, &floors, jac)
     }
 
     fn time_derivative(

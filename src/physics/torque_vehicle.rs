@@ -4,8 +4,8 @@
 //! `J domega/dt = T_drive - Rs Fx`, giving 8 states `[X, Y, psi, u, v, r, omegaLeft,
 //! omegaRight]`. The forces are exactly those of [`Vehicle`] at the sprocket speeds of the state.
 
-use super::{idx, Forces, Inputs, Params, State, Vehicle, N_STATES};
-use crate::integrator::jacobian::central_difference;
+use super::dual::Real;
+use super::{idx, Forces, Inputs, Outputs, Params, State, Vehicle, N_STATES};
 use crate::integrator::{OdeSystem, Pose};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -64,12 +64,49 @@ impl TorqueVehicle {
     /// `dy/dt` and the forces it came from: eqs. 11-13 and 21, plus
     /// `J domega/dt = T_drive - Rs Fx` per side.
     pub fn derivatives_and_forces(&self, y: &TorqueState) -> (TorqueState, Forces) {
-        let (dy6, f) = self.vehicle(y).derivatives_and_forces(&Self::body(y));
-        let mut dy = TorqueState::zeros();
-        dy.fixed_rows_mut::<N_STATES>(0).copy_from(&dy6);
-        dy[OMEGA_L] = (self.drive_torque.0 - f.left.sprocket_torque) / self.sprocket_inertia;
-        dy[OMEGA_R] = (self.drive_torque.1 - f.right.sprocket_torque) / self.sprocket_inertia;
+        let (dy, f) = self.derivatives_at(&(*y).into(), self.torques());
+        (dy.into(), f)
+    }
+
+    /// The drive torques as constants of type `T`.
+    pub fn torques<T: Real>(&self) -> [T; 2] {
+        [T::cst(self.drive_torque.0), T::cst(self.drive_torque.1)]
+    }
+
+    /// [`TorqueVehicle::derivatives_and_forces`] at drive torques `torque` (the held inputs
+    /// are not read).
+    pub fn derivatives_at<T: Real>(
+        &self,
+        y: &[T; N_TORQUE_STATES],
+        torque: [T; 2],
+    ) -> ([T; N_TORQUE_STATES], Forces<T>) {
+        let body = std::array::from_fn(|i| y[i]);
+        let (dy6, f) = Vehicle::new(self.params, Inputs::default())
+            .derivatives_at(&body, [y[OMEGA_L], y[OMEGA_R]]);
+        let mut dy = [T::default(); N_TORQUE_STATES];
+        dy[..N_STATES].copy_from_slice(&dy6);
+        dy[OMEGA_L] = (torque[0] - f.left.sprocket_torque) / self.sprocket_inertia;
+        dy[OMEGA_R] = (torque[1] - f.right.sprocket_torque) / self.sprocket_inertia;
         (dy, f)
+    }
+
+    /// Every output at state `y` and drive torques `torque`, the sprocket speeds' derivatives
+    /// and the drives' kinetic energy included.
+    pub fn outputs_at<T: Real>(
+        &self,
+        y: &[T; N_TORQUE_STATES],
+        torque: [T; 2],
+    ) -> Outputs<N_TORQUE_STATES, T> {
+        let body = std::array::from_fn(|i| y[i]);
+        let omega = [y[OMEGA_L], y[OMEGA_R]];
+        let mut o: Outputs<N_TORQUE_STATES, T> =
+            Vehicle::new(self.params, Inputs::default()).outputs_at(&body, omega);
+        let f = &o.forces;
+        o.derivatives[OMEGA_L] = (torque[0] - f.left.sprocket_torque) / self.sprocket_inertia;
+        o.derivatives[OMEGA_R] = (torque[1] - f.right.sprocket_torque) / self.sprocket_inertia;
+        o.kinetic_energy +=
+            (omega[0] * omega[0] + omega[1] * omega[1]) * (0.5 * self.sprocket_inertia);
+        o
     }
 
     /// Both tracks' normal loads before the lift-off clamp at state `y`: the event indicators
@@ -96,8 +133,6 @@ impl OdeSystem<N_TORQUE_STATES> for TorqueVehicle {
         *dy = self.derivatives_and_forces(y).0;
     }
 
-    /// Central differences in `(u, v, r, omega_l, omega_r)` with a step below the slip
-    /// regularisation; the kinematic rows are exact (as in [`Vehicle`]).
     fn jacobian(
         &self,
         _t: f64,
@@ -114,7 +149,7 @@ impl OdeSystem<N_TORQUE_STATES> for TorqueVehicle {
         floors[OMEGA_R] = floors[OMEGA_L];
         let vars = [U, V, R, OMEGA_L, OMEGA_R];
         let f = |y: &TorqueState| self.derivatives_and_forces(y).0;
-        central_difference(f, y, &vars, &vars, &floors, jac)
+        crate::integrator::jacobian::central_difference(f, y, &vars, &vars, &floors, jac)
     }
 
     fn time_derivative(

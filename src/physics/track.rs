@@ -4,57 +4,68 @@
 //! Loading is uniform, so every force is proportional to `mu * Fz`: this module returns the
 //! force coefficients per unit of `mu * Fz` (they depend on the kinematics alone), which is what
 //! makes the weight-transfer loop solvable in closed form.
+//!
+//! Written over a scalar [`Real`]: on `f64` the forces, on a [`super::dual::Dual`] their exact
+//! derivatives too. Branches and scale exponents come from the value part; the power-of-two
+//! scaling scales both parts.
+use super::dual::Real;
 
 /// Track forces per unit of `mu * Fz`: `Fx = mu Fz x`, `Fy = mu Fz y`, `Mz = mu Fz m`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ForceCoefficients {
+pub struct ForceCoefficients<T = f64> {
     /// Longitudinal force coefficient [1].
-    pub x: f64,
+    pub x: T,
     /// Lateral force coefficient [1].
-    pub y: f64,
+    pub y: T,
     /// Yaw moment about the contact-patch centre per unit load [m].
-    pub m: f64,
+    pub m: T,
 }
 
 /// Sliding kinematics of one track: longitudinal slip `u_s = u_t - Rs omega` (eq. 1), lateral
 /// velocity `v` and yaw rate `r` of the track frame (eq. 2: `v_s(x) = v + x r`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sliding {
-    pub u_s: f64,
-    pub v: f64,
-    pub r: f64,
+pub struct Sliding<T = f64> {
+    pub u_s: T,
+    pub v: T,
+    pub r: T,
 }
 
 /// `N` equal sections at `x_i = -L + (i + 1/2) 2L/N`, each with `Fz / N` (eqs. 3-10). Evaluated
 /// on velocities scaled like [`continuous`] (bit for bit the unscaled sums wherever those
 /// neither under- nor overflow).
-pub fn sections(k: Sliding, half_length: f64, n: u32, eps: f64) -> ForceCoefficients {
+pub fn sections<T: Real>(
+    k: Sliding<T>,
+    half_length: f64,
+    n: u32,
+    eps: f64,
+) -> ForceCoefficients<T> {
     let e = velocity_exponent(k, half_length, eps);
     let (u, v, r) = (ldexp(k.u_s, -e), ldexp(k.v, -e), ldexp(k.r, -e));
     let a_eps = ldexp(eps, -e);
     let n_f = n as f64;
     let dx = 2.0 * half_length / n_f;
     let eps2 = u * u + a_eps * a_eps;
-    let (mut sx, mut sy, mut sm) = (0.0, 0.0, 0.0);
+    let zero = T::cst(0.0);
+    let (mut sx, mut sy, mut sm) = (zero, zero, zero);
     // 1 / |V_s| in m/s of elements sliding below the scale's resolution (eps2 + s^2 underflows:
     // only where eps is some 1e-150 of the largest velocity).
-    let mut sx_unscaled = 0.0;
+    let mut sx_unscaled = zero;
     for i in 0..n {
         let x = -half_length + (i as f64 + 0.5) * dx;
-        let s = v + x * r;
+        let s = v + r * x;
         // Coulomb: the element force opposes its sliding velocity (eqs. 3-7).
         let d = eps2 + s * s;
         // inv = 1 / |V_s| and g = s / |V_s|.
-        let (inv, g) = if d >= f64::MIN_POSITIVE {
-            let inv = 1.0 / d.sqrt();
+        let (inv, g) = if d.re() >= f64::MIN_POSITIVE {
+            let inv = T::cst(1.0) / d.sqrt();
             (inv, s * inv)
         } else {
-            sx_unscaled += 1.0 / k.u_s.hypot(eps).hypot(ldexp(s, e));
-            (0.0, s / u.hypot(a_eps).hypot(s))
+            sx_unscaled += T::cst(1.0) / k.u_s.hypot(T::cst(eps)).hypot(ldexp(s, e));
+            (zero, s / u.hypot(T::cst(a_eps)).hypot(s))
         };
         sx += inv;
         sy += g;
-        sm += x * g;
+        sm += g * x;
     }
     ForceCoefficients {
         x: -k.u_s * (ldexp(sx, -e) + sx_unscaled) / n_f,
@@ -65,7 +76,20 @@ pub fn sections(k: Sliding, half_length: f64, n: u32, eps: f64) -> ForceCoeffici
 
 /// `asinh` to within an ulp or two without `hypot` (std's is several times slower here):
 /// `ln1p(|d| + d^2 / (1 + sqrt(1 + d^2)))`, odd, exact at 0; `ln(2|d|)` where `d^2` would overflow.
-fn asinh(d: f64) -> f64 {
+/// A dual's tangent is `d' / sqrt(1 + d^2)` (`d' / |d|` where `d^2` would overflow).
+fn asinh<T: Real>(d: T) -> T {
+    let x = d.re();
+    d.chain(asinh_f64(x), || {
+        let a = x.abs();
+        if a < 1e150 {
+            1.0 / (1.0 + a * a).sqrt()
+        } else {
+            1.0 / a
+        }
+    })
+}
+
+fn asinh_f64(d: f64) -> f64 {
     let a = d.abs();
     let y = if a < 1e150 {
         (a + a * a / (1.0 + (1.0 + a * a).sqrt())).ln_1p()
@@ -92,7 +116,8 @@ const GL12: [(f64, f64); 6] = [
 const MOMENT_QUADRATURE_LIMIT: f64 = 0.35;
 
 /// `x 2^n`, exact unless the result is subnormal; `n` may lie outside the exponent range.
-fn ldexp(x: f64, n: i32) -> f64 {
+/// Both parts of a dual are scaled.
+fn ldexp<T: Real>(x: T, n: i32) -> T {
     // 2^k for k in [-1022, 1023], built from its exponent bits.
     let pow2 = |k: i32| f64::from_bits(((k + 1023) as u64) << 52);
     let n = n.clamp(-2044, 2046);
@@ -109,14 +134,15 @@ fn exponent(x: f64) -> i32 {
 }
 
 /// The exponent `e` of the velocity unit `2^e` that brings the largest of `|u_s|, eps, |v|,
-/// |r| L` into [1/2, 2) (`eps > 0`, `L > 0` normal).
-fn velocity_exponent(k: Sliding, half_length: f64, eps: f64) -> i32 {
-    let big = exponent(k.u_s.abs().max(eps).max(k.v.abs()));
-    if k.r == 0.0 {
+/// |r| L` into [1/2, 2) (`eps > 0`, `L > 0` normal), from the value parts.
+fn velocity_exponent<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> i32 {
+    let (u_s, v, r) = (k.u_s.re(), k.v.re(), k.r.re());
+    let big = exponent(u_s.abs().max(eps).max(v.abs()));
+    if r == 0.0 {
         big
     } else {
         // |r| L < 2^(e_r + e_l + 2).
-        big.max(exponent(k.r) + exponent(half_length) + 1)
+        big.max(exponent(r) + exponent(half_length) + 1)
     }
 }
 
@@ -130,7 +156,7 @@ fn velocity_exponent(k: Sliding, half_length: f64, eps: f64) -> i32 {
 /// sliding reverses at a track end, and where the moment is linear in `r` (small `r L`) `r` is
 /// factored out, so a subnormal yaw rate keeps its digits. Against a 40-digit reference the
 /// coefficients agree to about 2e-15; see the tests.
-pub fn continuous(k: Sliding, half_length: f64, eps: f64) -> ForceCoefficients {
+pub fn continuous<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> ForceCoefficients<T> {
     let l = half_length;
     let e = velocity_exponent(k, l, eps);
     // Scaled velocities (the unit is 2^e m/s) and the track's half-length as 1.
@@ -140,79 +166,89 @@ pub fn continuous(k: Sliding, half_length: f64, eps: f64) -> ForceCoefficients {
     let a2 = u * u + a_eps * a_eps;
     let a = a2.sqrt();
     let (mut s1, mut s0) = (v + h, v - h);
-    if s1.abs().min(s0.abs()) < 0.5 * h.abs() {
+    if s1.abs().re().min(s0.abs().re()) < 0.5 * h.abs().re() {
         // The sliding reverses near a track end: v -+ h is exact there (Sterbenz), so add the
         // rounding error of h = r L to keep s1, s0 correct to the last bit.
-        let h_err = ldexp(k.r, -e).mul_add(l, -h);
+        let h_err = ldexp(k.r, -e).mul_add(T::cst(l), -h);
         (s1, s0) = (s1 + h_err, s0 - h_err);
     }
     let big_s1 = (a2 + s1 * s1).sqrt();
     let big_s0 = (a2 + s0 * s0).sqrt();
     // Both ends slide the same way (decided by signs: s1 s0 may underflow).
-    let same_sign = (s1 > 0.0 && s0 > 0.0) || (s1 < 0.0 && s0 < 0.0);
+    let (s1r, s0r) = (s1.re(), s0.re());
+    let same_sign = (s1r > 0.0 && s0r > 0.0) || (s1r < 0.0 && s0r < 0.0);
 
     // Fy: (S1 - S0) / h = 4 v / (S1 + S0), exact.
-    let y = -2.0 * v / (big_s1 + big_s0);
+    let y = v * -2.0 / (big_s1 + big_s0);
 
     // Fx = -(u_s / 2) p with p = integral of 1 / S over the track = delta / h, delta the
     // asinh difference [asinh(s / A)]_{s0}^{s1} = asinh(D), D = (s1 S0 - s0 S1) / A^2.
-    let (delta, p) = if same_sign || h.abs() <= a {
+    let (delta, p) = if same_sign || h.abs().re() <= a.re() {
         // q = D / h without dividing by h: conjugate (same sign) or factored (reversal, h <= A,
         // cancellation at most a factor 5).
-        let q = if same_sign && v.abs() >= 1e-150 {
-            4.0 * v / (s1 * big_s0 + s0 * big_s1)
+        let q = if same_sign && v.abs().re() >= 1e-150 {
+            v * 4.0 / (s1 * big_s0 + s0 * big_s1)
         } else if same_sign {
             // v and h tiny (A dominates): the conjugate's products would be subnormal; with
             // s1 S0 + s0 S1 = v ((S0 + S1)^2 - 4 h^2) / (S0 + S1), v cancels.
             let t = big_s0 + big_s1;
-            4.0 * t / (t * t - 4.0 * h * h)
+            t * 4.0 / (t * t - h * 4.0 * h)
         } else {
             let t = big_s0 + big_s1;
-            (t * t - 4.0 * v * v) / (t * a2)
+            (t * t - v * 4.0 * v) / (t * a2)
         };
         let d = q * h;
         let asinh_d = asinh(d);
-        (asinh_d, if d == 0.0 { q } else { q * (asinh_d / d) })
+        (asinh_d, if d.re() == 0.0 { q } else { q * (asinh_d / d) })
     } else {
         // The sliding reverses on the track and h is the largest velocity: s1 S0 and -s0 S1
         // add, and dividing by h costs nothing.
-        let delta = asinh_sum(s1.abs(), s0.abs(), big_s1, big_s0, a2, k.u_s.hypot(eps), e);
+        let delta = asinh_sum(
+            s1.abs(),
+            s0.abs(),
+            big_s1,
+            big_s0,
+            a2,
+            k.u_s.hypot(T::cst(eps)),
+            e,
+        );
         let delta = delta.copysign(h);
         (delta, delta / h)
     };
-    let x = -k.u_s * ldexp(0.5 * p, -e);
+    let x = -k.u_s * ldexp(p * 0.5, -e);
 
     // Mz = -(mu w) integral of x s / S over the track: m = -(L / 2) integral_{-1}^{1} t g dt,
     // g(s) = s / S, s = v + t h.
     let big_sv = (a2 + v * v).sqrt();
-    let m = if h.abs() <= MOMENT_QUADRATURE_LIMIT * big_sv {
+    let m = if h.abs().re() <= MOMENT_QUADRATURE_LIMIT * big_sv.re() {
         // Here m is r times a smooth function: m = r L (L 2^-e) (-1/2) (integral / h), r last.
-        k.r * (-0.5 * moment_quadrature_over_h(v, h, a2) * l * ldexp(l, -e))
+        k.r * (moment_quadrature_over_h(v, h, a2) * -0.5 * l * ldexp(l, -e))
     } else if same_sign {
         // Both ends slide the same way: with g = s/S = sign(s) (1 - A^2 / (S (S + |s|))) the
         // unit part integrates to zero exactly, leaving (for s > 0; odd in (v, r))
         // A^2 [ asinh(s/A) / 2 + (v - s/2) / (S + s) ]_{s0}^{s1}.
-        let sg = v.signum();
-        let (v, s1, s0) = (sg * v, sg * s1, sg * s0);
-        let t = |s: f64, big_s: f64| (v - 0.5 * s) / (big_s + s);
-        let b = 0.5 * sg * delta + t(s1, big_s1) - t(s0, big_s0);
-        l * sg * a2 * b / (2.0 * h * h)
+        let sg = v.re().signum();
+        let (v, s1, s0) = (v * sg, s1 * sg, s0 * sg);
+        let t = |s: T, big_s: T| (v - s * 0.5) / (big_s + s);
+        let b = delta * (0.5 * sg) + t(s1, big_s1) - t(s0, big_s0);
+        a2 * (l * sg) * b / (h * 2.0 * h)
     } else {
         // The sliding reverses on the track (|v| <= |h|; odd in h, so take h > 0: s1 > 0 >= s0).
         // With g = sign(s) (1 - A^2 / (S (S + |s|))), integral_{s0}^{s1} (s - v) g ds is
         // -s1 s0 - A^2 [asinh(s/A)/2 + (v - s/2)/(S + s)] taken over both signs: every term
         // but the asinh one is >= 0, so nothing cancels, not even where s0 -> 0 (the sliding
         // reverses at a track end).
-        let (s1, s0, big_s1, big_s0) = if h < 0.0 {
+        let negative = h.re() < 0.0;
+        let (s1, s0, big_s1, big_s0) = if negative {
             (s0, s1, big_s0, big_s1)
         } else {
             (s1, s0, big_s1, big_s0)
         };
         let delta = delta.abs();
-        let a2_part = 0.5 * delta + 0.5 * s0 / (big_s1 + s1) - 0.5 * s1 / (big_s0 - s0);
+        let a2_part = delta * 0.5 + s0 * 0.5 / (big_s1 + s1) - s1 * 0.5 / (big_s0 - s0);
         let integral = -s1 * s0 - a2 * a2_part;
-        let m_for_positive_h = -l * integral / (2.0 * h * h);
-        if h < 0.0 {
+        let m_for_positive_h = integral * -l / (h * 2.0 * h);
+        if negative {
             -m_for_positive_h
         } else {
             m_for_positive_h
@@ -224,19 +260,19 @@ pub fn continuous(k: Sliding, half_length: f64, eps: f64) -> ForceCoefficients {
 /// `asinh(s1 / A) + asinh(s0 / A)` for `s1, s0 >= 0` (scaled velocities, `A^2 = a2`), given the
 /// unscaled `A` and the scale exponent `e`: one asinh of the sum identity while `1 / A^2` is
 /// finite, else each term alone, by logarithms where `s / A` would overflow.
-fn asinh_sum(s1: f64, s0: f64, big_s1: f64, big_s0: f64, a2: f64, a_unscaled: f64, e: i32) -> f64 {
-    if a2 > 1e-300 {
+fn asinh_sum<T: Real>(s1: T, s0: T, big_s1: T, big_s0: T, a2: T, a_unscaled: T, e: i32) -> T {
+    if a2.re() > 1e-300 {
         return asinh((s1 * big_s0 + s0 * big_s1) / a2);
     }
     // ln A of the scaled A, from the unscaled one (always normal: A >= eps).
     let ln_a = a_unscaled.ln() - e as f64 * std::f64::consts::LN_2;
     let a = ldexp(a_unscaled, -e);
-    let term = |s: f64| {
-        if s == 0.0 {
-            0.0
-        } else if s > 1e150 * a {
+    let term = |s: T| {
+        if s.re() == 0.0 {
+            T::cst(0.0)
+        } else if s.re() > 1e150 * a.re() {
             // asinh(z) = ln(2 z) to round-off for z > 1e150.
-            std::f64::consts::LN_2 + s.ln() - ln_a
+            s.ln() + std::f64::consts::LN_2 - ln_a
         } else {
             asinh(s / a)
         }
@@ -247,24 +283,29 @@ fn asinh_sum(s1: f64, s0: f64, big_s1: f64, big_s0: f64, a2: f64, a_unscaled: f6
 /// `(1 / h) integral_{-1}^{1} t g(v + t h) dt` with `g(s) = s / sqrt(A^2 + s^2)`, by 12-point
 /// Gauss-Legendre on the odd part; `(g(a) - g(b)) / h` is formed without cancellation and
 /// without dividing by `h` (which may be subnormal or zero).
-fn moment_quadrature_over_h(v: f64, h: f64, a2: f64) -> f64 {
-    let mut sum = 0.0;
+fn moment_quadrature_over_h<T: Real>(v: T, h: T, a2: T) -> T {
+    let mut sum = T::cst(0.0);
     for &(t, w) in &GL12 {
-        let (a, b) = (v + t * h, v - t * h);
+        let (a, b) = (v + h * t, v - h * t);
         let (sa, sb) = ((a2 + a * a).sqrt(), (a2 + b * b).sqrt());
         // (a Sb - b Sa) (a Sb + b Sa) = A^2 (a^2 - b^2) = 4 A^2 t h v and
         // a Sb + b Sa = v ((Sa + Sb)^2 - 4 t^2 h^2) / (Sa + Sb), so v cancels exactly and
         // (a Sb - b Sa) / h = 4 t A^2 (Sa + Sb) / ((Sa + Sb)^2 - 4 t^2 h^2): with
         // |t h| <= 0.35 sqrt(A^2 + v^2) the denominator keeps 7/8 of its first term.
-        let (s, th) = (sa + sb, t * h);
-        let num = 4.0 * t * a2 * s / (s * s - 4.0 * th * th);
-        sum += w * t * num / (sa * sb);
+        let (s, th) = (sa + sb, h * t);
+        let num = a2 * (4.0 * t) * s / (s * s - th * 4.0 * th);
+        sum += num * (w * t) / (sa * sb);
     }
     sum
 }
 
 /// Either model, by section count (`0` = continuous limit).
-pub fn coefficients(k: Sliding, half_length: f64, n_sections: u32, eps: f64) -> ForceCoefficients {
+pub fn coefficients<T: Real>(
+    k: Sliding<T>,
+    half_length: f64,
+    n_sections: u32,
+    eps: f64,
+) -> ForceCoefficients<T> {
     if n_sections == 0 {
         continuous(k, half_length, eps)
     } else {

@@ -1,8 +1,12 @@
 //! The 3-DOF vehicle (eqs. 11-13), lateral weight transfer (eqs. 14-15) and earth-frame
 //! kinematics (eq. 21), as a pure function of state, inputs and parameters.
+//!
+//! The equations are written once over a scalar [`Real`] (the `*_at` functions): on `f64` they
+//! are the model, on a [`Dual`] they give its exact derivatives as well (the Jacobian, the
+//! directional derivatives of every output).
+use super::dual::{Dual, Real};
 use super::params::Params;
 use super::track::{coefficients, ForceCoefficients, Sliding};
-use crate::integrator::jacobian::central_difference;
 use crate::integrator::{OdeSystem, Pose};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -37,48 +41,135 @@ pub struct Inputs {
 
 /// Forces and kinematics of one track.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TrackForces {
+pub struct TrackForces<T = f64> {
     /// Longitudinal ground force on the track [N].
-    pub fx: f64,
+    pub fx: T,
     /// Lateral ground force on the track [N].
-    pub fy: f64,
+    pub fy: T,
     /// Yaw moment about the track's contact-patch centre [N.m].
-    pub mz: f64,
+    pub mz: T,
     /// Normal load [N].
-    pub fz: f64,
+    pub fz: T,
     /// Longitudinal sliding velocity `u_s = u_t - Rs omega` [m/s] (eq. 1).
-    pub slip: f64,
+    pub slip: T,
     /// Torque the drivetrain must deliver to the sprocket, `Rs Fx` [N.m].
-    pub sprocket_torque: f64,
+    pub sprocket_torque: T,
     /// Power delivered through the sprocket, `Rs Fx omega` [W].
-    pub sprocket_power: f64,
+    pub sprocket_power: T,
     /// Power dissipated by sliding, `-sum dF . V_s` (`= sum mu dFz |V_s|` as eps -> 0) [W].
-    pub sliding_power: f64,
+    pub sliding_power: T,
 }
 
 /// Both tracks' forces and whether a track has lifted off.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Forces {
-    pub left: TrackForces,
-    pub right: TrackForces,
+pub struct Forces<T = f64> {
+    pub left: TrackForces<T>,
+    pub right: TrackForces<T>,
     /// A track's load reached zero and is held there (eqs. 14-15 clamped).
     pub lift_off: bool,
 }
 
-/// Every output that is not a state (docs/model.md, "Interface").
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Outputs {
-    pub speed: f64,
-    pub sideslip: f64,
-    pub latac: f64,
-    pub longac: f64,
-    pub vx: f64,
-    pub vy: f64,
-    pub curvature: f64,
-    pub turn_radius: f64,
-    pub forces: Forces,
+/// Every output that is not a state (docs/model.md, "Interface"), and the state derivatives of
+/// the `N`-state system it came from (the vehicle's six first).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outputs<const N: usize = N_STATES, T = f64> {
+    pub speed: T,
+    pub sideslip: T,
+    pub latac: T,
+    pub longac: T,
+    pub vx: T,
+    pub vy: T,
+    pub curvature: T,
+    pub turn_radius: T,
+    pub forces: Forces<T>,
     /// Sum of both tracks' sliding power [W].
-    pub sliding_power: f64,
+    pub sliding_power: T,
+    /// Kinetic energy [J]: the hull's (translation and yaw), plus the drives' where the
+    /// system integrates them.
+    pub kinetic_energy: T,
+    /// `dy/dt`.
+    pub derivatives: [T; N],
+}
+
+impl<const N: usize, T: Real> Default for Outputs<N, T> {
+    fn default() -> Self {
+        let z = T::default();
+        let track = TrackForces {
+            fx: z,
+            fy: z,
+            mz: z,
+            fz: z,
+            slip: z,
+            sprocket_torque: z,
+            sprocket_power: z,
+            sliding_power: z,
+        };
+        Outputs {
+            speed: z,
+            sideslip: z,
+            latac: z,
+            longac: z,
+            vx: z,
+            vy: z,
+            curvature: z,
+            turn_radius: z,
+            forces: Forces {
+                left: track,
+                right: track,
+                lift_off: false,
+            },
+            sliding_power: z,
+            kinetic_energy: z,
+            derivatives: [z; N],
+        }
+    }
+}
+
+impl<T: Copy> TrackForces<T> {
+    /// Every field through `f`.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> TrackForces<U> {
+        TrackForces {
+            fx: f(self.fx),
+            fy: f(self.fy),
+            mz: f(self.mz),
+            fz: f(self.fz),
+            slip: f(self.slip),
+            sprocket_torque: f(self.sprocket_torque),
+            sprocket_power: f(self.sprocket_power),
+            sliding_power: f(self.sliding_power),
+        }
+    }
+}
+
+impl<const N: usize, T: Copy> Outputs<N, T> {
+    /// Every real field through `f` (the lift-off flag is kept).
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Outputs<N, U> {
+        Outputs {
+            speed: f(self.speed),
+            sideslip: f(self.sideslip),
+            latac: f(self.latac),
+            longac: f(self.longac),
+            vx: f(self.vx),
+            vy: f(self.vy),
+            curvature: f(self.curvature),
+            turn_radius: f(self.turn_radius),
+            forces: Forces {
+                left: self.forces.left.map(&f),
+                right: self.forces.right.map(&f),
+                lift_off: self.forces.lift_off,
+            },
+            sliding_power: f(self.sliding_power),
+            kinetic_energy: f(self.kinetic_energy),
+            derivatives: self.derivatives.map(&f),
+        }
+    }
+}
+
+impl<const N: usize> Outputs<N, Dual<1>> {
+    /// The values and the tangents, each as plain outputs.
+    pub fn split(&self) -> (Outputs<N>, Outputs<N>) {
+        (self.map(|x| x.re), self.map(|x| x.eps[0]))
+    }
 }
 
 /// Largest turn radius reported [m]; straight running would otherwise give infinity.
@@ -100,12 +191,12 @@ pub struct Vehicle {
 /// `Fz_l (1 - a) = W (1/2 + mu k phi_r)`, `a = mu k (phi_l - phi_r)`, and likewise
 /// `Fz_r (1 - a) = W (1/2 - mu k phi_l)` (docs/model.md; the two forms keep left and right
 /// mirror images to the last bit). A load below zero is a lift-off: it is held at zero.
-pub fn track_loads(weight: f64, mu: f64, k: f64, phi_l: f64, phi_r: f64) -> (f64, f64, bool) {
+pub fn track_loads<T: Real>(weight: f64, mu: f64, k: f64, phi_l: T, phi_r: T) -> (T, T, bool) {
     let (fz_l, fz_r) = unclamped_track_loads(weight, mu, k, phi_l, phi_r);
-    if fz_r <= 0.0 {
-        (weight, 0.0, true)
-    } else if fz_l <= 0.0 {
-        (0.0, weight, true)
+    if fz_r.re() <= 0.0 {
+        (T::cst(weight), T::cst(0.0), true)
+    } else if fz_l.re() <= 0.0 {
+        (T::cst(0.0), T::cst(weight), true)
     } else {
         (fz_l, fz_r, false)
     }
@@ -116,19 +207,25 @@ pub fn track_loads(weight: f64, mu: f64, k: f64, phi_l: f64, phi_r: f64) -> (f64
 /// of the clamp. Where `1 - a <= 0` (the interior solution unstable: the load runs to the
 /// heavier side) they are `(W, -W)` or `(-W, W)`: never zero, and of the sign they have on
 /// approaching `a = 1` (the side with the smaller numerator goes to minus infinity).
-pub fn unclamped_track_loads(weight: f64, mu: f64, k: f64, phi_l: f64, phi_r: f64) -> (f64, f64) {
-    let a = mu * k * (phi_l - phi_r);
+pub fn unclamped_track_loads<T: Real>(weight: f64, mu: f64, k: f64, phi_l: T, phi_r: T) -> (T, T) {
+    let a = (phi_l - phi_r) * (mu * k);
     let (num_l, num_r) = (
-        weight * (0.5 + mu * k * phi_r),
-        weight * (0.5 - mu * k * phi_l),
+        (phi_r * (mu * k) + 0.5) * weight,
+        (T::cst(0.5) - phi_l * (mu * k)) * weight,
     );
-    if 1.0 - a > 0.0 {
-        (num_l / (1.0 - a), num_r / (1.0 - a))
-    } else if num_l > num_r {
-        (weight, -weight)
+    let one_minus_a = T::cst(1.0) - a;
+    if one_minus_a.re() > 0.0 {
+        (num_l / one_minus_a, num_r / one_minus_a)
+    } else if num_l.re() > num_r.re() {
+        (T::cst(weight), T::cst(-weight))
     } else {
-        (-weight, weight)
+        (T::cst(-weight), T::cst(weight))
     }
+}
+
+/// `[omega_l, omega_r]` as scalars of type `T` (constants).
+fn omegas<T: Real>(i: &Inputs) -> [T; 2] {
+    [T::cst(i.omega_left), T::cst(i.omega_right)]
 }
 
 impl Vehicle {
@@ -138,19 +235,25 @@ impl Vehicle {
 
     /// Track forces for body velocities `(u, v, r)`.
     pub fn forces(&self, u: f64, v: f64, r: f64) -> Forces {
+        self.forces_at(u, v, r, omegas(&self.inputs))
+    }
+
+    /// Track forces for body velocities `(u, v, r)` and sprocket speeds `omega` (the inputs
+    /// are not read).
+    pub fn forces_at<T: Real>(&self, u: T, v: T, r: T, omega: [T; 2]) -> Forces<T> {
         let p = &self.params;
         let l = p.half_length();
         let rs = p.sprocket_radius;
-        let (om_l, om_r) = (self.inputs.omega_left, self.inputs.omega_right);
-        let (kin_l, kin_r) = self.sliding(u, v, r);
+        let [om_l, om_r] = omega;
+        let (kin_l, kin_r) = self.sliding(u, v, r, omega);
         let phi_l = coefficients(kin_l, l, p.n_sections, p.slip_regularization);
         let phi_r = coefficients(kin_r, l, p.n_sections, p.slip_regularization);
 
         let weight = p.mass * p.gravity;
         let (fz_l, fz_r, lift_off) = track_loads(weight, p.mu, self.transfer(), phi_l.y, phi_r.y);
 
-        let track = |phi: ForceCoefficients, fz: f64, kin: Sliding, omega: f64| {
-            let load = p.mu * fz;
+        let track = |phi: ForceCoefficients<T>, fz: T, kin: Sliding<T>, omega: T| {
+            let load = fz * p.mu;
             let (fx, fy, mz) = (load * phi.x, load * phi.y, load * phi.m);
             TrackForces {
                 fx,
@@ -158,8 +261,8 @@ impl Vehicle {
                 mz,
                 fz,
                 slip: kin.u_s,
-                sprocket_torque: rs * fx,
-                sprocket_power: rs * fx * omega,
+                sprocket_torque: fx * rs,
+                sprocket_power: fx * rs * omega,
                 // -sum(dFx u_s + dFy (v + x r)) = -(Fx u_s + Fy v + Mz r), from eqs. 1-2.
                 sliding_power: -(fx * kin.u_s + fy * kin.v + mz * kin.r),
             }
@@ -176,7 +279,7 @@ impl Vehicle {
     /// same arithmetic as [`Vehicle::forces`]. Without weight transfer both are `W / 2`.
     pub fn unclamped_loads(&self, u: f64, v: f64, r: f64) -> (f64, f64) {
         let p = &self.params;
-        let (kin_l, kin_r) = self.sliding(u, v, r);
+        let (kin_l, kin_r) = self.sliding(u, v, r, omegas(&self.inputs));
         let phi_l = coefficients(kin_l, p.half_length(), p.n_sections, p.slip_regularization);
         let phi_r = coefficients(kin_r, p.half_length(), p.n_sections, p.slip_regularization);
         unclamped_track_loads(p.mass * p.gravity, p.mu, self.transfer(), phi_l.y, phi_r.y)
@@ -184,18 +287,18 @@ impl Vehicle {
 
     /// Both tracks' sliding kinematics. Left track at `y = -C`: `u_t = u + C r`; right at
     /// `y = +C`: `u_t = u - C r` (docs/model.md).
-    fn sliding(&self, u: f64, v: f64, r: f64) -> (Sliding, Sliding) {
+    fn sliding<T: Real>(&self, u: T, v: T, r: T, omega: [T; 2]) -> (Sliding<T>, Sliding<T>) {
         let p = &self.params;
         let (c, rs) = (p.half_gauge(), p.sprocket_radius);
-        let (om_l, om_r) = (self.inputs.omega_left, self.inputs.omega_right);
+        let [om_l, om_r] = omega;
         (
             Sliding {
-                u_s: u + c * r - rs * om_l,
+                u_s: u + r * c - om_l * rs,
                 v,
                 r,
             },
             Sliding {
-                u_s: u - c * r - rs * om_r,
+                u_s: u - r * c - om_r * rs,
                 v,
                 r,
             },
@@ -213,7 +316,7 @@ impl Vehicle {
     }
 
     /// `(du/dt, dv/dt, dr/dt)` from the forces (eqs. 11-13).
-    fn accelerations(&self, u: f64, v: f64, r: f64, f: &Forces) -> (f64, f64, f64) {
+    fn accelerations<T: Real>(&self, u: T, v: T, r: T, f: &Forces<T>) -> (T, T, T) {
         let p = &self.params;
         let du = (f.left.fx + f.right.fx) / p.mass + v * r;
         let dv = (f.left.fy + f.right.fy) / p.mass - u * r;
@@ -224,26 +327,53 @@ impl Vehicle {
 
     /// `dy/dt` together with the forces it came from.
     pub fn derivatives_and_forces(&self, y: &State) -> (State, Forces) {
+        let (dy, f) = self.derivatives_at(&(*y).into(), omegas(&self.inputs));
+        (dy.into(), f)
+    }
+
+    /// `dy/dt` at state `y` and sprocket speeds `omega`, with the forces it came from.
+    pub fn derivatives_at<T: Real>(
+        &self,
+        y: &[T; N_STATES],
+        omega: [T; 2],
+    ) -> ([T; N_STATES], Forces<T>) {
         let (psi, u, v, r) = (y[idx::PSI], y[idx::U], y[idx::V], y[idx::R]);
-        let f = self.forces(u, v, r);
+        let f = self.forces_at(u, v, r, omega);
         let (du, dv, dr) = self.accelerations(u, v, r, &f);
         let (sin, cos) = psi.sin_cos();
         // Eq. 21 with Y to the right of X.
-        let dy = State::new(u * cos - v * sin, u * sin + v * cos, r, du, dv, dr);
+        let dy = [u * cos - v * sin, u * sin + v * cos, r, du, dv, dr];
         (dy, f)
     }
 
     /// Every output at state `y` with the current inputs. Each is finite in every state with
     /// finite velocities: the two ratios, `r / speed` and `speed / r`, are saturated.
     pub fn outputs(&self, y: &State) -> Outputs {
+        self.outputs_at(&(*y).into(), omegas(&self.inputs))
+    }
+
+    /// [`Vehicle::outputs`] at state `y` and sprocket speeds `omega`, for a system of `N >= 6`
+    /// states whose first six are the vehicle's: the derivatives beyond them are left zero.
+    pub fn outputs_at<T: Real, const N: usize>(
+        &self,
+        y: &[T; N_STATES],
+        omega: [T; 2],
+    ) -> Outputs<N, T> {
+        let p = &self.params;
         let (psi, u, v, r) = (y[idx::PSI], y[idx::U], y[idx::V], y[idx::R]);
-        let (dy, forces) = self.derivatives_and_forces(y);
+        let (dy, forces) = self.derivatives_at(y, omega);
         let speed = u.hypot(v);
         let (sin, cos) = psi.sin_cos();
+        let mut derivatives = [T::default(); N];
+        derivatives[..N_STATES].copy_from_slice(&dy);
         Outputs {
             speed,
             // At rest the velocity has no direction (atan2(0, -0) would say pi): 0.
-            sideslip: if speed > 0.0 { v.atan2(u) } else { 0.0 },
+            sideslip: if speed.re() > 0.0 {
+                v.atan2(u)
+            } else {
+                T::cst(0.0)
+            },
             latac: dy[idx::V] + u * r,
             longac: dy[idx::U] - v * r,
             vx: u * cos - v * sin,
@@ -252,29 +382,31 @@ impl Vehicle {
             turn_radius: turn_radius(r, speed),
             sliding_power: forces.left.sliding_power + forces.right.sliding_power,
             forces,
+            kinetic_energy: (u * u + v * v) * (0.5 * p.mass) + r * (0.5 * p.yaw_inertia) * r,
+            derivatives,
         }
     }
 }
 
 /// `r / speed` [1/m], saturated at +-[`MAX_CURVATURE`] (a pivot turn); 0 at rest.
-pub fn curvature(r: f64, speed: f64) -> f64 {
-    if r.abs() < MAX_CURVATURE * speed {
+pub fn curvature<T: Real>(r: T, speed: T) -> T {
+    if r.abs().re() < MAX_CURVATURE * speed.re() {
         r / speed
-    } else if r == 0.0 {
-        0.0
+    } else if r.re() == 0.0 {
+        T::cst(0.0)
     } else {
-        MAX_CURVATURE.copysign(r)
+        T::cst(MAX_CURVATURE.copysign(r.re()))
     }
 }
 
 /// `speed / r` [m], saturated at +-[`MAX_TURN_RADIUS`] (straight running, and rest).
-pub fn turn_radius(r: f64, speed: f64) -> f64 {
-    if r.abs() * MAX_TURN_RADIUS > speed {
+pub fn turn_radius<T: Real>(r: T, speed: T) -> T {
+    if r.abs().re() * MAX_TURN_RADIUS > speed.re() {
         speed / r
-    } else if r < 0.0 {
-        -MAX_TURN_RADIUS
+    } else if r.re() < 0.0 {
+        T::cst(-MAX_TURN_RADIUS)
     } else {
-        MAX_TURN_RADIUS
+        T::cst(MAX_TURN_RADIUS)
     }
 }
 
@@ -290,6 +422,33 @@ pub fn kinematic_jacobian<const N: usize>(psi: f64, u: f64, v: f64, jac: &mut SM
     jac[(Y, U)] = sin;
     jac[(Y, V)] = cos;
     jac[(PSI, R)] = 1.0;
+}
+
+/// The state `y` as duals seeded in the states `vars` (`vars[k]` is direction `k`), the
+/// others constant.
+pub fn seeded<const N: usize, const K: usize>(
+    y: &SVector<f64, N>,
+    vars: [usize; K],
+) -> [Dual<K>; N] {
+    let mut d = y.data.0[0].map(Dual::constant);
+    for (k, &j) in vars.iter().enumerate() {
+        d[j] = Dual::variable(y[j], k);
+    }
+    d
+}
+
+/// Writes the tangents of `dy` (rows `rows`) into the columns `vars` of `jac`.
+pub fn tangent_columns<const N: usize, const K: usize>(
+    dy: &[Dual<K>; N],
+    rows: impl Iterator<Item = usize>,
+    vars: [usize; K],
+    jac: &mut SMatrix<f64, N, N>,
+) {
+    for i in rows {
+        for (k, &j) in vars.iter().enumerate() {
+            jac[(i, j)] = dy[i].eps[k];
+        }
+    }
 }
 
 /// The pose `[X, Y, psi]` and the body velocities `[u, v, r]` that drive it (eq. 21).
@@ -325,7 +484,7 @@ impl OdeSystem<N_STATES> for Vehicle {
         // Perturbation below the regularisation scale eps, where the forces bend.
         let floor = [1e-1 * self.params.slip_regularization; N_STATES];
         let f = |y: &State| self.derivatives_and_forces(y).0;
-        central_difference(f, y, &[U, V, R], &[U, V, R], &floor, jac)
+        crate::integrator::jacobian::central_difference(f, y, &[U, V, R], &[U, V, R], &floor, jac)
     }
 
     /// The equations do not depend on time (inputs are held over a step).
