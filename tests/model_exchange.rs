@@ -487,7 +487,7 @@ fn directional_derivatives_agree_with_central_differences() {
                 let sum: f64 = (0..knowns.len()).map(|j| seed[j] * dd[j][i]).sum::<f64>();
                 let scale: f64 = (0..knowns.len()).map(|j| (seed[j] * dd[j][i]).abs()).sum();
                 assert!(
-                    (all[i] - sum).abs() <= 1e-6 * scale + 1e-300,
+                    (all[i] - sum).abs() <= 1e-9 * scale + 1e-300,
                     "{}: {} vs {sum}",
                     m.id,
                     all[i]

@@ -224,10 +224,6 @@ pub struct Variable<M: FmuModel> {
     /// `Some(i)`: the variable is the derivative of continuous state `i` (a `local`, written
     /// with `derivative=` and listed in `<Derivatives>`).
     pub derivative_of: Option<usize>,
-    /// For a Real output whose getter is not a read of one field of the outputs (directional
-    /// derivatives read the getters on the outputs' tangent, which is exact only for a linear
-    /// getter): its directional derivative along the states' seed.
-    pub tangent: Option<fn(&M, &[f64]) -> f64>,
 }
 
 impl<M: FmuModel> Variable<M> {

@@ -32,7 +32,6 @@ static TOY_VARS: [Variable<Toy>; 2] = [
         depends_on: &[],
         state: None,
         derivative_of: None,
-        tangent: None,
         access: Access::Real {
             get: |m, _| m.x,
             set: Some(|m, x| {
@@ -56,7 +55,6 @@ static TOY_VARS: [Variable<Toy>; 2] = [
         depends_on: &[],
         state: None,
         derivative_of: None,
-        tangent: None,
         access: Access::Real {
             get: |m, _| m.mode,
             set: Some(|m, x| {
