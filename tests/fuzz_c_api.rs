@@ -3,8 +3,11 @@
 //! any order, unknown value references, NaN, infinities, huge and tiny values, subnormals,
 //! signed zeros, values whose squares under- or overflow, NULL pointers where a host could pass
 //! them, `h <= 0`, wrong communication points, calls after terminate or error, FMU states
-//! freed, foreign or made up, and serialized states truncated, flipped or random. What each FMU
-//! is (GUID, variables, inputs) comes from its modelDescription.xml (tests/common).
+//! freed, foreign or made up, and serialized states truncated, flipped or random. A fifth of the
+//! sequences run a Model Exchange instance instead: an importer's integration steps and event
+//! iterations between the hostile calls (wrong modes, wrong array lengths, NULL, NaN states,
+//! non-finite times). What each FMU is (GUID, variables, inputs, states, event indicators)
+//! comes from its modelDescription.xml (tests/common).
 //!
 //! After every call: the status is a valid fmi2Status; never fmi2Fatal (a panic caught at the
 //! boundary is a bug all the same); every fmi2Error wrote at least one log line, each naming
@@ -210,6 +213,14 @@ enum Op {
     NullComponent(u8),
     Instantiate(bool, i32, bool, bool),
     Recreate,
+    /// Model Exchange: what an importer does in one integration step (time, states,
+    /// derivatives, explicit Euler, event indicators, completed step), or at an event (event
+    /// mode, event iteration, continuous-time mode); each stops at the first call not OK.
+    MeStep(f64),
+    MeEvent,
+    /// One Model Exchange call with hostile arguments: which, a length off by this much, NULL
+    /// arrays, the values (states) or the time.
+    MeCall(u8, i8, bool, Vec<f64>),
 }
 
 /// The Real variables a host may set: the inputs first, then parameters and start values.
@@ -254,7 +265,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 /// What a well-behaved host mostly does: inputs, mu, reads, steps on its own time, and FMU
 /// states of its slots. Mixed in with the hostile calls so that sequences get deep (steps
 /// after restores, states of states) before an error ends the instance's useful life.
-fn benign(m: &'static Model) -> impl Strategy<Value = Op> {
+fn benign(m: &'static Model, me: bool) -> impl Strategy<Value = Op> {
     let all_vrs = prop::collection::vec(prop::sample::select(m.real_vrs()), 0..6)
         .prop_map(|items| Arr { items, null: false });
     let inputs: Vec<(&'static str, f64)> = m
@@ -283,7 +294,8 @@ fn benign(m: &'static Model) -> impl Strategy<Value = Op> {
         3 => all_vrs.prop_map(|v| Op::GetReal(v, false)),
         1 => Just(Op::GetReal(Arr { items: m.real_vrs(), null: false }, false)),
         6 => (prop::sample::select(vec![0.01, 0.02, 0.05, 0.1, 0.5, 1e-3, 1e-9]))
-            .prop_map(|h| Op::DoStep(TimeArg::Own, h, 0)),
+            .prop_map(move |h| if me { Op::MeStep(h * 1e-2) } else { Op::DoStep(TimeArg::Own, h, 0) }),
+        2 => Just(if me { Op::MeEvent } else { Op::DoStep(TimeArg::Own, 0.01, 0) }),
         2 => (0usize..4).prop_map(|i| Op::GetState(Handle::Slot(i))),
         2 => (0usize..4).prop_map(|i| Op::SetState(Handle::Live(i))),
         1 => (0usize..4).prop_map(|i| Op::Serialize(Handle::Live(i), 0, false)),
@@ -337,11 +349,26 @@ fn hostile(m: &'static Model) -> impl Strategy<Value = Op> {
         3 => (0usize..4, mutation(), handle()).prop_map(|(b, m, h)| Op::Deserialize(b, m, h)),
         1 => (0u8..3, arr(vr_any(m)), any::<bool>()).prop_map(|(w, v, n)| Op::Unsupported(w, v, n)),
         1 => (0u8..6).prop_map(Op::NullComponent),
-        1 => (prop::bool::weighted(0.7), prop_oneof![Just(1), any::<i32>()], prop::bool::weighted(0.1),
+        1 => (prop::bool::weighted(0.7), prop_oneof![Just(1), Just(0), any::<i32>()], prop::bool::weighted(0.1),
               prop::bool::weighted(0.1))
             .prop_map(|(g, t, n, cb)| Op::Instantiate(g, t, n, cb)),
         1 => Just(Op::Recreate),
+        4 => (0u8..10, prop_oneof![6 => Just(0i8), 1 => -2i8..3], prop::bool::weighted(0.1),
+              prop::collection::vec(real(), 0..10))
+            .prop_map(|(w, d, n, x)| Op::MeCall(w, d, n, x)),
     ]
+}
+
+/// The number of continuous states (one `der(x)` each) and of event indicators.
+fn me_counts(m: &Model) -> (usize, usize) {
+    let nx = m.vars.iter().filter(|v| v.name.starts_with("der(")).count();
+    let at = m.xml.find("numberOfEventIndicators=\"").map(|i| i + 25);
+    let nz = at.map_or(0, |at| {
+        m.xml[at..at + m.xml[at..].find('"').unwrap()]
+            .parse()
+            .unwrap()
+    });
+    (nx, nz)
 }
 
 /// Start values and parameters a host sets before initialising: none to three of the FMU's
@@ -377,7 +404,11 @@ fn starts(m: &'static Model) -> impl Strategy<Value = Vec<(&'static str, f64)>> 
 /// A sequence: mostly started with a proper initialisation (start values first), so that the
 /// deep states are reached; hostile calls at one of three rates (1 in 21, 1 in 7, 1 in 3). A
 /// benign `Recreate` is expanded into fmi2Reset, start values and a new initialisation.
-fn sequence(m: &'static Model) -> impl Strategy<Value = Vec<Op>> {
+fn sequence(m: &'static Model) -> impl Strategy<Value = (bool, Vec<Op>)> {
+    prop::bool::weighted(0.2).prop_flat_map(move |me| sequence_of(m, me).prop_map(move |v| (me, v)))
+}
+
+fn sequence_of(m: &'static Model, me: bool) -> impl Strategy<Value = Vec<Op>> {
     let init = move |starts: Vec<(&'static str, f64)>| {
         let set = starts.into_iter().map(|(n, x)| Op::SetNamed(n, x));
         // A master reads the outputs at the start time.
@@ -385,17 +416,27 @@ fn sequence(m: &'static Model) -> impl Strategy<Value = Vec<Op>> {
             items: m.real_vrs(),
             null: false,
         };
+        let events: &[Op] = if me {
+            &[
+                Op::MeCall(1, 0, false, Vec::new()),
+                Op::MeCall(2, 0, false, Vec::new()),
+            ]
+        } else {
+            &[]
+        };
         set.chain([
             Op::Setup(Some(1e-6), 0.0, None),
             Op::EnterInit,
             Op::ExitInit,
             Op::GetReal(all, false),
         ])
+        .chain(events.iter().cloned())
+        .collect::<Vec<_>>()
     };
     (prop::bool::weighted(0.8), 0usize..3, starts(m))
         .prop_flat_map(move |(start, level, first)| {
             let w = [20u32, 6, 2][level];
-            let benign = (benign(m), starts(m)).prop_map(|(o, s)| (true, o, s));
+            let benign = (benign(m, me), starts(m)).prop_map(|(o, s)| (true, o, s));
             let hostile = hostile(m).prop_map(|o| (false, o, Vec::new()));
             (
                 Just(start),
@@ -404,11 +445,7 @@ fn sequence(m: &'static Model) -> impl Strategy<Value = Vec<Op>> {
             )
         })
         .prop_map(move |(start, first, ops)| {
-            let mut v: Vec<Op> = if start {
-                init(first).collect()
-            } else {
-                Vec::new()
-            };
+            let mut v: Vec<Op> = if start { init(first) } else { Vec::new() };
             for (benign, op, starts) in ops {
                 if benign && matches!(op, Op::Recreate) {
                     v.push(Op::Reset);
@@ -424,6 +461,7 @@ fn sequence(m: &'static Model) -> impl Strategy<Value = Vec<Op>> {
 /// The harness's host: one instance, its FMU states and blobs, and its idea of the time.
 struct Fuzz {
     host: Host,
+    me: bool,
     slots: [c::fmi2FMUstate; 4],
     slot_time: [f64; 4],
     stale: c::fmi2FMUstate,
@@ -434,7 +472,8 @@ static MAX_STEP_SECONDS: AtomicU64 = AtomicU64::new(0);
 static CALLS: AtomicU64 = AtomicU64::new(0);
 /// Per exported function: calls that returned fmi2OK / anything else (to see that the sequences
 /// get deep: steps that succeed after restores, states that deserialize, ...).
-static OUTCOMES: [[AtomicU64; 2]; 34] = [const { [AtomicU64::new(0), AtomicU64::new(0)] }; 34];
+static OUTCOMES: [[AtomicU64; 2]; FMI2_EXPORTS.len()] =
+    [const { [AtomicU64::new(0), AtomicU64::new(0)] }; FMI2_EXPORTS.len()];
 
 fn check(ok: bool, what: impl FnOnce() -> String) -> Result<(), TestCaseError> {
     if ok {
@@ -445,9 +484,10 @@ fn check(ok: bool, what: impl FnOnce() -> String) -> Result<(), TestCaseError> {
 }
 
 impl Fuzz {
-    fn new(m: &'static Model) -> Fuzz {
+    fn new(m: &'static Model, me: bool) -> Fuzz {
         Fuzz {
-            host: Host::of(m),
+            host: if me { Host::me_of(m) } else { Host::of(m) },
+            me,
             slots: [null_mut(); 4],
             slot_time: [0.0; 4],
             stale: null_mut(),
@@ -781,10 +821,16 @@ impl Fuzz {
                         (reals.as_ptr(), outs.as_mut_ptr())
                     };
                     match which {
-                        0 => (
-                            fmi2GetDirectionalDerivative(cc, v.ptr(), n, v.ptr(), n, rp, op),
-                            name(24),
-                        ),
+                        0 => {
+                            let s =
+                                fmi2GetDirectionalDerivative(cc, v.ptr(), n, v.ptr(), n, rp, op);
+                            if s == OK && !*null_arrays {
+                                check(outs.iter().all(|x| x.is_finite()), || {
+                                    format!("non-finite directional derivative {outs:?}")
+                                })?;
+                            }
+                            (s, name(24))
+                        }
                         1 => (
                             fmi2SetRealInputDerivatives(cc, v.ptr(), n, orders.as_ptr(), rp),
                             name(25),
@@ -828,7 +874,8 @@ impl Fuzz {
                     let cbp = if *null_cb { null() } else { &cb as *const _ };
                     let comp =
                         fmi2Instantiate(name_, *fmu_type as u32, guid.as_ptr(), null(), cbp, 0, 0);
-                    let expect = *guid_ok && *fmu_type == 1 && !*null_name && !*null_cb;
+                    let known_type = *fmu_type == 0 || *fmu_type == 1;
+                    let expect = *guid_ok && known_type && !*null_name && !*null_cb;
                     check(comp.is_null() != expect, || {
                         format!("fmi2Instantiate gave {comp:?}, expected success: {expect}")
                     })?;
@@ -839,9 +886,84 @@ impl Fuzz {
                     }
                     (OK, None)
                 }
+                Op::MeStep(h) => self.me_step(*h)?,
+                Op::MeEvent => {
+                    let mut info = event_info();
+                    let s = fmi2EnterEventMode(cc);
+                    if s != OK {
+                        (s, name(34))
+                    } else {
+                        let s = fmi2NewDiscreteStates(cc, &mut info);
+                        if s != OK {
+                            (s, name(35))
+                        } else {
+                            (fmi2EnterContinuousTimeMode(cc), name(36))
+                        }
+                    }
+                }
+                Op::MeCall(which, delta, null_arrays, values) => {
+                    let (nx, nz) = me_counts(self.host.model);
+                    let len = |n: usize| (n as i64 + *delta as i64).max(0) as usize;
+                    let mut info = event_info();
+                    let (mut enter, mut terminate) = (7, 7);
+                    let n = match which {
+                        7 => len(nz),
+                        _ => len(nx),
+                    };
+                    let mut x: Vec<f64> = (0..n.max(1))
+                        .map(|i| values.get(i).copied().unwrap_or(1.0))
+                        .collect();
+                    let p = if *null_arrays {
+                        null_mut()
+                    } else {
+                        x.as_mut_ptr()
+                    };
+                    let s = match which {
+                        0 => fmi2EnterEventMode(cc),
+                        1 => fmi2NewDiscreteStates(
+                            cc,
+                            if *null_arrays { null_mut() } else { &mut info },
+                        ),
+                        2 => fmi2EnterContinuousTimeMode(cc),
+                        3 => fmi2CompletedIntegratorStep(
+                            cc,
+                            1,
+                            if *null_arrays { null_mut() } else { &mut enter },
+                            &mut terminate,
+                        ),
+                        4 => {
+                            let t = values.first().copied().unwrap_or(self.host.time);
+                            let s = fmi2SetTime(cc, t);
+                            if s == OK {
+                                self.host.time = t;
+                            }
+                            s
+                        }
+                        5 => fmi2SetContinuousStates(cc, p, n),
+                        6 => fmi2GetDerivatives(cc, p, n),
+                        7 => fmi2GetEventIndicators(cc, p, n),
+                        8 => fmi2GetContinuousStates(cc, p, n),
+                        _ => fmi2GetNominalsOfContinuousStates(cc, p, n),
+                    };
+                    if s == OK && (6..10).contains(which) && !*null_arrays {
+                        check(x[..n].iter().all(|v| v.is_finite()), || {
+                            format!("non-finite values {x:?} from ME call {which}")
+                        })?;
+                    }
+                    if s == OK && *which == 3 && !*null_arrays {
+                        check(enter == 0 && terminate == 0, || {
+                            format!("fmi2CompletedIntegratorStep: {enter} {terminate}")
+                        })?;
+                    }
+                    (s, name(34 + *which as usize))
+                }
                 Op::Recreate => {
                     // Frees the instance with its states; the handles die with it.
-                    self.host = Host::of(self.host.model);
+                    self.host = if self.me {
+                        Host::me_of(self.host.model)
+                    } else {
+                        Host::of(self.host.model)
+                    };
                     self.slots = [null_mut(); 4];
                     self.stale = null_mut();
                     (OK, None)
@@ -849,6 +971,45 @@ impl Fuzz {
             }
         };
         Ok(r)
+    }
+
+    /// An importer's explicit Euler step of `h` through the Model Exchange calls.
+    fn me_step(&mut self, h: f64) -> Result<(c::fmi2Status, Option<&'static str>), TestCaseError> {
+        let cc = self.host.c;
+        let (nx, nz) = me_counts(self.host.model);
+        let (mut x, mut dx, mut z) = (vec![0.0; nx], vec![0.0; nx], vec![0.0; nz.max(1)]);
+        let name = |i: usize| Some(FMI2_EXPORTS[i]);
+        let (mut enter, mut terminate) = (0, 0);
+        let t = self.host.time + h;
+        // SAFETY: every array has the length passed.
+        unsafe {
+            macro_rules! call {
+                ($e:expr, $f:expr) => {
+                    let s = $e;
+                    if s != OK {
+                        return Ok((s, name($f)));
+                    }
+                };
+            }
+            call!(fmi2GetContinuousStates(cc, x.as_mut_ptr(), nx), 42);
+            call!(fmi2GetDerivatives(cc, dx.as_mut_ptr(), nx), 40);
+            check(x.iter().chain(&dx).all(|v| v.is_finite()), || {
+                format!("non-finite states {x:?} or derivatives {dx:?}")
+            })?;
+            x.iter_mut().zip(&dx).for_each(|(x, d)| *x += h * d);
+            call!(fmi2SetTime(cc, t), 38);
+            self.host.time = t;
+            call!(fmi2SetContinuousStates(cc, x.as_ptr(), nx), 39);
+            call!(fmi2GetEventIndicators(cc, z.as_mut_ptr(), nz), 41);
+            check(z[..nz].iter().all(|v| v.is_finite()), || {
+                format!("non-finite indicators {z:?}")
+            })?;
+            call!(
+                fmi2CompletedIntegratorStep(cc, 1, &mut enter, &mut terminate),
+                37
+            );
+        }
+        Ok((OK, name(37)))
     }
 
     fn run(&mut self, ops: &[Op]) -> Result<(), TestCaseError> {
@@ -884,6 +1045,17 @@ impl Fuzz {
             }
         }
         Ok(())
+    }
+}
+
+fn event_info() -> c::fmi2EventInfo {
+    c::fmi2EventInfo {
+        newDiscreteStatesNeeded: 7,
+        terminateSimulation: 7,
+        nominalsOfContinuousStatesChanged: 7,
+        valuesOfContinuousStatesChanged: 7,
+        nextEventTimeDefined: 7,
+        nextEventTime: f64::NAN,
     }
 }
 
@@ -966,7 +1138,7 @@ fn replay_command(m: &Model, seed: &[u8; 32]) -> String {
 
 /// One sequence from `seed`, run and, if it fails, shrunk. Err: the shrunk failure.
 fn run_case(
-    strategy: &impl Strategy<Value = Vec<Op>>,
+    strategy: &impl Strategy<Value = (bool, Vec<Op>)>,
     m: &'static Model,
     seed: &[u8; 32],
 ) -> Result<(), String> {
@@ -981,8 +1153,8 @@ fn run_case(
         TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, seed));
     let failing = AtomicBool::new(false);
     runner
-        .run(strategy, |ops| {
-            let r = Fuzz::new(m).run(&ops);
+        .run(strategy, |(me, ops)| {
+            let r = Fuzz::new(m, me).run(&ops);
             if let Err(e) = &r {
                 // Shrinking can take a while: say what failed at once.
                 if !failing.swap(true, Ordering::Relaxed) {
@@ -992,7 +1164,10 @@ fn run_case(
             r
         })
         .map_err(|e| match e {
-            TestError::Fail(why, ops) => format!("{why}\nshrunk to {} calls: {ops:#?}", ops.len()),
+            TestError::Fail(why, (me, ops)) => format!(
+                "{why}\nshrunk to {} calls (Model Exchange: {me}): {ops:#?}",
+                ops.len()
+            ),
             e => e.to_string(),
         })
 }
