@@ -351,10 +351,10 @@ pub trait FmuModel: Sized + Clone + Serialize + DeserializeOwned + 'static {
     fn check_restored(&self) -> Result<(), ModelError> {
         Ok(())
     }
-    /// The model's Model Exchange side, if it has one: `Some(ContinuousFns::of())` for a
+    /// The model's Model Exchange side, if it has one: `Some(&Self::FNS)` for a
     /// [`ContinuousModel`]. (Rust has no specialization, so the layer, generic over `FmuModel`,
     /// asks for it.) `None`: Co-Simulation only, no directional derivatives.
-    fn continuous() -> Option<ContinuousFns<Self>> {
+    fn continuous() -> Option<&'static ContinuousFns<Self>> {
         None
     }
 }
@@ -370,10 +370,13 @@ pub trait ContinuousModel: FmuModel {
     const N_EVENT_INDICATORS: usize;
     /// What each event indicator is (for the documentation), `N_EVENT_INDICATORS` of them.
     const EVENT_INDICATORS: &'static [&'static str];
+    /// This trait's functions as values, for [`FmuModel::continuous`].
+    const FNS: ContinuousFns<Self> = ContinuousFns::of();
 
     /// The states, `x.len() == N_STATES`.
     fn states(&self, x: &mut [f64]);
-    /// Sets every state. `Err` names a value the model cannot take; nothing changes then.
+    /// Sets every state (each finite and within its row's min and max: the instance checked).
+    /// `Err` names a value the model cannot take; nothing changes then.
     fn set_states(&mut self, x: &[f64]) -> Result<(), ModelError>;
     /// The states' nominal values (what the declared `nominal` attributes say).
     fn nominals(&self, nominals: &mut [f64]);
@@ -433,7 +436,7 @@ impl<M> Clone for ContinuousFns<M> {
 impl<M> Copy for ContinuousFns<M> {}
 
 impl<M: ContinuousModel> ContinuousFns<M> {
-    pub fn of() -> Self {
+    pub const fn of() -> Self {
         ContinuousFns {
             n_states: M::N_STATES,
             n_event_indicators: M::N_EVENT_INDICATORS,

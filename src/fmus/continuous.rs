@@ -4,7 +4,6 @@
 //! interfaces) are the system's forward-mode tangent ([`OdeFmu::outputs_tangent`]).
 
 use super::shell::{OdeFmu, Shell};
-use crate::fmi::instance::fmt_real;
 use crate::fmi::model::{
     Access, Causality, ContinuousModel, EventUpdate, FmuModel, ModelError, Variable,
 };
@@ -57,23 +56,7 @@ impl<S: OdeFmu<N>, const N: usize> ContinuousModel for Shell<S, N> {
     }
 
     fn set_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
-        for v in Self::variables() {
-            let Some(i) = v.state else { continue };
-            let ok = x[i].is_finite()
-                && v.min.is_none_or(|lo| x[i] >= lo)
-                && v.max.is_none_or(|hi| x[i] <= hi);
-            if !ok {
-                let range = match (v.min, v.max) {
-                    (Some(lo), Some(hi)) => format!("[{}, {}]", fmt_real(lo), fmt_real(hi)),
-                    _ => "finite numbers".to_string(),
-                };
-                return Err(ModelError::new(format!(
-                    "x[{i}] ({}) = {} is rejected: it must be in {range}",
-                    v.name,
-                    fmt_real(x[i])
-                )));
-            }
-        }
+        // The instance checked each against its row's bounds, which are all the system needs.
         self.state.copy_from_slice(x);
         Ok(())
     }

@@ -284,8 +284,8 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
         std::mem::take(&mut self.events)
     }
 
-    fn continuous() -> Option<ContinuousFns<Self>> {
-        Some(ContinuousFns::of())
+    fn continuous() -> Option<&'static ContinuousFns<Self>> {
+        Some(&<Self as crate::fmi::model::ContinuousModel>::FNS)
     }
 
     fn check_restored(&self) -> Result<(), ModelError> {

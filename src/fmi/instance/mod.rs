@@ -54,7 +54,9 @@ pub struct Instance<M: FmuModel> {
     /// Co-Simulation or Model Exchange.
     interface: Interface,
     /// The model's Model Exchange side, if it has one (also its directional derivatives).
-    continuous: Option<ContinuousFns<M>>,
+    continuous: Option<&'static ContinuousFns<M>>,
+    /// The table row of each continuous state, in state order.
+    state_rows: Vec<u16>,
     context: Context,
     logger: Logger,
     logging_on_at_instantiation: bool,
@@ -98,6 +100,12 @@ impl<M: FmuModel> Instance<M> {
             sim: Snapshot::start(model),
             interface,
             continuous: M::continuous(),
+            state_rows: (0..M::continuous().map_or(0, |c| c.n_states))
+                .map(|i| {
+                    let row = vars.iter().position(|v| v.state == Some(i));
+                    row.expect("every state has its row (xml::check_table)") as u16
+                })
+                .collect(),
             context,
             logger,
             logging_on_at_instantiation: logging_on,

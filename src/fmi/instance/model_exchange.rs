@@ -49,7 +49,7 @@ enum Count {
 
 impl<M: FmuModel> Instance<M> {
     /// The model's continuous side on entry of `f` (calling sequence checked), or the error.
-    fn enter_continuous(&mut self, f: Func) -> Result<ContinuousFns<M>, Status> {
+    fn enter_continuous(&mut self, f: Func) -> Result<&'static ContinuousFns<M>, Status> {
         self.enter(f)?;
         self.trace(f, String::new);
         match self.continuous {
@@ -63,7 +63,7 @@ impl<M: FmuModel> Instance<M> {
     fn check_len(
         &mut self,
         f: Func,
-        c: &ContinuousFns<M>,
+        c: &'static ContinuousFns<M>,
         what: Count,
         len: Option<usize>,
     ) -> Result<(), Status> {
@@ -103,11 +103,11 @@ impl<M: FmuModel> Instance<M> {
             Err(s) => return s,
         };
         let len = out.as_ref().map(|o| o.len());
-        if let Err(s) = self.check_len(f, &c, what, len) {
+        if let Err(s) = self.check_len(f, c, what, len) {
             return s;
         }
         let out = out.expect("checked");
-        read(&c, &self.sim.model, self.sim.time, out);
+        read(c, &self.sim.model, self.sim.time, out);
         if let Some(i) = out.iter().position(|x| !x.is_finite()) {
             // The model keeps every value finite; if it ever does not, say so, not pass it on.
             let message = format!("value [{i}] = {} is not finite", fmt_real(out[i]));
@@ -246,10 +246,28 @@ impl<M: FmuModel> ModelExchange for Instance<M> {
             Ok(c) => c,
             Err(s) => return s,
         };
-        if let Err(s) = self.check_len(f, &c, Count::States, x.map(|x| x.len())) {
+        if let Err(s) = self.check_len(f, c, Count::States, x.map(|x| x.len())) {
             return s;
         }
-        match (c.set_states)(&mut self.sim.model, x.expect("checked")) {
+        let x = x.expect("checked");
+        // Each state within its declared bounds (beyond them the forces overflow).
+        for (i, (&xi, &row)) in x.iter().zip(&self.state_rows).enumerate() {
+            let v = &M::variables()[row as usize];
+            let inside = xi.is_finite()
+                && v.min.is_none_or(|lo| xi >= lo)
+                && v.max.is_none_or(|hi| xi <= hi);
+            if !inside {
+                let message = format!(
+                    "x[{i}] ({}) = {} is rejected: it must be finite and in [{}, {}]",
+                    v.name,
+                    fmt_real(xi),
+                    fmt_real(v.min.unwrap_or(f64::NEG_INFINITY)),
+                    fmt_real(v.max.unwrap_or(f64::INFINITY))
+                );
+                return self.error(f, &message);
+            }
+        }
+        match (c.set_states)(&mut self.sim.model, x) {
             Ok(()) => {
                 self.outputs_stale = true;
                 Status::Ok
