@@ -26,6 +26,8 @@ pub struct PackEntry {
     pub model_description: fn(&xml::Template) -> String,
     /// The HTML variable table for documentation/index.html.
     pub documentation_table: fn() -> String,
+    /// The Model Exchange section (states, event indicators) for documentation/index.html.
+    pub model_exchange_documentation: fn() -> String,
     /// Problems of the variable table (empty = consistent).
     pub check_table: fn() -> Vec<String>,
 }
@@ -63,6 +65,7 @@ impl PackEntry {
             guid: super::guid::guid::<M>,
             model_description: xml::model_description::<M>,
             documentation_table: xml::documentation_table::<M>,
+            model_exchange_documentation: xml::model_exchange_documentation::<M>,
             check_table: xml::check_table::<M>,
         }
     }

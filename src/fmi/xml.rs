@@ -423,6 +423,44 @@ pub fn documentation_table<M: FmuModel>() -> String {
     s
 }
 
+/// The Model Exchange part of documentation/index.html: the continuous states with their
+/// nominals and derivatives, and the event indicators (empty for a Co-Simulation-only model).
+pub fn model_exchange_documentation<M: FmuModel>() -> String {
+    let Some(c) = M::continuous() else {
+        return String::new();
+    };
+    let vars = M::variables();
+    let mut s = String::from(
+        "<h2>Model Exchange</h2>\n<p>The same FMU (one binary, one <code>modelDescription.xml</code>) is also an FMI 2.0 Model Exchange FMU: instantiated with <code>fmi2ModelExchange</code>, it leaves the integration to the importer, <code>fmi2GetDerivatives</code> giving the model's right-hand side. There are no time events and no step events (<code>completedIntegratorStepNotNeeded</code>): every switch of the model has an event indicator. <code>fmi2GetDirectionalDerivative</code> works in both interfaces (<code>providesDirectionalDerivative</code>); its Knowns are the states and continuous inputs and its Unknowns the derivatives, outputs and states in Model Exchange, the inputs and outputs at a Co-Simulation communication point (and in initialization mode also the states and derivatives).</p>\n",
+    );
+    let _ = write!(
+        s,
+        "<p>{} continuous states (fmi2GetContinuousStates order), each with its derivative variable; the nominal is the scale of the FMU's own absolute tolerance (<code>atol = rtol &times; nominal</code>), what an importer's integrator should use too:</p>\n<table>\n<thead><tr><th>#</th><th>State</th><th>Nominal</th><th>Derivative</th></tr></thead>\n<tbody>\n",
+        c.n_states
+    );
+    for i in 0..c.n_states {
+        let state = vars.iter().find(|v| v.state == Some(i));
+        let der = vars.iter().find(|v| v.derivative_of == Some(i));
+        let _ = writeln!(
+            s,
+            "<tr><td>{i}</td><td><code>{}</code></td><td>{}</td><td><code>{}</code></td></tr>",
+            state.map_or("", |v| v.name),
+            state.and_then(|v| v.nominal).map(real).unwrap_or_default(),
+            escape(der.map_or("", |v| v.name))
+        );
+    }
+    let _ = write!(
+        s,
+        "</tbody>\n</table>\n<p>{} event indicators (<code>numberOfEventIndicators</code>); a state event is where one changes sign:</p>\n<table>\n<thead><tr><th>#</th><th>Event indicator</th></tr></thead>\n<tbody>\n",
+        c.n_event_indicators
+    );
+    for (i, what) in c.event_indicators_doc.iter().enumerate() {
+        let _ = writeln!(s, "<tr><td>{i}</td><td>{}</td></tr>", escape(what));
+    }
+    s.push_str("</tbody>\n</table>");
+    s
+}
+
 /// Every inconsistency of `M`'s variable table (empty when it is sound).
 pub fn check_table<M: FmuModel>() -> Vec<String> {
     let vars = M::variables();

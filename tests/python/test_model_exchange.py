@@ -234,3 +234,19 @@ def test_euler_on_model_exchange_converges_to_co_simulation_at_first_order(case)
     # order terms and the events, which Euler takes at the end of a step).
     assert errs[1] <= 1e-3, errs
     assert 0.35 * errs[0] <= errs[1] <= 0.65 * errs[0], errs
+
+
+def test_me_bench_times_both_interfaces_at_their_accuracy():
+    import sys
+
+    from conftest import ROOT
+
+    sys.path.insert(0, str(ROOT / "python"))
+    from tvfmu.me_bench import report, run
+
+    r = run(built("TrackedVehicle"), reps=1)
+    for key in ("cs", "me"):
+        assert r[key]["seconds"] > 0 and r[key]["samples"] == 6001
+        # Both at rtol 1e-6: final states within some 1e-4 of the rtol 1e-10 reference.
+        assert r[key]["error"] < 1e-4, r
+    assert "Model Exchange / Co-Simulation" in report(r)

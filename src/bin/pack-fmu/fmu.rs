@@ -58,7 +58,7 @@ pub struct FmuInputs<'a> {
     /// The built shared library.
     pub library: &'a [u8],
     /// `fmu/<modelIdentifier>/`: copied in; `*.in` files are filled (`@VARIABLE_TABLE@`,
-    /// `@GUID@`, `@VERSION@`, `@MODEL_IDENTIFIER@`) and lose the suffix.
+    /// `@MODEL_EXCHANGE@`, `@GUID@`, `@VERSION@`, `@MODEL_IDENTIFIER@`) and lose the suffix.
     pub extra_dir: &'a Path,
     /// Every archive member's timestamp.
     pub time: zip::DateTime,
@@ -101,6 +101,7 @@ pub fn build_fmu(entry: &PackEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, 
             Some(stem) => {
                 let text = String::from_utf8_lossy(&data)
                     .replace("@VARIABLE_TABLE@", &(entry.documentation_table)())
+                    .replace("@MODEL_EXCHANGE@", &(entry.model_exchange_documentation)())
                     .replace("@GUID@", &(entry.guid)())
                     .replace("@VERSION@", inputs.template.version)
                     .replace("@MODEL_IDENTIFIER@", entry.model_identifier);
