@@ -109,11 +109,12 @@ def test_model_description_matches_spec(md):
                                             "logStatusError", "logStatusFatal", "logAll"}
     de = md.defaultExperiment
     assert float(de.stopTime) == 20.0 and float(de.stepSize) == 0.01
-    # Direct feedthrough: latac depends on both inputs, slipLeft on omegaLeft only, states on none.
+    # Direct feedthrough: latac depends on both inputs, slipLeft on omegaLeft only, states on none;
+    # the Knowns of <Outputs> are the inputs and (Model Exchange) the continuous states.
     deps = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
-    assert deps["latac"] == {"omegaLeft", "omegaRight"}
-    assert deps["slipLeft"] == {"omegaLeft"}
-    assert deps["X"] == set() and deps["speed"] == set()
+    assert deps["latac"] == {"omegaLeft", "omegaRight", "u", "v", "r"}
+    assert deps["slipLeft"] == {"omegaLeft", "u", "r"}
+    assert deps["X"] == {"X"} and deps["speed"] == {"u", "v"}
 
 
 def test_exported_symbols_are_exactly_the_fmi2_cs_api(md, unzipped):
