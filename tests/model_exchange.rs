@@ -344,6 +344,14 @@ fn random_points(m: &Model, me: &Me, n: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
         .collect()
 }
 
+/// The Real outputs' value references.
+fn real_outputs(m: &Model) -> Vec<u32> {
+    m.of_type(Type::Real)
+        .filter(|v| v.causality == "output")
+        .map(|v| v.vr)
+        .collect()
+}
+
 /// Central differences `d` of a function `f` at step `s`.
 struct Fd {
     d: Vec<f64>,
@@ -423,11 +431,7 @@ fn directional_derivatives_agree_with_central_differences() {
         let me = Me::new(m, &[]);
         let (states, ders) = me.h.state_vrs();
         let inputs: Vec<u32> = m.inputs().iter().map(|v| v.vr).collect();
-        let outputs: Vec<u32> = m
-            .of_type(Type::Real)
-            .filter(|v| v.causality == "output")
-            .map(|v| v.vr)
-            .collect();
+        let outputs = real_outputs(m);
         let unknowns: Vec<u32> = ders.iter().chain(&outputs).copied().collect();
         let values = |x: &[f64], u: &[f64]| -> Vec<f64> {
             me.h.set_inputs(u);
@@ -509,11 +513,7 @@ fn co_simulation_directional_derivatives_are_of_outputs_by_inputs() {
         cs.set_inputs(&m.steady());
         assert_eq!(cs.step(0.05), OK);
         let inputs: Vec<u32> = m.inputs().iter().map(|v| v.vr).collect();
-        let outputs: Vec<u32> = m
-            .of_type(Type::Real)
-            .filter(|v| v.causality == "output")
-            .map(|v| v.vr)
-            .collect();
+        let outputs = real_outputs(m);
         let u = m.steady();
         let mut fd = Vec::new();
         let mut dd = Vec::new();

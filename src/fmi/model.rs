@@ -413,6 +413,9 @@ pub struct EventUpdate {
     pub next_event_time: Option<f64>,
 }
 
+/// [`ContinuousModel::directional_derivative`] as a value.
+pub type DirectionalFn<M> = fn(&M, &[u32], &[u32], &[f64], &mut [f64]);
+
 /// [`ContinuousModel`]'s constants and functions for model `M`, as values (see
 /// [`FmuModel::continuous`]).
 pub struct ContinuousFns<M> {
@@ -425,7 +428,7 @@ pub struct ContinuousFns<M> {
     pub derivatives: fn(&M, f64, &mut [f64]),
     pub event_indicators: fn(&M, f64, &mut [f64]),
     pub event_update: fn(&mut M, f64) -> EventUpdate,
-    pub directional_derivative: fn(&M, &[u32], &[u32], &[f64], &mut [f64]),
+    pub directional_derivative: DirectionalFn<M>,
 }
 
 impl<M> Clone for ContinuousFns<M> {

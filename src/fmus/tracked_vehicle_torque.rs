@@ -8,7 +8,7 @@
 use super::shell::{OdeFmu, Shell};
 use super::table::output;
 use super::vehicle::{
-    body_derivatives, body_states, lift_off_conditions, max_steps, vehicle_outputs,
+    body_derivatives, body_states, force_deps, lift_off_conditions, max_steps, vehicle_outputs,
     vehicle_parameters, VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
 };
 use crate::fmi::model::Variable;
@@ -105,32 +105,9 @@ static VARIABLES: LazyLock<[Variable<Fmu>; 60]> = LazyLock::new(|| {
     rows.extend(body_derivatives());
     // J domega/dt = T_drive - Rs Fx: Fx of each track depends on both sprocket speeds (the
     // weight transfer couples the tracks).
-    macro_rules! omega_deps {
-        ($torque:literal) => {
-            &[
-                $torque,
-                "omegaLeft",
-                "omegaRight",
-                "u",
-                "v",
-                "r",
-                "trackGauge",
-                "contactLength",
-                "cgHeight",
-                "mu",
-                "sprocketRadius",
-                "gravity",
-                "nSections",
-                "weightTransfer",
-                "slipRegularization",
-                "mass",
-                "sprocketInertia",
-            ]
-        };
-    }
     rows.extend([
-        crate::derivative!(Fmu; "omegaLeft", "rad/s2", OMEGA_L, omega_deps!("driveTorqueLeft")),
-        crate::derivative!(Fmu; "omegaRight", "rad/s2", OMEGA_R, omega_deps!("driveTorqueRight")),
+        crate::derivative!(Fmu; "omegaLeft", "rad/s2", OMEGA_L, force_deps!("driveTorqueLeft", "mass", "sprocketInertia")),
+        crate::derivative!(Fmu; "omegaRight", "rad/s2", OMEGA_R, force_deps!("driveTorqueRight", "mass", "sprocketInertia")),
     ]);
     super::table::numbered(rows)
 });

@@ -84,6 +84,7 @@ macro_rules! force_deps {
           $(, $extra)*]
     };
 }
+pub(super) use force_deps;
 
 /// `X, Y, psi, u, v, r`: the first six states of every vehicle FMU.
 pub fn body_states<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
