@@ -1,4 +1,5 @@
-//! The FMI 2.0 Co-Simulation layer, generic over [`model::FmuModel`].
+//! The FMI 2.0 layer (Co-Simulation, and Model Exchange for a [`model::ContinuousModel`]),
+//! generic over [`model::FmuModel`].
 //!
 //! Three layers, outside in:
 //! - [`ffi`]: the exported `extern "C"` functions: pointer-to-slice conversion, the panic
@@ -47,27 +48,30 @@
 //!   fmi2Error, from which fmi2SetFMUstate with a good state recovers it).
 //! - Each parameter is checked against its range when it is set (fmi2Error naming it and the
 //!   range); fmi2ExitInitializationMode validates the whole set again.
+//! - Model Exchange: an instance is of the interface fmi2Instantiate's `fmuType` names, and
+//!   refuses the other's functions (fmi2Error). fmi2SetTime takes any finite time (root finders
+//!   go back); fmi2SetContinuousStates refuses a state outside its row's `min`/`max` or not
+//!   finite; every array must have exactly the model's length. There are no time or step
+//!   events (completedIntegratorStepNotNeeded). A serialized state of one interface is refused
+//!   by an instance of the other.
+//! - fmi2GetDirectionalDerivative: Knowns are continuous inputs, and the states in Model
+//!   Exchange and in initialization mode; Unknowns are Real outputs, and the derivatives there
+//!   (FMI 2.0.4, sections 2.1.9 and 3.2.1). Anything else is fmi2Error naming the argument.
 //!
 //! # How Model Exchange and FMI 3.0 plug in
 //!
 //! Each is an addition beside what exists, not a copy of it:
 //!
-//! - **FMI 2.0 Model Exchange.** A model that has continuous states implements a second trait
-//!   beside [`model::FmuModel`], e.g. `ContinuousModel { const N_STATES; fn states(&self, &mut
-//!   [f64]); fn set_states(&mut self, &[f64]) -> Result<(), ModelError>; fn derivatives(&self, t,
-//!   &mut [f64]); fn nominals(&self, &mut [f64]); fn event_indicators(&self, &mut [f64]); }`,
-//!   and `directional_derivative` (default: not provided, as today). The FMUs' integration
-//!   shell already holds the state vector, the ODE system and the lift-off conditions, so it
-//!   implements this once for every FMU. [`calling_sequence`] gains the ME states (eventMode,
-//!   continuousTimeMode) and the ME functions' masks, as data. The instance gets one more file,
-//!   `instance/model_exchange.rs`, implementing a `ModelExchange` sub-trait of [`instance::Slave`]
-//!   for `Instance<M: ContinuousModel>` (the CS-only instance answers those calls "not
-//!   supported", as it does fmi2GetDirectionalDerivative now). [`registry::ModelEntry`] gains a
-//!   `create` for fmi2ModelExchange, chosen by `fmuType` in fmi2Instantiate. [`export_fmi2!`]
-//!   gets the ten ME functions as more lines of its list (their shapes are those of get/set:
-//!   an instance and an array), [`exports`] the names, and [`xml`] the `<ModelExchange>`
-//!   element, `derivative=` attributes, `<Derivatives>` and `numberOfEventIndicators`, from a
-//!   `derivative_of` field of [`model::Variable`]. Get/set, status, FMU state, logging and the
+//! - **FMI 2.0 Model Exchange** (built). A model with continuous states implements
+//!   [`model::ContinuousModel`] beside [`model::FmuModel`] (states, nominals, derivatives,
+//!   event indicators, event update, directional derivatives; version-free) and hands its
+//!   functions to the layer through [`model::FmuModel::continuous`] (Rust has no
+//!   specialization). The FMUs' integration shell implements it once for every FMU
+//!   (`fmus/continuous.rs`). [`calling_sequence`] has the ME states and masks as data;
+//!   `instance/model_exchange.rs` the ME calls on the same instance; [`registry::ModelEntry`]
+//!   creates by `fmuType`; [`export_fmi2!`] lists the ten ME functions; [`xml`] writes
+//!   `<ModelExchange>`, `derivative=`, `<Derivatives>` and `numberOfEventIndicators` from the
+//!   table's `state` and `derivative_of` fields. Get/set, status, FMU state, logging and the
 //!   panic boundary are shared unchanged.
 //! - **FMI 3.0.** The model trait, the variable table and the instance logic are version-free:
 //!   FMI 3.0 adds types to [`model::Access`] (Float32, Int8 ... UInt64, Binary, Clock; FMI 2's

@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 
 /// The Co-Simulation capability flags. Each states what the FMI layer actually does; change
 /// one only together with the code it describes (e.g. the FMU-state functions in `ffi`).
-/// `providesDirectionalDerivative` follows the model (see [`directional`]).
+/// `providesDirectionalDerivative` follows the model (see `directional`).
 pub const CO_SIMULATION_CAPABILITIES: &[(&str, &str)] = &[
     ("needsExecutionTool", "false"),
     ("canHandleVariableCommunicationStepSize", "true"),
