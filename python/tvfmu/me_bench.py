@@ -70,5 +70,17 @@ def report(r):
     return "\n".join(lines)
 
 
+def main(argv=None):
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m tvfmu.me_bench", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--fmu", help="the TrackedVehicle FMU (default: where tvfmu.fmu finds it)")
+    ap.add_argument("--reps", type=int, default=3, help="runs per interface (median)")
+    args = ap.parse_args(argv)
+    if args.reps < 1:
+        ap.error(f"--reps {args.reps}: at least 1")
+    print(report(run(args.fmu, args.reps)))
+
+
 if __name__ == "__main__":
-    print(report(run()))
+    main()
