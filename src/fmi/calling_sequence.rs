@@ -309,13 +309,13 @@ impl Func {
     }
 
     /// The states in which the standard allows the call (FMI 2.0.4, the tables of sections
-    /// 3.2.3 and 4.2.4).
+    /// 3.2.3 and 4.2.4); each set is made at compile time (checked on every call).
     pub fn allowed(self) -> States {
         use Func::*;
         match self {
             GetTypesPlatform | GetVersion => ANY,
             SetDebugLogging => SET_DEBUG_LOGGING,
-            Instantiate => States::of(&[StartAndEnd]),
+            Instantiate => const { States::of(&[StartAndEnd]) },
             FreeInstance | Reset => INSTANCE_ALIVE,
             GetFMUstate
             | SetFMUstate
@@ -323,38 +323,50 @@ impl Func {
             | SerializedFMUstateSize
             | SerializeFMUstate
             | DeSerializeFMUstate => INSTANCE_ALIVE,
-            SetupExperiment | EnterInitializationMode => States::of(&[Instantiated]),
-            ExitInitializationMode => States::of(&[InitializationMode]),
-            Terminate => States::of(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode]),
+            SetupExperiment | EnterInitializationMode => const { States::of(&[Instantiated]) },
+            ExitInitializationMode => const { States::of(&[InitializationMode]) },
+            Terminate => {
+                const { States::of(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode]) }
+            }
             GetReal | GetInteger | GetBoolean | GetString | GetDirectionalDerivative => GET,
             SetReal | SetInteger | SetBoolean | SetString => SET,
             SetRealInputDerivatives => {
-                States::of(&[Instantiated, InitializationMode, StepComplete])
+                const { States::of(&[Instantiated, InitializationMode, StepComplete]) }
             }
             GetRealOutputDerivatives => OUTPUT_DERIVATIVES,
-            DoStep => States::of(&[StepComplete]),
-            CancelStep => States::of(&[StepInProgress]),
+            DoStep => const { States::of(&[StepComplete]) },
+            CancelStep => const { States::of(&[StepInProgress]) },
             GetStatus | GetRealStatus | GetIntegerStatus | GetBooleanStatus | GetStringStatus => {
                 STATUS
             }
-            EnterEventMode | SetTime => States::of(&[EventMode, ContinuousTimeMode]),
-            NewDiscreteStates | EnterContinuousTimeMode => States::of(&[EventMode]),
-            CompletedIntegratorStep | SetContinuousStates => States::of(&[ContinuousTimeMode]),
+            EnterEventMode | SetTime => const { States::of(&[EventMode, ContinuousTimeMode]) },
+            NewDiscreteStates | EnterContinuousTimeMode => const { States::of(&[EventMode]) },
+            CompletedIntegratorStep | SetContinuousStates => {
+                const { States::of(&[ContinuousTimeMode]) }
+            }
             GetDerivatives => ME_GET,
-            GetEventIndicators | GetContinuousStates => States::of(&[
-                InitializationMode,
-                EventMode,
-                ContinuousTimeMode,
-                Terminated,
-                Error,
-            ]),
-            GetNominalsOfContinuousStates => States::of(&[
-                Instantiated,
-                EventMode,
-                ContinuousTimeMode,
-                Terminated,
-                Error,
-            ]),
+            GetEventIndicators | GetContinuousStates => {
+                const {
+                    States::of(&[
+                        InitializationMode,
+                        EventMode,
+                        ContinuousTimeMode,
+                        Terminated,
+                        Error,
+                    ])
+                }
+            }
+            GetNominalsOfContinuousStates => {
+                const {
+                    States::of(&[
+                        Instantiated,
+                        EventMode,
+                        ContinuousTimeMode,
+                        Terminated,
+                        Error,
+                    ])
+                }
+            }
         }
     }
 }

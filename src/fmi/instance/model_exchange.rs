@@ -251,8 +251,9 @@ impl<M: FmuModel> ModelExchange for Instance<M> {
         }
         let x = x.expect("checked");
         // Each state within its declared bounds (beyond them the forces overflow).
+        let vars = M::variables();
         for (i, (&xi, &row)) in x.iter().zip(&self.state_rows).enumerate() {
-            let v = &M::variables()[row as usize];
+            let v = &vars[row as usize];
             let inside = xi.is_finite()
                 && v.min.is_none_or(|lo| xi >= lo)
                 && v.max.is_none_or(|hi| xi <= hi);
