@@ -20,4 +20,6 @@ crate::fmi_models! {
 }
 
 #[cfg(test)]
+mod derivative_tests;
+#[cfg(test)]
 mod tests;

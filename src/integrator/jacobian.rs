@@ -1,4 +1,5 @@
-//! The one finite-difference Jacobian every model uses where it has no analytic one.
+//! Central differences: the Jacobian of a model without an exact one, and the reference the
+//! exact ones are tested against (src/physics/derivative_tests.rs).
 use nalgebra::{SMatrix, SVector};
 
 /// Central differences of `f` at `y` in the columns `cols`, writing the rows `rows` of `jac`

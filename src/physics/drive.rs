@@ -19,8 +19,9 @@ use super::dual::{Dual, Real};
 use super::params::{check_field, ParamError};
 use super::sprocket_speeds;
 use super::torque_vehicle::DEFAULT_SPROCKET_INERTIA;
+use super::vehicle::{seeded, tangent_columns};
 use crate::integrator::OdeSystem;
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 /// States of the speed-causality drive, `[omega_l, omega_r, I_l, I_r]`.
@@ -323,6 +324,22 @@ impl OdeSystem<N_SPEED_DRIVE_STATES> for SpeedDrive {
         *dy = self.outputs(y).derivatives.into();
     }
 
+    /// Exact (forward-mode differentiation); the saturations give the slope of the branch
+    /// taken.
+    fn jacobian(
+        &self,
+        _t: f64,
+        y: &SpeedDriveState,
+        _f0: &SpeedDriveState,
+        jac: &mut SMatrix<f64, N_SPEED_DRIVE_STATES, N_SPEED_DRIVE_STATES>,
+    ) -> u32 {
+        let vars = [0, 1, 2, 3];
+        let load = self.load_torque.map(Dual::constant);
+        let o = self.outputs_at(&seeded(y, vars), command_at(&self.command), load);
+        tangent_columns(&o.derivatives, 0..N_SPEED_DRIVE_STATES, vars, jac);
+        0
+    }
+
     fn time_derivative(
         &self,
         _t: f64,
@@ -371,6 +388,21 @@ impl TorqueDrive {
 impl OdeSystem<N_TORQUE_DRIVE_STATES> for TorqueDrive {
     fn rhs(&self, _t: f64, y: &TorqueDriveState, dy: &mut TorqueDriveState) {
         *dy = self.outputs(y).derivatives.into();
+    }
+
+    /// Exact (forward-mode differentiation), as [`SpeedDrive`]'s.
+    fn jacobian(
+        &self,
+        _t: f64,
+        y: &TorqueDriveState,
+        _f0: &TorqueDriveState,
+        jac: &mut SMatrix<f64, N_TORQUE_DRIVE_STATES, N_TORQUE_DRIVE_STATES>,
+    ) -> u32 {
+        let vars = [0, 1];
+        let omega = self.sprocket_speed.map(Dual::constant);
+        let o = self.outputs_at(&seeded(y, vars), command_at(&self.command), omega);
+        tangent_columns(&o.derivatives, 0..N_TORQUE_DRIVE_STATES, vars, jac);
+        0
     }
 
     fn time_derivative(

@@ -8,6 +8,9 @@ pub mod torque_vehicle;
 pub mod track;
 pub mod vehicle;
 
+#[cfg(test)]
+pub(crate) mod derivative_tests;
+
 pub use params::{ParamError, Params};
 pub use vehicle::{idx, Forces, Inputs, Outputs, State, TrackForces, Vehicle, N_STATES};
 

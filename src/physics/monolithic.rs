@@ -4,6 +4,7 @@
 use super::drive::{controller, DriveOutputs, DriveParams};
 use super::dual::Real;
 use super::torque_vehicle::{TorqueState, TorqueVehicle, N_TORQUE_STATES, OMEGA_L, OMEGA_R};
+use super::vehicle::{idx, kinematic_jacobian, seeded, tangent_columns};
 use super::{sprocket_speeds, Params};
 use crate::integrator::OdeSystem;
 use nalgebra::{SMatrix, SVector};
@@ -77,6 +78,8 @@ impl OdeSystem<N_MONOLITHIC> for Monolithic {
         *dy = self.evaluate_at(&(*y).into()).0.into();
     }
 
+    /// Exact: the kinematic rows by hand, the rest by forward-mode differentiation in every
+    /// state but the pose (nothing depends on `X, Y, psi` but eq. 21).
     fn jacobian(
         &self,
         _t: f64,
@@ -84,23 +87,21 @@ impl OdeSystem<N_MONOLITHIC> for Monolithic {
         _f0: &MonolithicState,
         jac: &mut SMatrix<f64, N_MONOLITHIC, N_MONOLITHIC>,
     ) -> u32 {
-        let eps = self.vehicle.slip_regularization;
-        let omega_floor = 0.1 * eps / self.vehicle.sprocket_radius;
-        let floors = [
-            1.0,
-            1.0,
-            1e-3,
-            0.1 * eps,
-            0.1 * eps,
-            0.1 * eps,
-            omega_floor,
-            omega_floor,
-            1e-4,
-            1e-4,
+        use idx::*;
+        jac.fill(0.0);
+        kinematic_jacobian(y[PSI], y[U], y[V], jac);
+        let vars = [
+            U,
+            V,
+            R,
+            OMEGA_L,
+            OMEGA_R,
+            N_TORQUE_STATES,
+            N_TORQUE_STATES + 1,
         ];
-        let all: [usize; N_MONOLITHIC] = std::array::from_fn(|i| i);
-        let f = |y: &MonolithicState| self.evaluate(y).0;
-        crate::integrator::jacobian::central_difference(f, y, &all, &all, &floors, jac)
+        let (dy, _, _) = self.evaluate_at(&seeded(y, vars));
+        tangent_columns(&dy, U..N_MONOLITHIC, vars, jac);
+        0
     }
 
     fn time_derivative(

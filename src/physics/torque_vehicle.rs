@@ -5,6 +5,7 @@
 //! omegaRight]`. The forces are exactly those of [`Vehicle`] at the sprocket speeds of the state.
 
 use super::dual::Real;
+use super::vehicle::{kinematic_jacobian, seeded, tangent_columns};
 use super::{idx, Forces, Inputs, Outputs, Params, State, Vehicle, N_STATES};
 use crate::integrator::{OdeSystem, Pose};
 use nalgebra::{SMatrix, SVector};
@@ -133,6 +134,8 @@ impl OdeSystem<N_TORQUE_STATES> for TorqueVehicle {
         *dy = self.derivatives_and_forces(y).0;
     }
 
+    /// Exact, as [`Vehicle`]'s: forward-mode differentiation in `(u, v, r, omega_l,
+    /// omega_r)`, the kinematic rows by hand.
     fn jacobian(
         &self,
         _t: f64,
@@ -142,14 +145,11 @@ impl OdeSystem<N_TORQUE_STATES> for TorqueVehicle {
     ) -> u32 {
         use idx::*;
         jac.fill(0.0);
-        super::vehicle::kinematic_jacobian(y[PSI], y[U], y[V], jac);
-        let floor = 1e-1 * self.params.slip_regularization;
-        let mut floors = [floor; N_TORQUE_STATES];
-        floors[OMEGA_L] = floor / self.params.sprocket_radius;
-        floors[OMEGA_R] = floors[OMEGA_L];
+        kinematic_jacobian(y[PSI], y[U], y[V], jac);
         let vars = [U, V, R, OMEGA_L, OMEGA_R];
-        let f = |y: &TorqueState| self.derivatives_and_forces(y).0;
-        crate::integrator::jacobian::central_difference(f, y, &vars, &vars, &floors, jac)
+        let (dy, _) = self.derivatives_at(&seeded(y, vars), self.torques());
+        tangent_columns(&dy, U..N_TORQUE_STATES, vars, jac);
+        0
     }
 
     fn time_derivative(

@@ -469,8 +469,8 @@ impl OdeSystem<N_STATES> for Vehicle {
         *dy = self.derivatives_and_forces(y).0;
     }
 
-    /// Central differences in `(u, v, r)` only (the forces do not depend on `X, Y, psi`); the
-    /// kinematic rows are exact.
+    /// Exact: the kinematic rows by hand, the force rows by forward-mode differentiation in
+    /// `(u, v, r)` (the forces do not depend on `X, Y, psi`). No `rhs` evaluation.
     fn jacobian(
         &self,
         _t: f64,
@@ -481,10 +481,10 @@ impl OdeSystem<N_STATES> for Vehicle {
         use idx::*;
         jac.fill(0.0);
         kinematic_jacobian(y[PSI], y[U], y[V], jac);
-        // Perturbation below the regularisation scale eps, where the forces bend.
-        let floor = [1e-1 * self.params.slip_regularization; N_STATES];
-        let f = |y: &State| self.derivatives_and_forces(y).0;
-        crate::integrator::jacobian::central_difference(f, y, &[U, V, R], &[U, V, R], &floor, jac)
+        let vars = [U, V, R];
+        let (dy, _) = self.derivatives_at(&seeded(y, vars), omegas(&self.inputs));
+        tangent_columns(&dy, U..=R, vars, jac);
+        0
     }
 
     /// The equations do not depend on time (inputs are held over a step).
