@@ -33,6 +33,9 @@ pub struct Sliding<T = f64> {
 /// `N` equal sections at `x_i = -L + (i + 1/2) 2L/N`, each with `Fz / N` (eqs. 3-10). Evaluated
 /// on velocities scaled like [`continuous`] (bit for bit the unscaled sums wherever those
 /// neither under- nor overflow).
+// Out of line, as before the models were generic, so the f64 code is what it was (callgrind:
+// 1007 instructions per continuous-limit rhs, 1006 before; 1420 and 1409 at N = 10).
+#[inline(never)]
 pub fn sections<T: Real>(
     k: Sliding<T>,
     half_length: f64,
@@ -156,6 +159,7 @@ fn velocity_exponent<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> i32 
 /// sliding reverses at a track end, and where the moment is linear in `r` (small `r L`) `r` is
 /// factored out, so a subnormal yaw rate keeps its digits. Against a 40-digit reference the
 /// coefficients agree to about 2e-15; see the tests.
+#[inline(never)]
 pub fn continuous<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> ForceCoefficients<T> {
     let l = half_length;
     let e = velocity_exponent(k, l, eps);
