@@ -11,6 +11,21 @@ use crate::physics::torque_vehicle::TorqueVehicle;
 use crate::physics::{Inputs, Params, Vehicle};
 use nalgebra::SVector;
 
+/// The unit of each reading: where its terms cancel (a track's moment at r = 0 is rounding
+/// of sums of `x Fy` terms), its rounding is that of the largest reading of the same unit.
+fn units<S: OdeFmu<N>, const N: usize>() -> Vec<&'static str> {
+    let mut u: Vec<&str> = S::variables()
+        .iter()
+        .filter(|v| {
+            v.causality == Causality::Output && v.effective_initial() == Some(Initial::Calculated)
+        })
+        .filter(|v| matches!(v.access, Access::Real { .. }))
+        .map(|v| v.unit.unwrap_or(""))
+        .collect();
+    u.extend(["d/dt"; N]);
+    u
+}
+
 /// What the table reads from an `Outputs` (every calculated Real output), then `dy/dt`.
 fn readings<S: OdeFmu<N>, const N: usize>(m: &Shell<S, N>, o: &S::Outputs) -> Vec<f64> {
     let mut r: Vec<f64> = S::variables()
@@ -48,7 +63,7 @@ type Setter<S, const N: usize> = fn(&mut Shell<S, N>, f64) -> crate::fmi::model:
 /// The tangent of `sys` at `y` along `(dy, du)` against the reference with step `h` (in the
 /// seed's parameter), each reading within 1e-6 of itself or of 1e-3 of its gradient's size
 /// along the seed (the sum of the magnitudes of its parts along each seed component), plus
-/// the reference's rounding (10 eps |value| / h).
+/// the reference's rounding (10 eps / h times the largest reading of the same unit).
 fn check_tangent<S: OdeFmu<N>, const N: usize>(
     sys: S,
     y: SVector<f64, N>,
@@ -123,12 +138,20 @@ fn worst_error<S: OdeFmu<N>, const N: usize>(
         p.iter().zip(&q).map(|(a, b)| (a - b) / (2.0 * h)).collect()
     };
     let (a, b) = (d(h), d(0.5 * h));
+    let units = units::<S, N>();
+    let terms = |i: usize| {
+        (0..units.len())
+            .filter(|&k| units[k] == units[i])
+            .map(|k| exact_o[k].abs())
+            .fold(0.0, f64::max)
+    };
     let mut worst = (0.0, String::new());
     for i in 0..exact_t.len() {
         let reference = (4.0 * b[i] - a[i]) / 3.0;
-        let rounding = 10.0 * f64::EPSILON * exact_o[i].abs() / h;
+        let rounding = 10.0 * f64::EPSILON * terms(i) / h;
         let tol = 1e-6 * exact_t[i].abs().max(1e-3 * size[i]) + rounding;
-        let ratio = (exact_t[i] - reference).abs() / tol;
+        let err = (exact_t[i] - reference).abs();
+        let ratio = if err == 0.0 { 0.0 } else { err / tol };
         if ratio.is_nan() || ratio > worst.0 {
             worst = (
                 ratio,
