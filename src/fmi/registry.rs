@@ -1,6 +1,7 @@
 //! What the exported functions and the packer need to know of each model in this library, in
 //! two lists made from one ([`fmi_models!`](crate::fmi_models)): the FMU's library refers only
 //! to the first, so the XML writer (about 100 kB of code) stays in the packer.
+use super::calling_sequence::Interface;
 use super::instance::{Instance, Slave};
 use super::logging::Logger;
 use super::model::{Context, FmuModel};
@@ -11,7 +12,9 @@ pub struct ModelEntry {
     pub model_identifier: &'static str,
     /// The GUID (src/fmi/guid.rs: from the interface).
     pub guid: fn() -> String,
-    pub create: fn(Context, Logger, bool) -> Box<dyn Slave>,
+    /// Whether the model offers Model Exchange besides Co-Simulation.
+    pub model_exchange: fn() -> bool,
+    pub create: fn(Interface, Context, Logger, bool) -> Box<dyn Slave>,
 }
 
 /// What the packer writes of one model.
@@ -23,12 +26,25 @@ pub struct PackEntry {
     pub model_description: fn(&xml::Template) -> String,
     /// The HTML variable table for documentation/index.html.
     pub documentation_table: fn() -> String,
+    /// The Model Exchange section (states, event indicators) for documentation/index.html.
+    pub model_exchange_documentation: fn() -> String,
     /// Problems of the variable table (empty = consistent).
     pub check_table: fn() -> Vec<String>,
 }
 
-fn create<M: FmuModel>(context: Context, logger: Logger, logging_on: bool) -> Box<dyn Slave> {
-    Box::new(Instance::<M>::new(context, logger, logging_on))
+fn create<M: FmuModel>(
+    interface: Interface,
+    context: Context,
+    logger: Logger,
+    logging_on: bool,
+) -> Box<dyn Slave> {
+    Box::new(Instance::<M>::of_interface(
+        interface, context, logger, logging_on,
+    ))
+}
+
+fn has_model_exchange<M: FmuModel>() -> bool {
+    M::continuous().is_some()
 }
 
 impl ModelEntry {
@@ -36,6 +52,7 @@ impl ModelEntry {
         ModelEntry {
             model_identifier: M::MODEL_IDENTIFIER,
             guid: super::guid::guid::<M>,
+            model_exchange: has_model_exchange::<M>,
             create: create::<M>,
         }
     }
@@ -48,6 +65,7 @@ impl PackEntry {
             guid: super::guid::guid::<M>,
             model_description: xml::model_description::<M>,
             documentation_table: xml::documentation_table::<M>,
+            model_exchange_documentation: xml::model_exchange_documentation::<M>,
             check_table: xml::check_table::<M>,
         }
     }

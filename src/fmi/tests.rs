@@ -30,6 +30,8 @@ static TOY_VARS: [Variable<Toy>; 2] = [
         max: Some(1e3),
         nominal: Some(2.0),
         depends_on: &[],
+        state: None,
+        derivative_of: None,
         access: Access::Real {
             get: |m, _| m.x,
             set: Some(|m, x| {
@@ -51,6 +53,8 @@ static TOY_VARS: [Variable<Toy>; 2] = [
         max: None,
         nominal: None,
         depends_on: &[],
+        state: None,
+        derivative_of: None,
         access: Access::Real {
             get: |m, _| m.mode,
             set: Some(|m, x| {

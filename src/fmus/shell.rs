@@ -8,7 +8,7 @@
 //! clones it back, and serde writes it out.
 
 use crate::fmi::model::{
-    Context, DefaultExperiment, FmuModel, ModelError, StepFailure, Unit, Variable,
+    Context, ContinuousFns, DefaultExperiment, FmuModel, ModelError, StepFailure, Unit, Variable,
 };
 use crate::integrator::{OdeSystem, Rosenbrock};
 use crate::physics::params::Range;
@@ -28,7 +28,14 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 /// What an FMU supplies: its ODE system (parameters and held inputs inside), how its state is
 /// scaled and bounded, what it outputs and which discrete conditions it reports.
 pub trait OdeFmu<const N: usize>:
-    OdeSystem<N> + Clone + Debug + Default + Serialize + DeserializeOwned + 'static
+    OdeSystem<N>
+    + super::continuous::Switches<N>
+    + Clone
+    + Debug
+    + Default
+    + Serialize
+    + DeserializeOwned
+    + 'static
 {
     /// Everything computed from the system at a state (outputs, forces), recomputed lazily.
     type Outputs: Default;
@@ -54,6 +61,20 @@ pub trait OdeFmu<const N: usize>:
     /// The integrator's work bound for one fmi2DoStep (step attempts).
     fn max_steps(&self) -> u64;
     fn outputs(&self, y: &SVector<f64, N>) -> Self::Outputs;
+    /// The outputs at `y` and their directional derivative along the states' seed `dy` and the
+    /// continuous inputs' seed `du` (`du[k]` seeds the k-th `input` row of the FMU's variable
+    /// table, in table order; `du.len()` is that count): exact (forward-mode differentiation of
+    /// the model's own code), no allocation. The tangent is an `Outputs` whose every field is
+    /// the derivative of that field, so the table's (linear, field-reading) getters read it.
+    /// The first is [`OdeFmu::outputs`] to the bit.
+    fn outputs_tangent(
+        &self,
+        y: &SVector<f64, N>,
+        dy: &SVector<f64, N>,
+        du: &[f64],
+    ) -> (Self::Outputs, Self::Outputs);
+    /// The state derivatives `dy/dt` held in an `Outputs` (so the tangent's are d(dy/dt)).
+    fn state_derivatives(o: &Self::Outputs) -> SVector<f64, N>;
     /// Discrete conditions at `y`, one bit each (bit `i` named by `CONDITIONS[i]`); a change
     /// over a step is logged in `logEvents`. Default: none.
     fn conditions(&self, _y: &SVector<f64, N>) -> u32 {
@@ -170,6 +191,14 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
         Ok(())
     }
 
+    /// Logs the conditions that changed since they were last looked at (Model Exchange events).
+    pub(super) fn update_conditions(&mut self) {
+        let now = self.system.conditions(&self.state);
+        if now != self.conditions {
+            self.log_condition_changes(now);
+        }
+    }
+
     fn log_condition_changes(&mut self, now: u32) {
         let changed = self.conditions ^ now;
         for (bit, (set, cleared)) in S::CONDITIONS.iter().enumerate() {
@@ -253,6 +282,10 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
 
     fn take_events(&mut self) -> Vec<String> {
         std::mem::take(&mut self.events)
+    }
+
+    fn continuous() -> Option<&'static ContinuousFns<Self>> {
+        Some(&<Self as crate::fmi::model::ContinuousModel>::FNS)
     }
 
     fn check_restored(&self) -> Result<(), ModelError> {

@@ -2,10 +2,11 @@
 
 use super::shell::{OdeFmu, Shell};
 use super::vehicle::{
-    body_states, lift_off_conditions, max_steps, vehicle_outputs, vehicle_parameters,
-    VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
+    body_derivatives, body_states, lift_off_conditions, max_steps, vehicle_outputs,
+    vehicle_parameters, VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
 };
 use crate::fmi::model::Variable;
+use crate::physics::dual::{along, along_inputs};
 use crate::physics::vehicle::ATOL_SCALE;
 use crate::physics::{Outputs, State, Vehicle, N_STATES};
 use std::sync::LazyLock;
@@ -41,12 +42,21 @@ impl OdeFmu<N_STATES> for Vehicle {
     fn outputs(&self, y: &State) -> Outputs {
         Vehicle::outputs(self, y)
     }
+    /// Inputs `[omegaLeft, omegaRight]`.
+    fn outputs_tangent(&self, y: &State, dy: &State, du: &[f64]) -> (Outputs, Outputs) {
+        let omega = [self.inputs.omega_left, self.inputs.omega_right];
+        self.outputs_at(&along(y, dy), along_inputs(omega, du))
+            .split()
+    }
+    fn state_derivatives(o: &Outputs) -> State {
+        o.derivatives.into()
+    }
     fn conditions(&self, y: &State) -> u32 {
         lift_off_conditions(self, y)
     }
 }
 
-static VARIABLES: LazyLock<[Variable<Fmu>; 48]> = LazyLock::new(|| {
+static VARIABLES: LazyLock<[Variable<Fmu>; 54]> = LazyLock::new(|| {
     let mut rows = vec![
         crate::input!(Fmu; "omegaLeft", "rad/s", SPROCKET_SPEED, "Left sprocket angular speed (positive drives forward)", |s| s.inputs.omega_left, |s, x| s.inputs.omega_left = x),
         crate::input!(Fmu; "omegaRight", "rad/s", SPROCKET_SPEED, "Right sprocket angular speed (positive drives forward)", |s| s.inputs.omega_right, |s, x| s.inputs.omega_right = x),
@@ -54,6 +64,7 @@ static VARIABLES: LazyLock<[Variable<Fmu>; 48]> = LazyLock::new(|| {
     rows.extend(body_states());
     rows.extend(vehicle_outputs());
     rows.extend(vehicle_parameters());
+    rows.extend(body_derivatives());
     super::table::numbered(rows)
 });
 

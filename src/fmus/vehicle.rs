@@ -31,7 +31,7 @@ pub fn max_steps(n_sections: u32) -> u64 {
 
 /// A system that is the vehicle at some sprocket speeds.
 pub trait VehicleSystem<const N: usize>:
-    OdeFmu<N, Outputs = Outputs> + WithParams<Params = Params>
+    OdeFmu<N, Outputs = Outputs<N>> + WithParams<Params = Params>
 {
     /// The plain vehicle at the sprocket speeds state `y` implies.
     fn vehicle(&self, y: &SVector<f64, N>) -> Vehicle;
@@ -84,6 +84,7 @@ macro_rules! force_deps {
           $(, $extra)*]
     };
 }
+pub(super) use force_deps;
 
 /// `X, Y, psi, u, v, r`: the first six states of every vehicle FMU.
 pub fn body_states<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
@@ -97,8 +98,21 @@ pub fn body_states<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<
     ]
 }
 
+/// `der(X) ... der(r)`: the derivatives of [`body_states`] (eqs. 11-13 and 21).
+pub fn body_derivatives<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
+    vec![
+        crate::derivative!(Shell<S, N>; "X", "m/s", idx::X, &["psi", "u", "v"]),
+        crate::derivative!(Shell<S, N>; "Y", "m/s", idx::Y, &["psi", "u", "v"]),
+        crate::derivative!(Shell<S, N>; "psi", "rad/s", idx::PSI, &["r"]),
+        // The forces are proportional to the weight: their accelerations do not see the mass.
+        crate::derivative!(Shell<S, N>; "u", "m/s2", idx::U, force_deps!()),
+        crate::derivative!(Shell<S, N>; "v", "m/s2", idx::V, force_deps!()),
+        crate::derivative!(Shell<S, N>; "r", "rad/s2", idx::R, force_deps!("mass", "yawInertia")),
+    ]
+}
+
 /// Every output computed from the vehicle's [`Outputs`]: motion, both tracks, lift-off.
-pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs>>() -> Vec<Variable<M>> {
+pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> Vec<Variable<M>> {
     macro_rules! track {
         ($side:literal, $f:ident, $u_t:literal, $deps_slip:expr) => {
             vec![

@@ -2,9 +2,10 @@
 //! the torque-driven vehicle converges to as the communication step shrinks.
 
 use super::drive::{controller, DriveOutputs, DriveParams};
+use super::dual::Real;
 use super::torque_vehicle::{TorqueState, TorqueVehicle, N_TORQUE_STATES, OMEGA_L, OMEGA_R};
+use super::vehicle::{idx, kinematic_jacobian, seeded, tangent_columns};
 use super::{sprocket_speeds, Params};
-use crate::integrator::jacobian::central_difference;
 use crate::integrator::OdeSystem;
 use nalgebra::{SMatrix, SVector};
 
@@ -30,39 +31,55 @@ impl Monolithic {
         )
     }
 
-    /// The controller outputs, the vehicle ODE with those torques, and its derivatives.
+    /// The controller outputs (with the integrals' rates), the vehicle ODE with those torques,
+    /// and its state.
     pub fn evaluate(
         &self,
         y: &MonolithicState,
-    ) -> (MonolithicState, DriveOutputs, TorqueVehicle, TorqueState) {
-        let (yv, integral) = Self::split(y);
+    ) -> (MonolithicState, DriveOutputs<2>, TorqueVehicle, TorqueState) {
+        let (dy, drive, veh) = self.evaluate_at(&(*y).into());
+        (dy.into(), drive, veh, Self::split(y).0)
+    }
+
+    /// `dy/dt`, the controller outputs and the vehicle ODE at state `y` (of any scalar).
+    pub fn evaluate_at<T: Real>(
+        &self,
+        y: &[T; N_MONOLITHIC],
+    ) -> ([T; N_MONOLITHIC], DriveOutputs<2, T>, TorqueVehicle) {
+        let yv: [T; N_TORQUE_STATES] = std::array::from_fn(|i| y[i]);
+        let integral = [y[N_TORQUE_STATES], y[N_TORQUE_STATES + 1]];
         let (cl, cr) = sprocket_speeds(
             self.steer_ratio,
             self.speed_command,
             self.drive.sprocket_radius,
         );
-        let l = controller(&self.drive, cl, yv[OMEGA_L], integral[0]);
-        let r = controller(&self.drive, cr, yv[OMEGA_R], integral[1]);
+        let l = controller(&self.drive, T::cst(cl), yv[OMEGA_L], integral[0]);
+        let r = controller(&self.drive, T::cst(cr), yv[OMEGA_R], integral[1]);
         let veh = TorqueVehicle {
             params: self.vehicle,
             sprocket_inertia: self.drive.inertia,
-            drive_torque: (l.torque, r.torque),
+            drive_torque: (l.torque.re(), r.torque.re()),
         };
-        let (dyv, _) = veh.derivatives_and_forces(&yv);
-        let mut dy = MonolithicState::zeros();
-        dy.fixed_rows_mut::<N_TORQUE_STATES>(0).copy_from(&dyv);
-        dy[N_TORQUE_STATES] = l.integral_rate(&self.drive);
-        dy[N_TORQUE_STATES + 1] = r.integral_rate(&self.drive);
-        (dy, DriveOutputs { side: [l, r] }, veh, yv)
+        let (dyv, _) = veh.derivatives_at(&yv, [l.torque, r.torque]);
+        let mut dy = [T::default(); N_MONOLITHIC];
+        dy[..N_TORQUE_STATES].copy_from_slice(&dyv);
+        let rates = [l.integral_rate(&self.drive), r.integral_rate(&self.drive)];
+        dy[N_TORQUE_STATES..].copy_from_slice(&rates);
+        let drive = DriveOutputs {
+            side: [l, r],
+            derivatives: rates,
+        };
+        (dy, drive, veh)
     }
 }
 
 impl OdeSystem<N_MONOLITHIC> for Monolithic {
     fn rhs(&self, _t: f64, y: &MonolithicState, dy: &mut MonolithicState) {
-        *dy = self.evaluate(y).0;
+        *dy = self.evaluate_at(&(*y).into()).0.into();
     }
 
-    /// Central differences, with a perturbation below the slip regularisation for velocities.
+    /// Exact: the kinematic rows by hand, the rest by forward-mode differentiation in every
+    /// state but the pose (nothing depends on `X, Y, psi` but eq. 21).
     fn jacobian(
         &self,
         _t: f64,
@@ -70,23 +87,21 @@ impl OdeSystem<N_MONOLITHIC> for Monolithic {
         _f0: &MonolithicState,
         jac: &mut SMatrix<f64, N_MONOLITHIC, N_MONOLITHIC>,
     ) -> u32 {
-        let eps = self.vehicle.slip_regularization;
-        let omega_floor = 0.1 * eps / self.vehicle.sprocket_radius;
-        let floors = [
-            1.0,
-            1.0,
-            1e-3,
-            0.1 * eps,
-            0.1 * eps,
-            0.1 * eps,
-            omega_floor,
-            omega_floor,
-            1e-4,
-            1e-4,
+        use idx::*;
+        jac.fill(0.0);
+        kinematic_jacobian(y[PSI], y[U], y[V], jac);
+        let vars = [
+            U,
+            V,
+            R,
+            OMEGA_L,
+            OMEGA_R,
+            N_TORQUE_STATES,
+            N_TORQUE_STATES + 1,
         ];
-        let all: [usize; N_MONOLITHIC] = std::array::from_fn(|i| i);
-        let f = |y: &MonolithicState| self.evaluate(y).0;
-        central_difference(f, y, &all, &all, &floors, jac)
+        let (dy, _, _) = self.evaluate_at(&seeded(y, vars));
+        tangent_columns(&dy, U..N_MONOLITHIC, vars, jac);
+        0
     }
 
     fn time_derivative(
