@@ -5,8 +5,8 @@
 //! limit and with sections, with weight transfer on and off.
 use super::shell::{OdeFmu, Shell};
 use crate::fmi::model::{Access, Causality, Context, FmuModel, Initial};
-use crate::physics::derivative_tests::xorshift;
-use crate::physics::drive::{Command, DriveParams, SpeedDrive, TorqueDrive};
+use crate::physics::derivative_tests::{drive_cases, drive_params, param_sets, xorshift, COMMAND};
+use crate::physics::drive::{SpeedDrive, TorqueDrive};
 use crate::physics::torque_vehicle::TorqueVehicle;
 use crate::physics::{Inputs, Params, Vehicle};
 use nalgebra::SVector;
@@ -170,34 +170,6 @@ fn signed(rnd: &mut impl FnMut() -> f64) -> f64 {
     2.0 * rnd() - 1.0
 }
 
-fn vehicle_params() -> Vec<(Params, &'static str)> {
-    let p = Params::default();
-    vec![
-        (p, "continuous"),
-        (
-            Params {
-                n_sections: 10,
-                ..p
-            },
-            "10 sections",
-        ),
-        (
-            Params {
-                weight_transfer: false,
-                ..p
-            },
-            "no weight transfer",
-        ),
-        (
-            Params {
-                cg_height: 3.0,
-                ..p
-            },
-            "high centre of mass",
-        ),
-    ]
-}
-
 /// `(u, v, r)`: random, r = 0, v = 0, u_s = 0 on the left track (to rounding), slip within
 /// the regularisation. Speed is never 0 (where the sideslip has no limit).
 fn body_states(p: &Params, omega_l: f64, rnd: &mut impl FnMut() -> f64) -> Vec<(f64, f64, f64)> {
@@ -232,7 +204,7 @@ fn body_seed(r: f64, rnd: &mut impl FnMut() -> f64) -> [f64; 6] {
 #[test]
 fn the_tracked_vehicle_tangent_is_exact() {
     let mut rnd = xorshift(0x5851_f42d_4c95_7f2d);
-    for (p, what) in vehicle_params() {
+    for (p, what) in param_sets() {
         for (ol, or) in [(20.0, 11.0), (-4.0, 9.0)] {
             for (u, v, r) in body_states(&p, ol, &mut rnd) {
                 let sys = Vehicle::new(
@@ -289,7 +261,7 @@ fn the_tracked_vehicle_tangent_is_exact_next_to_and_past_lift_off() {
 #[test]
 fn the_torque_vehicle_tangent_is_exact() {
     let mut rnd = xorshift(0x2545_f491_4f6c_dd1d);
-    for (p, what) in vehicle_params() {
+    for (p, what) in param_sets() {
         for (ol, or) in [(20.0, 11.0), (-4.0, 9.0)] {
             for (u, v, r) in body_states(&p, ol, &mut rnd) {
                 let sys = TorqueVehicle {
@@ -316,28 +288,12 @@ fn the_torque_vehicle_tangent_is_exact() {
     }
 }
 
-/// `(omega, integral)` per side: unsaturated, torque-limited, power-limited.
-const DRIVE_STATES: [([f64; 2], [f64; 2]); 3] = [
-    ([20.5, 12.2], [0.05, 0.02]),
-    ([2.0, 1.0], [3.0, -3.0]),
-    ([30.0, -25.0], [5.0, -5.0]),
-];
-
 #[test]
 fn the_drivetrain_tangents_are_exact_in_every_regime() {
     let mut rnd = xorshift(0x9e37_79b9_7f4a_7c15);
-    let command = Command {
-        speed: 5.0,
-        steer_ratio: 1.69,
-    };
-    for params in [
-        DriveParams::default(),
-        DriveParams {
-            ki: 0.0,
-            ..DriveParams::default()
-        },
-    ] {
-        for (omega, integral) in DRIVE_STATES {
+    let command = COMMAND;
+    for params in drive_params() {
+        for (omega, integral, _) in drive_cases() {
             let mut du = [0.0; 4];
             du.iter_mut().for_each(|d| *d = signed(&mut rnd));
             let sd = SpeedDrive {

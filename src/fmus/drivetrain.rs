@@ -17,8 +17,9 @@ use crate::physics::drive::{
     ranges, Command, DriveOutputs, DriveParams, SpeedDrive, SpeedDriveState, TorqueDrive,
     TorqueDriveState, N_SPEED_DRIVE_STATES, N_TORQUE_DRIVE_STATES,
 };
-use crate::physics::dual::{along, along_inputs};
+use crate::physics::dual::{along, along_inputs, Real};
 use crate::physics::params::Range;
+use nalgebra::SVector;
 use std::sync::LazyLock;
 
 /// Drive integrator work bound per fmi2DoStep (the drive is cheap: well under a microsecond per
@@ -33,10 +34,19 @@ pub trait DriveSystem<const N: usize>:
 {
     fn command(&self) -> &Command;
     fn command_mut(&mut self) -> &mut Command;
+    /// The two inputs after the command (load torques, or sprocket speeds), held over a step.
+    fn held(&self) -> [f64; 2];
+    /// The outputs at state `y`, command `[speed, steer ratio]` and held inputs, of any scalar.
+    fn outputs_with<T: Real>(
+        &self,
+        y: &[T; N],
+        command: [T; 2],
+        held: [T; 2],
+    ) -> DriveOutputs<N, T>;
 }
 
 macro_rules! drive_system {
-    ($t:ty, $n:expr) => {
+    ($t:ty, $n:expr, $held:ident) => {
         impl DriveSystem<$n> for $t {
             fn command(&self) -> &Command {
                 &self.command
@@ -44,11 +54,36 @@ macro_rules! drive_system {
             fn command_mut(&mut self) -> &mut Command {
                 &mut self.command
             }
+            fn held(&self) -> [f64; 2] {
+                self.$held
+            }
+            fn outputs_with<T: Real>(
+                &self,
+                y: &[T; $n],
+                command: [T; 2],
+                held: [T; 2],
+            ) -> DriveOutputs<$n, T> {
+                self.outputs_at(y, command, held)
+            }
         }
     };
 }
-drive_system!(SpeedDrive, N_SPEED_DRIVE_STATES);
-drive_system!(TorqueDrive, N_TORQUE_DRIVE_STATES);
+drive_system!(SpeedDrive, N_SPEED_DRIVE_STATES, load_torque);
+drive_system!(TorqueDrive, N_TORQUE_DRIVE_STATES, sprocket_speed);
+
+/// [`OdeFmu::outputs_tangent`] of a drive: inputs `[speedCommand, steerRatio, held[0],
+/// held[1]]`.
+fn drive_tangent<S: DriveSystem<N>, const N: usize>(
+    s: &S,
+    y: &SVector<f64, N>,
+    dy: &SVector<f64, N>,
+    du: &[f64],
+) -> (DriveOutputs<N>, DriveOutputs<N>) {
+    let (c, [a, b]) = (s.command(), s.held());
+    let [speed, steer, a, b] = along_inputs([c.speed, c.steer_ratio, a, b], du);
+    s.outputs_with(&along(y, dy), [speed, steer], [a, b])
+        .split()
+}
 
 fn validate_drive<S: DriveSystem<N>, const N: usize>(
     s: &S,
@@ -77,25 +112,13 @@ impl OdeFmu<N_SPEED_DRIVE_STATES> for SpeedDrive {
     fn outputs(&self, y: &SpeedDriveState) -> Self::Outputs {
         SpeedDrive::outputs(self, y)
     }
-    /// Inputs `[speedCommand, steerRatio, loadTorqueLeft, loadTorqueRight]`.
     fn outputs_tangent(
         &self,
         y: &SpeedDriveState,
         dy: &SpeedDriveState,
         du: &[f64],
     ) -> (Self::Outputs, Self::Outputs) {
-        let c = &self.command;
-        let [speed, steer, load_l, load_r] = along_inputs(
-            [
-                c.speed,
-                c.steer_ratio,
-                self.load_torque[0],
-                self.load_torque[1],
-            ],
-            du,
-        );
-        self.outputs_at(&along(y, dy), [speed, steer], [load_l, load_r])
-            .split()
+        drive_tangent(self, y, dy, du)
     }
     fn state_derivatives(o: &Self::Outputs) -> SpeedDriveState {
         o.derivatives.into()
@@ -123,25 +146,13 @@ impl OdeFmu<N_TORQUE_DRIVE_STATES> for TorqueDrive {
     fn outputs(&self, y: &TorqueDriveState) -> Self::Outputs {
         TorqueDrive::outputs(self, y)
     }
-    /// Inputs `[speedCommand, steerRatio, sprocketSpeedLeft, sprocketSpeedRight]`.
     fn outputs_tangent(
         &self,
         y: &TorqueDriveState,
         dy: &TorqueDriveState,
         du: &[f64],
     ) -> (Self::Outputs, Self::Outputs) {
-        let c = &self.command;
-        let [speed, steer, omega_l, omega_r] = along_inputs(
-            [
-                c.speed,
-                c.steer_ratio,
-                self.sprocket_speed[0],
-                self.sprocket_speed[1],
-            ],
-            du,
-        );
-        self.outputs_at(&along(y, dy), [speed, steer], [omega_l, omega_r])
-            .split()
+        drive_tangent(self, y, dy, du)
     }
     fn state_derivatives(o: &Self::Outputs) -> TorqueDriveState {
         o.derivatives.into()

@@ -112,7 +112,7 @@ const SPROCKET_TERM: f64 = 0.3 * 0.9 * 7938.0 * 9.81 / 33.0;
 
 /// Parameter sets: continuous limit and sections, weight transfer on and off, a high centre
 /// of mass (lift-off reachable).
-fn param_sets() -> Vec<(Params, &'static str)> {
+pub(crate) fn param_sets() -> Vec<(Params, &'static str)> {
     let p = Params::default();
     vec![
         (p, "continuous"),
@@ -293,7 +293,7 @@ fn the_torque_vehicle_jacobian_is_exact() {
 }
 
 /// Drive states that are unsaturated, torque-limited and power-limited (each side).
-fn drive_cases() -> Vec<([f64; 2], [f64; 2], &'static str)> {
+pub(crate) fn drive_cases() -> Vec<([f64; 2], [f64; 2], &'static str)> {
     vec![
         ([20.5, 12.2], [0.05, 0.02], "unsaturated"),
         ([2.0, 1.0], [3.0, -3.0], "torque limited"),
@@ -302,19 +302,21 @@ fn drive_cases() -> Vec<([f64; 2], [f64; 2], &'static str)> {
     ]
 }
 
+pub(crate) const COMMAND: Command = Command {
+    speed: 5.0,
+    steer_ratio: 1.69,
+};
+
+/// The default drive, and one without integral action.
+pub(crate) fn drive_params() -> [DriveParams; 2] {
+    let p = DriveParams::default();
+    [p, DriveParams { ki: 0.0, ..p }]
+}
+
 #[test]
 fn the_drive_jacobians_are_exact_in_every_regime() {
-    let command = Command {
-        speed: 5.0,
-        steer_ratio: 1.69,
-    };
-    for params in [
-        DriveParams::default(),
-        DriveParams {
-            ki: 0.0,
-            ..DriveParams::default()
-        },
-    ] {
+    let command = COMMAND;
+    for params in drive_params() {
         for (omega, integral, what) in drive_cases() {
             let sd = SpeedDrive {
                 params,
