@@ -9,8 +9,9 @@ pub mod integrator;
 mod one_libm; // the same math functions on every platform
 pub mod physics;
 
-/// The C API: the FMI 2.0 Co-Simulation functions for every FMU of [`fmus::REGISTRY`].
+/// The C API: the FMI 2.0 and FMI 3.0 functions for every FMU of [`fmus::REGISTRY`].
 pub mod ffi {
     pub use crate::fmi::ffi::Component;
     crate::fmi::export_fmi2!(crate::fmus::REGISTRY);
+    crate::fmi::fmi3::export_fmi3!(crate::fmus::REGISTRY);
 }

@@ -1,5 +1,7 @@
 //! The Co-Simulation calling sequence of FMI 2.0.4, section 4.2.4, as data: one set of allowed
-//! states per function, checked on entry of every call.
+//! states per function, checked on entry of every call. An instance follows one [`Standard`]:
+//! FMI 3.0's names and state sets are a second table (src/fmi/fmi3/calling_sequence.rs) over
+//! the same functions and states.
 
 use std::fmt;
 
@@ -50,6 +52,16 @@ impl State {
     }
 }
 
+impl State {
+    /// The state's name in standard `s` (FMI 3.0 calls stepComplete Step Mode).
+    pub fn name_in(self, s: Standard) -> &'static str {
+        match s {
+            Standard::Fmi2 => self.name(),
+            Standard::Fmi3 => super::fmi3::calling_sequence::state_name(self),
+        }
+    }
+}
+
 impl fmt::Display for State {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
@@ -61,7 +73,9 @@ impl fmt::Display for State {
 pub struct States(u16);
 
 impl States {
-    const fn of(states: &[State]) -> States {
+    pub const NONE: States = States(0);
+
+    pub const fn of(states: &[State]) -> States {
         let mut bits = 0;
         let mut i = 0;
         while i < states.len() {
@@ -76,18 +90,34 @@ impl States {
     }
 }
 
-impl fmt::Display for States {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl States {
+    /// The states' names in standard `s`, comma-separated.
+    pub fn names_in(self, s: Standard) -> String {
         let names: Vec<&str> = State::ALL
             .iter()
-            .filter(|s| self.contains(**s))
-            .map(|s| s.name())
+            .filter(|x| self.contains(**x))
+            .map(|x| x.name_in(s))
             .collect();
-        f.write_str(&names.join(", "))
+        names.join(", ")
     }
 }
 
-/// Every function of the FMI 2.0 common and Co-Simulation API.
+impl fmt::Display for States {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.names_in(Standard::Fmi2))
+    }
+}
+
+/// The standard an instance serves: which names its log lines use and which state sets apply.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Standard {
+    #[default]
+    Fmi2,
+    Fmi3,
+}
+
+/// Every function of the FMI 2.0 common and Co-Simulation API, then those only FMI 3.0 has
+/// (an FMI 2.0 function stands for its FMI 3.0 counterpart: GetReal for fmi3GetFloat64).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Func {
     GetTypesPlatform,
@@ -124,6 +154,43 @@ pub enum Func {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
+    // FMI 3.0 only: named, and their states given, by src/fmi/fmi3/calling_sequence.rs.
+    GetFloat32,
+    GetInt8,
+    GetUInt8,
+    GetInt16,
+    GetUInt16,
+    GetUInt32,
+    GetInt64,
+    GetUInt64,
+    GetBinary,
+    GetClock,
+    SetFloat32,
+    SetInt8,
+    SetUInt8,
+    SetInt16,
+    SetUInt16,
+    SetUInt32,
+    SetInt64,
+    SetUInt64,
+    SetBinary,
+    SetClock,
+    GetNumberOfVariableDependencies,
+    GetVariableDependencies,
+    GetAdjointDerivative,
+    EnterConfigurationMode,
+    ExitConfigurationMode,
+    GetIntervalDecimal,
+    GetIntervalFraction,
+    GetShiftDecimal,
+    GetShiftFraction,
+    SetIntervalDecimal,
+    SetIntervalFraction,
+    SetShiftDecimal,
+    SetShiftFraction,
+    EvaluateDiscreteStates,
+    EnterStepMode,
+    ActivateModelPartition,
 }
 
 use State::*;
@@ -211,9 +278,33 @@ impl Func {
         Func::GetStringStatus,
     ];
 
-    /// The C name, `fmi2...`.
+    /// The C name, `fmi2...` (`fmi3...` for a function only FMI 3.0 has).
     pub fn name(self) -> &'static str {
-        super::exports::FMI2_CS_EXPORTS[self as usize]
+        match super::exports::FMI2_CS_EXPORTS.get(self as usize) {
+            Some(name) if !self.fmi3_only() => name,
+            _ => super::fmi3::calling_sequence::name(self),
+        }
+    }
+
+    /// Whether only FMI 3.0 has this function.
+    pub fn fmi3_only(self) -> bool {
+        self as usize >= Func::GetFloat32 as usize
+    }
+
+    /// The C name in standard `s`.
+    pub fn name_in(self, s: Standard) -> &'static str {
+        match s {
+            Standard::Fmi2 => self.name(),
+            Standard::Fmi3 => super::fmi3::calling_sequence::name(self),
+        }
+    }
+
+    /// The states in which standard `s` allows the call.
+    pub fn allowed_in(self, s: Standard) -> States {
+        match s {
+            Standard::Fmi2 => self.allowed(),
+            Standard::Fmi3 => super::fmi3::calling_sequence::allowed(self),
+        }
     }
 
     /// The states in which the standard allows the call (FMI 2.0.4, section 4.2.4 table).
@@ -242,6 +333,7 @@ impl Func {
             GetStatus | GetRealStatus | GetIntegerStatus | GetBooleanStatus | GetStringStatus => {
                 STATUS
             }
+            _ => States::NONE, // FMI 3.0 only
         }
     }
 }

@@ -120,6 +120,11 @@ enum Sink {
         environment: c::fmi2ComponentEnvironment,
     },
     Records(std::sync::Arc<std::sync::Mutex<Vec<Record>>>),
+    /// FMI 3.0's fmi3LogMessageCallback: not variadic, the message is plain text.
+    Fmi3 {
+        callback: fmi_sys::fmi3::fmi3LogMessageCallback,
+        environment: fmi_sys::fmi3::fmi3InstanceEnvironment,
+    },
 }
 
 /// The host's logger with the instance name and component environment it was given, and which
@@ -144,6 +149,23 @@ impl Logger {
     ) -> Self {
         Logger {
             sink: Sink::Host {
+                callback,
+                environment,
+            },
+            instance_name: c_text(instance_name),
+            enabled: Self::initial(logging_on),
+        }
+    }
+
+    /// An FMI 3.0 host's logger (fmi3Instantiate*'s `logMessage` and `instanceEnvironment`).
+    pub fn fmi3(
+        callback: fmi_sys::fmi3::fmi3LogMessageCallback,
+        environment: fmi_sys::fmi3::fmi3InstanceEnvironment,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Self {
+        Logger {
+            sink: Sink::Fmi3 {
                 callback,
                 environment,
             },
@@ -212,6 +234,7 @@ impl Logger {
     pub fn wants(&self, status: Status, category: Category) -> bool {
         let connected = match &self.sink {
             Sink::Host { callback, .. } => callback.is_some(),
+            Sink::Fmi3 { callback, .. } => callback.is_some(),
             Sink::Records(_) => true,
         };
         connected && (matches!(status, Status::Error | Status::Fatal) || self.is_enabled(category))
@@ -228,6 +251,25 @@ impl Logger {
                 environment,
             } => (*callback, *environment),
             Sink::Host { callback: None, .. } => return,
+            Sink::Fmi3 {
+                callback,
+                environment,
+            } => {
+                let Some(callback) = callback else { return };
+                let message = c_text(message);
+                // SAFETY: the host's fmi3LogMessageCallback, copied at instantiation and
+                // callable for the instance's lifetime (FMI 3.0.2, section 2.3.1); both strings
+                // are NUL-terminated and live until it returns.
+                unsafe {
+                    callback(
+                        *environment,
+                        crate::fmi::fmi3::status(status),
+                        category.c_name().as_ptr(),
+                        message.as_ptr(),
+                    );
+                }
+                return;
+            }
             Sink::Records(records) => {
                 if let Ok(mut r) = records.lock() {
                     r.push(Record {

@@ -63,19 +63,9 @@ pub unsafe fn instantiate(
         let Some(given) = (unsafe { c_str(fmuGUID) }) else {
             return fail(&name, "fmuGUID is NULL");
         };
-        let given = given.to_string_lossy();
-        let Some(entry) = registry.iter().find(|e| (e.guid)() == given) else {
-            let expected: Vec<String> = registry
-                .iter()
-                .map(|e| format!("{} {}", e.model_identifier, (e.guid)()))
-                .collect();
-            return fail(
-                &name,
-                &format!(
-                    "GUID {given} is not this binary's (it implements {}); modelDescription.xml and binary do not belong together",
-                    expected.join(", ")
-                ),
-            );
+        let entry = match find_model(registry, "GUID", &given.to_string_lossy()) {
+            Ok(entry) => entry,
+            Err(message) => return fail(&name, &message),
         };
         // SAFETY: as above.
         let location =
@@ -87,6 +77,25 @@ pub unsafe fn instantiate(
         Component::into_raw((entry.create)(context, logger, loggingOn != 0))
     });
     result.unwrap_or(ptr::null_mut())
+}
+
+/// The model whose GUID (FMI 3.0: instantiation token; `what` names it) is `given`, or why
+/// there is none.
+pub fn find_model<'a>(
+    registry: &'a [ModelEntry],
+    what: &str,
+    given: &str,
+) -> Result<&'a ModelEntry, String> {
+    registry.iter().find(|e| (e.guid)() == given).ok_or_else(|| {
+        let expected: Vec<String> = registry
+            .iter()
+            .map(|e| format!("{} {}", e.model_identifier, (e.guid)()))
+            .collect();
+        format!(
+            "{what} {given} is not this binary's (it implements {}); modelDescription.xml and binary do not belong together",
+            expected.join(", ")
+        )
+    })
 }
 
 /// # Safety

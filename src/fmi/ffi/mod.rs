@@ -22,6 +22,7 @@ mod shims;
 
 pub use super::calling_sequence::Func;
 use super::instance::{SavedState, Slave};
+use super::logging::Status;
 pub use fmi_sys::fmi2 as c;
 use std::collections::HashSet;
 use std::ffi::{c_char, CStr};
@@ -146,7 +147,7 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 pub unsafe fn call(
     c: c::fmi2Component,
     f: Func,
-    body: impl FnOnce(&mut dyn Slave) -> super::logging::Status,
+    body: impl FnOnce(&mut dyn Slave) -> Status,
 ) -> c::fmi2Status {
     // SAFETY: forwarded contract.
     unsafe { call_with_states(c, f, |slave, _| body(slave)) }
@@ -159,23 +160,37 @@ pub unsafe fn call(
 pub unsafe fn call_with_states(
     c: c::fmi2Component,
     f: Func,
-    body: impl FnOnce(&mut dyn Slave, &mut StateTable) -> super::logging::Status,
+    body: impl FnOnce(&mut dyn Slave, &mut StateTable) -> Status,
 ) -> c::fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { call_status(c, f, body) }.to_c()
+}
+
+/// The panic boundary as a [`Status`], for either standard's shims (an fmi2Component and an
+/// fmi3Instance are the same pointer).
+///
+/// # Safety
+/// As [`call`].
+pub unsafe fn call_status(
+    c: c::fmi2Component,
+    f: Func,
+    body: impl FnOnce(&mut dyn Slave, &mut StateTable) -> Status,
+) -> Status {
     if c.is_null() {
-        return c::fmi2Status_fmi2Error;
+        return Status::Error;
     }
     // SAFETY: per this function's contract `c` came from Component::into_raw.
     let Some(component) = (unsafe { Component::live(c) }) else {
-        return c::fmi2Status_fmi2Error; // freed or foreign: no logger to tell
+        return Status::Error; // freed or foreign: no logger to tell
     };
     let slave = &mut component.slave;
     let states = &mut component.states;
     match catch_unwind(AssertUnwindSafe(|| body(slave.as_mut(), states))) {
-        Ok(status) => status.to_c(),
+        Ok(status) => status,
         Err(payload) => {
             let message = panic_message(payload.as_ref());
             let _ = catch_unwind(AssertUnwindSafe(|| slave.poison(f, &message)));
-            c::fmi2Status_fmi2Fatal
+            Status::Fatal
         }
     }
 }

@@ -189,7 +189,8 @@ impl<M: FmuModel> Lifecycle for Instance<M> {
                     Status::Discard,
                     Category::StatusDiscard,
                     &format!(
-                        "{f}: step from {} by {} failed: {}; the state at {} is kept (fmi2LastSuccessfulTime)",
+                        "{}: step from {} by {} failed: {}; the state at {} is kept (the last successful time)",
+                        f.name_in(self.standard),
                         fmt_real(t),
                         fmt_real(h),
                         failure.message,

@@ -22,7 +22,8 @@ impl<M: FmuModel> Slave for Instance<M> {
             Status::Fatal,
             Category::StatusFatal,
             &format!(
-                "{f}: internal error (panic: {panic_message}); this instance is unusable, free it"
+                "{}: internal error (panic: {panic_message}); this instance is unusable, free it",
+                f.name_in(self.standard)
             ),
         );
     }

@@ -10,18 +10,20 @@
 //! the value, and moves the instance to the `error` state (FMI 2.0.4, section 2.1.3: "the
 //! simulation cannot be continued with this FMU instance"); `fmi2Reset` gives a fresh one.
 
+mod fmi3;
 mod lifecycle;
 mod log;
 mod states;
 mod status;
 mod values;
 
+pub use fmi3::Fmi3Calls;
 pub use lifecycle::Lifecycle;
 pub use states::{FmuStates, SavedState, StateArg};
 pub use status::StatusQueries;
 pub use values::Values;
 
-use super::calling_sequence::{Func, State};
+use super::calling_sequence::{Func, Standard, State};
 use super::fmu_state::Snapshot;
 use super::logging::{Category, Logger, Status};
 use super::model::{Context, FmuModel, Variable};
@@ -30,7 +32,7 @@ use std::ffi::{CStr, CString};
 /// What the C shims need from an instance, whatever its model: object-safe, so that one set of
 /// exported functions serves every model this library contains. The calls are grouped by
 /// concern into the supertraits, each implemented in its own file.
-pub trait Slave: Lifecycle + Values + StatusQueries + FmuStates {
+pub trait Slave: Lifecycle + Values + StatusQueries + FmuStates + Fmi3Calls {
     fn logger(&self) -> &Logger;
     fn state(&self) -> State;
     /// A panic escaped the model during `f`: log it and make the instance unusable.
@@ -56,6 +58,8 @@ pub struct Instance<M: FmuModel> {
     by_vr: Vec<u16>,
     /// Storage behind the pointers fmi2GetString hands out.
     strings: Vec<CString>,
+    /// The standard the host instantiated (names in log lines, the calling sequence).
+    standard: Standard,
 }
 
 const NO_VAR: u16 = u16::MAX;
@@ -83,6 +87,7 @@ impl<M: FmuModel> Instance<M> {
             outputs_stale: true,
             by_vr,
             strings: Vec::new(),
+            standard: Standard::Fmi2,
         }
     }
 
@@ -98,7 +103,7 @@ impl<M: FmuModel> Instance<M> {
         self.logger.log(
             Status::Error,
             Category::StatusError,
-            &format!("{f}: {message}"),
+            &format!("{}: {message}", f.name_in(self.standard)),
         );
         if self.sim.state != State::Fatal {
             self.sim.state = State::Error;
@@ -108,20 +113,22 @@ impl<M: FmuModel> Instance<M> {
 
     fn trace(&self, f: Func, args: impl FnOnce() -> String) {
         if self.logger.wants(Status::Ok, Category::All) {
+            let name = f.name_in(self.standard);
             self.logger
-                .log(Status::Ok, Category::All, &format!("{f}({})", args()));
+                .log(Status::Ok, Category::All, &format!("{name}({})", args()));
         }
     }
 
     /// Checks the calling sequence on entry of `f`.
     fn enter(&mut self, f: Func) -> Result<(), Status> {
-        if f.allowed().contains(self.sim.state) {
+        let allowed = f.allowed_in(self.standard);
+        if allowed.contains(self.sim.state) {
             Ok(())
         } else {
             let message = format!(
                 "illegal call sequence: not allowed in state {} (allowed in: {})",
-                self.sim.state,
-                f.allowed()
+                self.sim.state.name_in(self.standard),
+                allowed.names_in(self.standard)
             );
             Err(self.error(f, &message))
         }

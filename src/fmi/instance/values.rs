@@ -28,17 +28,20 @@ const NULL_ARRAYS: &str = "vr[] or value[] is NULL with nvr > 0";
 impl<M: FmuModel> Instance<M> {
     /// Checks that every value reference names a variable of type `ty` (no allocation: the
     /// callers look each one up again, which is an index).
-    fn resolve(&mut self, f: Func, vrs: &[u32], ty: VarType) -> Result<(), Status> {
+    pub(super) fn resolve(&mut self, f: Func, vrs: &[u32], ty: VarType) -> Result<(), Status> {
         for &vr in vrs {
             let message = match self.variable(vr) {
                 Some(v) if v.var_type() == ty => continue,
                 Some(v) => format!(
                     "value reference {vr} is the {} variable {}, not a {} variable",
-                    v.var_type().as_str(),
+                    v.var_type().name_in(self.standard),
                     v.name,
-                    ty.as_str()
+                    ty.name_in(self.standard)
                 ),
-                None => format!("unknown {} value reference {vr}", ty.as_str()),
+                None => format!(
+                    "unknown {} value reference {vr}",
+                    ty.name_in(self.standard)
+                ),
             };
             return Err(self.error(f, &message));
         }
@@ -46,7 +49,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// The variable of a value reference that [`Self::resolve`] accepted.
-    fn var(&self, vr: u32) -> &'static Variable<M> {
+    pub(super) fn var(&self, vr: u32) -> &'static Variable<M> {
         &M::variables()[self.by_vr[vr as usize] as usize]
     }
 
@@ -103,7 +106,7 @@ impl<M: FmuModel> Instance<M> {
                 {
                     None
                 } else if v.causality == Causality::Parameter {
-                    Some("a fixed parameter can only be set before fmi2ExitInitializationMode")
+                    Some("a fixed parameter can only be set before initialization mode is left")
                 } else {
                     Some("only inputs and tunable parameters may be set after initialization")
                 }
@@ -120,7 +123,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// The common entry of every get and set: calling sequence, NULL arrays, trace, types.
-    fn enter_values<'a, T>(
+    pub(super) fn enter_values<'a, T>(
         &mut self,
         f: Func,
         ty: VarType,
@@ -136,7 +139,7 @@ impl<M: FmuModel> Instance<M> {
         Ok((vrs, values))
     }
 
-    fn get<T>(
+    pub(super) fn get<T>(
         &mut self,
         f: Func,
         ty: VarType,
@@ -156,7 +159,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn set<T: Copy>(
+    pub(super) fn set<T: Copy>(
         &mut self,
         f: Func,
         ty: VarType,

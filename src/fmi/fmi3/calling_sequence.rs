@@ -1,0 +1,234 @@
+//! The FMI 3.0 calling sequence as data: each function's C name and the states in which
+//! FMI 3.0 allows it (the Co-Simulation state machine of section 4.2, the common functions of
+//! section 3.2). The states are the shared [`State`]s: stepComplete is Step Mode, stepFailed the
+//! Step Mode after a discarded fmi3DoStep (`terminateSimulation = true`: only getting values,
+//! FMU states and termination are left).
+
+use crate::fmi::calling_sequence::{Func, State, States};
+use State::*;
+
+const ALIVE: States = States::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+]);
+const GET: States = States::of(&[
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+]);
+const SET: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
+const DERIVATIVES: States = States::of(&[InitializationMode, StepComplete, Terminated]);
+
+/// The FMI 3.0 name of `f`.
+pub fn name(f: Func) -> &'static str {
+    use Func::*;
+    match f {
+        GetTypesPlatform => "fmi2GetTypesPlatform (not in FMI 3.0)",
+        GetVersion => "fmi3GetVersion",
+        SetDebugLogging => "fmi3SetDebugLogging",
+        Instantiate => "fmi3InstantiateCoSimulation",
+        FreeInstance => "fmi3FreeInstance",
+        // fmi3EnterInitializationMode carries fmi2SetupExperiment's arguments.
+        SetupExperiment | EnterInitializationMode => "fmi3EnterInitializationMode",
+        ExitInitializationMode => "fmi3ExitInitializationMode",
+        Terminate => "fmi3Terminate",
+        Reset => "fmi3Reset",
+        GetReal => "fmi3GetFloat64",
+        GetInteger => "fmi3GetInt32",
+        GetBoolean => "fmi3GetBoolean",
+        GetString => "fmi3GetString",
+        SetReal => "fmi3SetFloat64",
+        SetInteger => "fmi3SetInt32",
+        SetBoolean => "fmi3SetBoolean",
+        SetString => "fmi3SetString",
+        GetFMUstate => "fmi3GetFMUState",
+        SetFMUstate => "fmi3SetFMUState",
+        FreeFMUstate => "fmi3FreeFMUState",
+        SerializedFMUstateSize => "fmi3SerializedFMUStateSize",
+        SerializeFMUstate => "fmi3SerializeFMUState",
+        DeSerializeFMUstate => "fmi3DeserializeFMUState",
+        GetDirectionalDerivative => "fmi3GetDirectionalDerivative",
+        SetRealInputDerivatives => "fmi2SetRealInputDerivatives (not in FMI 3.0)",
+        GetRealOutputDerivatives => "fmi3GetOutputDerivatives",
+        DoStep => "fmi3DoStep",
+        CancelStep => "fmi2CancelStep (not in FMI 3.0)",
+        GetStatus | GetRealStatus | GetIntegerStatus | GetBooleanStatus | GetStringStatus => {
+            "fmi2GetXXXStatus (not in FMI 3.0)"
+        }
+        GetFloat32 => "fmi3GetFloat32",
+        GetInt8 => "fmi3GetInt8",
+        GetUInt8 => "fmi3GetUInt8",
+        GetInt16 => "fmi3GetInt16",
+        GetUInt16 => "fmi3GetUInt16",
+        GetUInt32 => "fmi3GetUInt32",
+        GetInt64 => "fmi3GetInt64",
+        GetUInt64 => "fmi3GetUInt64",
+        GetBinary => "fmi3GetBinary",
+        GetClock => "fmi3GetClock",
+        SetFloat32 => "fmi3SetFloat32",
+        SetInt8 => "fmi3SetInt8",
+        SetUInt8 => "fmi3SetUInt8",
+        SetInt16 => "fmi3SetInt16",
+        SetUInt16 => "fmi3SetUInt16",
+        SetUInt32 => "fmi3SetUInt32",
+        SetInt64 => "fmi3SetInt64",
+        SetUInt64 => "fmi3SetUInt64",
+        SetBinary => "fmi3SetBinary",
+        SetClock => "fmi3SetClock",
+        GetNumberOfVariableDependencies => "fmi3GetNumberOfVariableDependencies",
+        GetVariableDependencies => "fmi3GetVariableDependencies",
+        GetAdjointDerivative => "fmi3GetAdjointDerivative",
+        EnterConfigurationMode => "fmi3EnterConfigurationMode",
+        ExitConfigurationMode => "fmi3ExitConfigurationMode",
+        GetIntervalDecimal => "fmi3GetIntervalDecimal",
+        GetIntervalFraction => "fmi3GetIntervalFraction",
+        GetShiftDecimal => "fmi3GetShiftDecimal",
+        GetShiftFraction => "fmi3GetShiftFraction",
+        SetIntervalDecimal => "fmi3SetIntervalDecimal",
+        SetIntervalFraction => "fmi3SetIntervalFraction",
+        SetShiftDecimal => "fmi3SetShiftDecimal",
+        SetShiftFraction => "fmi3SetShiftFraction",
+        EvaluateDiscreteStates => "fmi3EvaluateDiscreteStates",
+        EnterStepMode => "fmi3EnterStepMode",
+        ActivateModelPartition => "fmi3ActivateModelPartition",
+    }
+}
+
+/// The states in which FMI 3.0 allows `f` (FMI 3.0.2, sections 3.2 and 4.2.4). A function this
+/// FMU does not provide (its capability flag, or the absence of clocks, says so) is allowed
+/// where the standard would allow it and then answers "not supported".
+pub fn allowed(f: Func) -> States {
+    use Func::*;
+    match f {
+        GetVersion => States::of(&State::ALL),
+        SetDebugLogging => States::of(&[
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            Terminated,
+            Error,
+        ]),
+        Instantiate => States::of(&[StartAndEnd]),
+        FreeInstance | Reset => ALIVE,
+        GetFMUstate | SetFMUstate | FreeFMUstate | SerializedFMUstateSize | SerializeFMUstate
+        | DeSerializeFMUstate => ALIVE,
+        SetupExperiment | EnterInitializationMode => States::of(&[Instantiated]),
+        ExitInitializationMode => States::of(&[InitializationMode]),
+        Terminate => States::of(&[StepComplete, StepFailed]),
+        GetReal | GetInteger | GetBoolean | GetString | GetFloat32 | GetInt8 | GetUInt8
+        | GetInt16 | GetUInt16 | GetUInt32 | GetInt64 | GetUInt64 | GetBinary => GET,
+        SetReal | SetInteger | SetBoolean | SetString | SetFloat32 | SetInt8 | SetUInt8
+        | SetInt16 | SetUInt16 | SetUInt32 | SetInt64 | SetUInt64 | SetBinary => SET,
+        GetDirectionalDerivative | GetAdjointDerivative => DERIVATIVES,
+        GetNumberOfVariableDependencies | GetVariableDependencies => ALIVE,
+        GetRealOutputDerivatives => States::of(&[StepComplete, StepFailed, Terminated, Error]),
+        DoStep => States::of(&[StepComplete]),
+        EnterConfigurationMode => States::of(&[Instantiated, StepComplete]),
+        // Only reachable from Configuration Mode, which this FMU never enters.
+        ExitConfigurationMode => States::NONE,
+        GetClock | SetClock | GetIntervalDecimal | GetIntervalFraction | GetShiftDecimal
+        | GetShiftFraction | SetIntervalDecimal | SetIntervalFraction | SetShiftDecimal
+        | SetShiftFraction | EvaluateDiscreteStates | ActivateModelPartition => ALIVE,
+        EnterStepMode => States::of(&[InitializationMode]),
+        GetTypesPlatform | SetRealInputDerivatives | CancelStep | GetStatus | GetRealStatus
+        | GetIntegerStatus | GetBooleanStatus | GetStringStatus => States::NONE,
+    }
+}
+
+/// The FMI 3.0 name of a state.
+pub fn state_name(s: State) -> &'static str {
+    match s {
+        StartAndEnd => "Start and End",
+        Instantiated => "Instantiated",
+        InitializationMode => "Initialization Mode",
+        StepComplete => "Step Mode",
+        StepFailed => "Step Mode after a discarded step",
+        StepInProgress => "(no FMI 3.0 state: step in progress)",
+        StepCanceled => "(no FMI 3.0 state: step canceled)",
+        Terminated => "Terminated",
+        Error => "Error",
+        Fatal => "Fatal",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fmi3_table_spot_checks() {
+        assert!(allowed(Func::DoStep).contains(StepComplete));
+        assert!(!allowed(Func::DoStep).contains(StepFailed));
+        assert!(allowed(Func::Terminate).contains(StepFailed));
+        assert!(allowed(Func::SetupExperiment).contains(Instantiated));
+        assert!(!allowed(Func::GetReal).contains(Instantiated));
+        assert!(!allowed(Func::SetInteger).contains(Terminated));
+        assert!(allowed(Func::GetFMUstate).contains(Error));
+        for f in [Func::GetStatus, Func::CancelStep, Func::ExitConfigurationMode] {
+            assert_eq!(allowed(f), States::NONE, "{f:?}");
+        }
+        assert_eq!(name(Func::GetReal), "fmi3GetFloat64");
+        assert_eq!(Func::GetFloat32.name(), "fmi3GetFloat32");
+        assert_eq!(Func::GetReal.name(), "fmi2GetReal");
+    }
+
+    #[test]
+    fn only_get_version_is_allowed_once_fatal() {
+        for f in Func::ALL.into_iter().chain(FMI3_ONLY) {
+            assert_eq!(allowed(f).contains(Fatal), f == Func::GetVersion, "{f:?}");
+            assert!(name(f).starts_with("fmi"), "{f:?}");
+        }
+        for f in FMI3_ONLY {
+            assert!(f.fmi3_only() && f.name() == name(f), "{f:?}");
+        }
+    }
+
+    const FMI3_ONLY: [Func; 36] = {
+        use Func::*;
+        [
+            GetFloat32,
+            GetInt8,
+            GetUInt8,
+            GetInt16,
+            GetUInt16,
+            GetUInt32,
+            GetInt64,
+            GetUInt64,
+            GetBinary,
+            GetClock,
+            SetFloat32,
+            SetInt8,
+            SetUInt8,
+            SetInt16,
+            SetUInt16,
+            SetUInt32,
+            SetInt64,
+            SetUInt64,
+            SetBinary,
+            SetClock,
+            GetNumberOfVariableDependencies,
+            GetVariableDependencies,
+            GetAdjointDerivative,
+            EnterConfigurationMode,
+            ExitConfigurationMode,
+            GetIntervalDecimal,
+            GetIntervalFraction,
+            GetShiftDecimal,
+            GetShiftFraction,
+            SetIntervalDecimal,
+            SetIntervalFraction,
+            SetShiftDecimal,
+            SetShiftFraction,
+            EvaluateDiscreteStates,
+            EnterStepMode,
+            ActivateModelPartition,
+        ]
+    };
+}

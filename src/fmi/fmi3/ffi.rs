@@ -1,0 +1,395 @@
+//! The bodies of the FMI 3.0 functions that are more than a conversion and a call, and what the
+//! generated shims ([`crate::export_fmi3`]) share: the panic boundary giving fmi3Status, and the
+//! `nValues` check. Handles, states and the panic boundary are FMI 2.0's ([`crate::fmi::ffi`]):
+//! an fmi3Instance is the same `Component` pointer as an fmi2Component, an fmi3FMUState the
+//! same handle as an fmi2FMUstate.
+#![allow(non_snake_case)]
+
+use crate::fmi::calling_sequence::{Func, Standard};
+use crate::fmi::ffi::bodies::{self, find_model};
+use crate::fmi::ffi::{c_str, call_status, slice, slice_mut, Component, StateTable};
+use crate::fmi::instance::Slave;
+use crate::fmi::logging::{Category, Logger, Status};
+use crate::fmi::model::Context;
+use crate::fmi::registry::ModelEntry;
+use fmi_sys::fmi2 as c2;
+use fmi_sys::fmi3 as c;
+use std::panic::catch_unwind;
+use std::path::PathBuf;
+use std::ptr;
+
+/// The panic boundary for an FMI 3.0 call on an instance.
+///
+/// # Safety
+/// `c` is NULL or an instance from an fmi3Instantiate function, not yet freed, and not in use
+/// by another call.
+pub unsafe fn call3(
+    c: c::fmi3Instance,
+    f: Func,
+    body: impl FnOnce(&mut dyn Slave) -> Status,
+) -> c::fmi3Status {
+    // SAFETY: forwarded contract.
+    super::status(unsafe { call_status(c, f, |s, _| body(s)) })
+}
+
+/// [`call3`] for the FMU-state functions, which also see the instance's table of states.
+///
+/// # Safety
+/// As [`call3`].
+pub unsafe fn call3_with_states(
+    c: c::fmi3Instance,
+    f: Func,
+    body: impl FnOnce(&mut dyn Slave, &mut StateTable) -> Status,
+) -> c::fmi3Status {
+    // SAFETY: forwarded contract.
+    super::status(unsafe { call_status(c, f, body) })
+}
+
+/// An FMI 2.0 body's status as fmi3Status (the FMU-state bodies are shared).
+pub fn from_fmi2(s: c2::fmi2Status) -> c::fmi3Status {
+    super::status(match s {
+        c2::fmi2Status_fmi2OK => Status::Ok,
+        c2::fmi2Status_fmi2Warning => Status::Warning,
+        c2::fmi2Status_fmi2Discard => Status::Discard,
+        c2::fmi2Status_fmi2Fatal => Status::Fatal,
+        _ => Status::Error,
+    })
+}
+
+/// Every variable of this FMU is a scalar: `nValues` must equal `nValueReferences` (FMI 3.0.2,
+/// section 2.2.6.2), checked before the arrays are read.
+pub fn values_mismatch(s: &mut dyn Slave, f: Func, nvr: usize, n_values: usize) -> Option<Status> {
+    (nvr != n_values).then(|| {
+        s.fail(
+            f,
+            &format!("nValues = {n_values} differs from nValueReferences = {nvr}; every variable of this FMU is a scalar"),
+        )
+    })
+}
+
+/// An fmi3Instantiate function's failure: one line to the host's logger, no instance.
+fn refuse(
+    log: c::fmi3LogMessageCallback,
+    env: c::fmi3InstanceEnvironment,
+    f: Func,
+    message: &str,
+) -> c::fmi3Instance {
+    let logger = Logger::fmi3(log, env, "", false);
+    let name = f.name_in(Standard::Fmi3);
+    logger.log(Status::Error, Category::StatusError, &format!("{name}: {message}"));
+    ptr::null_mut()
+}
+
+/// The checks and the instance every fmi3Instantiate function shares.
+///
+/// # Safety
+/// Each string NULL or NUL-terminated.
+unsafe fn create(
+    registry: &[ModelEntry],
+    f: Func,
+    instanceName: c::fmi3String,
+    instantiationToken: c::fmi3String,
+    resourcePath: c::fmi3String,
+    loggingOn: bool,
+    env: c::fmi3InstanceEnvironment,
+    log: c::fmi3LogMessageCallback,
+) -> c::fmi3Instance {
+    // SAFETY: NULL or NUL-terminated, per the contract.
+    let Some(name) = (unsafe { c_str(instanceName) }) else {
+        return refuse(log, env, f, "instanceName is NULL");
+    };
+    let name = name.to_string_lossy().into_owned();
+    // SAFETY: as above.
+    let Some(token) = (unsafe { c_str(instantiationToken) }) else {
+        return refuse(log, env, f, "instantiationToken is NULL");
+    };
+    let entry = match find_model(registry, "instantiationToken", &token.to_string_lossy()) {
+        Ok(entry) => entry,
+        Err(message) => return refuse(log, env, f, &message),
+    };
+    // FMI 3.0 passes a plain path (section 2.3.1), not a URI.
+    // SAFETY: as above.
+    let resources = unsafe { c_str(resourcePath) }
+        .map(|p| PathBuf::from(p.to_string_lossy().into_owned()))
+        .filter(|p| p.is_dir());
+    let logger = Logger::fmi3(log, env, &name, loggingOn);
+    let mut slave = (entry.create)(Context { resources }, logger, loggingOn);
+    slave.set_standard(Standard::Fmi3);
+    Component::into_raw(slave)
+}
+
+/// # Safety
+/// Arguments as in FMI 3.0.2, section 4.2.1: strings NULL or NUL-terminated,
+/// `requiredIntermediateVariables` NULL or `nRequiredIntermediateVariables` elements.
+#[allow(clippy::too_many_arguments)] // the standard's twelve, and the registry
+pub unsafe fn instantiate_co_simulation(
+    registry: &[ModelEntry],
+    instanceName: c::fmi3String,
+    instantiationToken: c::fmi3String,
+    resourcePath: c::fmi3String,
+    visible: c::fmi3Boolean,
+    loggingOn: c::fmi3Boolean,
+    eventModeUsed: c::fmi3Boolean,
+    earlyReturnAllowed: c::fmi3Boolean,
+    requiredIntermediateVariables: *const c::fmi3ValueReference,
+    nRequiredIntermediateVariables: usize,
+    instanceEnvironment: c::fmi3InstanceEnvironment,
+    logMessage: c::fmi3LogMessageCallback,
+    intermediateUpdate: c::fmi3IntermediateUpdateCallback,
+) -> c::fmi3Instance {
+    // No user interface; never returns early (mightReturnEarlyFromDoStep="false"), so
+    // earlyReturnAllowed changes nothing; never calls intermediateUpdate
+    // (providesIntermediateUpdate="false").
+    let _ = (visible, earlyReturnAllowed, intermediateUpdate);
+    let (env, log, f) = (instanceEnvironment, logMessage, Func::Instantiate);
+    catch_unwind(|| {
+        if eventModeUsed {
+            return refuse(log, env, f, "eventModeUsed = true, but hasEventMode is false: this FMU has no Event Mode in Co-Simulation (FMI 3.0.2, section 4.2.1)");
+        }
+        if nRequiredIntermediateVariables > 0 {
+            // SAFETY: NULL or nRequiredIntermediateVariables elements, per the contract.
+            let first = unsafe { slice(requiredIntermediateVariables, nRequiredIntermediateVariables) }
+                .and_then(|v| v.first().copied());
+            return refuse(
+                log,
+                env,
+                f,
+                &format!("requiredIntermediateVariables = [{first:?}, ...]: no variable of this FMU has intermediateUpdate=\"true\""),
+            );
+        }
+        // SAFETY: forwarded contract.
+        unsafe {
+            create(
+                registry,
+                f,
+                instanceName,
+                instantiationToken,
+                resourcePath,
+                loggingOn,
+                env,
+                log,
+            )
+        }
+    })
+    .unwrap_or(ptr::null_mut())
+}
+
+/// # Safety
+/// As [`instantiate_co_simulation`]'s strings.
+#[allow(clippy::too_many_arguments)] // the standard's ten
+pub unsafe fn instantiate_scheduled_execution(
+    instanceName: c::fmi3String,
+    instantiationToken: c::fmi3String,
+    resourcePath: c::fmi3String,
+    visible: c::fmi3Boolean,
+    loggingOn: c::fmi3Boolean,
+    instanceEnvironment: c::fmi3InstanceEnvironment,
+    logMessage: c::fmi3LogMessageCallback,
+    clockUpdate: c::fmi3ClockUpdateCallback,
+    lockPreemption: c::fmi3LockPreemptionCallback,
+    unlockPreemption: c::fmi3UnlockPreemptionCallback,
+) -> c::fmi3Instance {
+    let _ = (instanceName, instantiationToken, resourcePath, visible, loggingOn);
+    let _ = (clockUpdate, lockPreemption, unlockPreemption);
+    catch_unwind(|| {
+        refuse(
+            logMessage,
+            instanceEnvironment,
+            Func::Instantiate,
+            "fmi3InstantiateScheduledExecution: this FMU implements Co-Simulation (and Model Exchange) only",
+        )
+    })
+    .unwrap_or(ptr::null_mut())
+}
+
+/// # Safety
+/// `c` as for every instance function; `categories` NULL or `nCategories` strings.
+pub unsafe fn set_debug_logging(
+    c: c::fmi3Instance,
+    loggingOn: c::fmi3Boolean,
+    nCategories: usize,
+    categories: *const c::fmi3String,
+) -> c::fmi3Status {
+    // SAFETY: forwarded contract (fmi3String is fmi2String).
+    from_fmi2(unsafe { bodies::set_debug_logging(c, loggingOn as i32, nCategories, categories) })
+}
+
+/// # Safety
+/// `c` as for every instance function.
+pub unsafe fn enter_initialization_mode(
+    c: c::fmi3Instance,
+    toleranceDefined: c::fmi3Boolean,
+    tolerance: c::fmi3Float64,
+    startTime: c::fmi3Float64,
+    stopTimeDefined: c::fmi3Boolean,
+    stopTime: c::fmi3Float64,
+) -> c::fmi3Status {
+    let tol = toleranceDefined.then_some(tolerance);
+    let stop = stopTimeDefined.then_some(stopTime);
+    // SAFETY: `c` per `call3`'s contract.
+    unsafe {
+        call3(c, Func::EnterInitializationMode, |s| {
+            match s.setup_experiment(tol, startTime, stop) {
+                Status::Ok => s.enter_initialization_mode(),
+                failed => failed,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for every instance function; each out-argument NULL (an error) or writable.
+#[allow(clippy::too_many_arguments)] // the standard's eight
+pub unsafe fn do_step(
+    c: c::fmi3Instance,
+    currentCommunicationPoint: c::fmi3Float64,
+    communicationStepSize: c::fmi3Float64,
+    noSetFMUStatePriorToCurrentPoint: c::fmi3Boolean,
+    eventHandlingNeeded: *mut c::fmi3Boolean,
+    terminateSimulation: *mut c::fmi3Boolean,
+    earlyReturn: *mut c::fmi3Boolean,
+    lastSuccessfulTime: *mut c::fmi3Float64,
+) -> c::fmi3Status {
+    let f = Func::DoStep;
+    // SAFETY: each out-argument NULL or writable, per the contract; `c` per `call3`'s.
+    unsafe {
+        let outs = (
+            eventHandlingNeeded.as_mut(),
+            terminateSimulation.as_mut(),
+            earlyReturn.as_mut(),
+            lastSuccessfulTime.as_mut(),
+        );
+        call3(c, f, |s| {
+            let (Some(event), Some(terminate), Some(early), Some(last)) = outs else {
+                return s.fail(
+                    f,
+                    "eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime is NULL",
+                );
+            };
+            let status = s.do_step(
+                currentCommunicationPoint,
+                communicationStepSize,
+                noSetFMUStatePriorToCurrentPoint,
+            );
+            // No Event Mode, no early return; a discarded step cannot be stepped on from (the
+            // host may restore an earlier FMU state), so it asks for termination.
+            *event = false;
+            *early = false;
+            *terminate = status == Status::Discard;
+            *last = s.last_successful_time();
+            status
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for every instance function; `nDependencies` NULL (an error) or writable.
+pub unsafe fn get_number_of_variable_dependencies(
+    c: c::fmi3Instance,
+    valueReference: c::fmi3ValueReference,
+    nDependencies: *mut usize,
+) -> c::fmi3Status {
+    // SAFETY: `nDependencies` NULL or writable; `c` per `call3`'s contract.
+    unsafe {
+        let out = nDependencies.as_mut();
+        call3(c, Func::GetNumberOfVariableDependencies, |s| {
+            s.number_of_dependencies(valueReference, out)
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for every instance function; each array NULL or `nDependencies` writable elements.
+pub unsafe fn get_variable_dependencies(
+    c: c::fmi3Instance,
+    dependent: c::fmi3ValueReference,
+    elementIndicesOfDependent: *mut usize,
+    independents: *mut c::fmi3ValueReference,
+    elementIndicesOfIndependents: *mut usize,
+    dependencyKinds: *mut c::fmi3DependencyKind,
+    nDependencies: usize,
+) -> c::fmi3Status {
+    let f = Func::GetVariableDependencies;
+    // SAFETY: the host's arrays of nDependencies elements; `c` per `call3`'s contract.
+    unsafe {
+        let n = nDependencies;
+        let arrays = (
+            slice_mut(elementIndicesOfDependent, n),
+            slice_mut(independents, n),
+            slice_mut(elementIndicesOfIndependents, n),
+            slice_mut(dependencyKinds, n),
+        );
+        call3(c, f, |s| {
+            let (Some(dependent_elements), Some(vrs), Some(elements), Some(kinds)) = arrays else {
+                return s.dependencies(dependent, None);
+            };
+            let status = s.dependencies(dependent, Some(vrs));
+            if status == Status::Ok {
+                // Scalars (element index 0); no dependency is known to be linear or constant.
+                dependent_elements.fill(0);
+                elements.fill(0);
+                kinds.fill(c::fmi3DependencyKind_fmi3Dependent);
+            }
+            status
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for every instance function; `FMUState` NULL (an error) or a readable and writable
+/// `fmi3FMUState` holding NULL or a state of this instance.
+pub unsafe fn get_fmu_state(c: c::fmi3Instance, FMUState: *mut c::fmi3FMUState) -> c::fmi3Status {
+    // SAFETY: forwarded contract (an fmi3FMUState is an fmi2FMUstate).
+    from_fmi2(unsafe { bodies::get_fmu_state(c, FMUState) })
+}
+
+/// # Safety
+/// `c` as for every instance function; `FMUState` any value.
+pub unsafe fn set_fmu_state(c: c::fmi3Instance, FMUState: c::fmi3FMUState) -> c::fmi3Status {
+    // SAFETY: forwarded contract.
+    from_fmi2(unsafe { bodies::set_fmu_state(c, FMUState) })
+}
+
+/// # Safety
+/// As fmi2FreeFMUstate's body.
+pub unsafe fn free_fmu_state(c: c::fmi3Instance, FMUState: *mut c::fmi3FMUState) -> c::fmi3Status {
+    // SAFETY: forwarded contract.
+    from_fmi2(unsafe { bodies::free_fmu_state(c, FMUState) })
+}
+
+/// # Safety
+/// As fmi2SerializedFMUstateSize's body.
+pub unsafe fn serialized_fmu_state_size(
+    c: c::fmi3Instance,
+    FMUState: c::fmi3FMUState,
+    size: *mut usize,
+) -> c::fmi3Status {
+    // SAFETY: forwarded contract.
+    from_fmi2(unsafe { bodies::serialized_fmu_state_size(c, FMUState, size) })
+}
+
+/// # Safety
+/// As fmi2SerializeFMUstate's body.
+pub unsafe fn serialize_fmu_state(
+    c: c::fmi3Instance,
+    FMUState: c::fmi3FMUState,
+    serializedState: *mut c::fmi3Byte,
+    size: usize,
+) -> c::fmi3Status {
+    // SAFETY: forwarded contract (fmi3Byte is u8, fmi2Byte c_char: the same bytes).
+    from_fmi2(unsafe { bodies::serialize_fmu_state(c, FMUState, serializedState.cast(), size) })
+}
+
+/// # Safety
+/// As fmi2DeSerializeFMUstate's body.
+pub unsafe fn deserialize_fmu_state(
+    c: c::fmi3Instance,
+    serializedState: *const c::fmi3Byte,
+    size: usize,
+    FMUState: *mut c::fmi3FMUState,
+) -> c::fmi3Status {
+    // SAFETY: forwarded contract.
+    from_fmi2(unsafe {
+        bodies::deserialize_fmu_state(c, serializedState.cast(), size, FMUState)
+    })
+}

@@ -1,0 +1,420 @@
+//! The exported FMI 3.0 functions, generated: [`crate::export_fmi3`] lists every function of
+//! fmi3Functions.h once, each with its shape; `__fmi3_shim` turns a shape into the
+//! `#[no_mangle] extern "C"` function and a compile-time check of its signature against
+//! fmi-sys's typedef. Every shim on an instance goes through [`super::ffi::call3`], the one
+//! panic boundary (FMI 2.0's, giving fmi3Status).
+
+/// Generates the exported FMI 3.0 API for the models of `$registry` (as [`crate::export_fmi2`],
+/// beside which it may be invoked: the fmi3* names do not clash with the fmi2* ones).
+#[macro_export]
+macro_rules! export_fmi3 {
+    ($registry:path) => {
+        /// # Safety
+        /// Arguments as in FMI 3.0.2, section 4.2.1.
+        #[allow(non_snake_case, clippy::too_many_arguments)]
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
+            instanceName: $crate::fmi::fmi3::c::fmi3String,
+            instantiationToken: $crate::fmi::fmi3::c::fmi3String,
+            resourcePath: $crate::fmi::fmi3::c::fmi3String,
+            visible: $crate::fmi::fmi3::c::fmi3Boolean,
+            loggingOn: $crate::fmi::fmi3::c::fmi3Boolean,
+            eventModeUsed: $crate::fmi::fmi3::c::fmi3Boolean,
+            earlyReturnAllowed: $crate::fmi::fmi3::c::fmi3Boolean,
+            requiredIntermediateVariables: *const $crate::fmi::fmi3::c::fmi3ValueReference,
+            nRequiredIntermediateVariables: usize,
+            instanceEnvironment: $crate::fmi::fmi3::c::fmi3InstanceEnvironment,
+            logMessage: $crate::fmi::fmi3::c::fmi3LogMessageCallback,
+            intermediateUpdate: $crate::fmi::fmi3::c::fmi3IntermediateUpdateCallback,
+        ) -> $crate::fmi::fmi3::c::fmi3Instance {
+            // SAFETY: forwarded contract; the registry is this library's.
+            unsafe {
+                $crate::fmi::fmi3::ffi::instantiate_co_simulation(
+                    &$registry,
+                    instanceName,
+                    instantiationToken,
+                    resourcePath,
+                    visible,
+                    loggingOn,
+                    eventModeUsed,
+                    earlyReturnAllowed,
+                    requiredIntermediateVariables,
+                    nRequiredIntermediateVariables,
+                    instanceEnvironment,
+                    logMessage,
+                    intermediateUpdate,
+                )
+            }
+        }
+        const _: $crate::fmi::fmi3::c::fmi3InstantiateCoSimulationTYPE =
+            Some(fmi3InstantiateCoSimulation);
+
+        pub use __fmi3_exports::*;
+
+        #[doc(hidden)]
+        #[allow(non_snake_case)]
+        mod __fmi3_exports {
+            use $crate::__fmi3_shim as shim;
+            use $crate::fmi::calling_sequence::Func;
+            use $crate::fmi::ffi::{c_str_array, slice, slice_mut};
+            use $crate::fmi::fmi3::c;
+            use $crate::fmi::fmi3::ffi::{self as bodies, call3, values_mismatch};
+
+            #[no_mangle]
+            pub extern "C" fn fmi3GetVersion() -> *const ::std::ffi::c_char {
+                c::fmi3Version.as_ptr().cast()
+            }
+            const _: c::fmi3GetVersionTYPE = Some(fmi3GetVersion);
+
+            shim!(custom fmi3InstantiateScheduledExecution: fmi3InstantiateScheduledExecutionTYPE
+                => instantiate_scheduled_execution(instanceName: c::fmi3String,
+                    instantiationToken: c::fmi3String, resourcePath: c::fmi3String,
+                    visible: c::fmi3Boolean, loggingOn: c::fmi3Boolean,
+                    instanceEnvironment: c::fmi3InstanceEnvironment,
+                    logMessage: c::fmi3LogMessageCallback,
+                    clockUpdate: c::fmi3ClockUpdateCallback,
+                    lockPreemption: c::fmi3LockPreemptionCallback,
+                    unlockPreemption: c::fmi3UnlockPreemptionCallback) -> c::fmi3Instance);
+            /// # Safety
+            /// `instance` is NULL or a live instance; it is invalid afterwards.
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3FreeInstance(instance: c::fmi3Instance) {
+                // SAFETY: forwarded contract (an fmi3Instance is an fmi2Component).
+                unsafe { $crate::fmi::ffi::bodies::free_instance(instance) }
+            }
+            const _: c::fmi3FreeInstanceTYPE = Some(fmi3FreeInstance);
+            shim!(custom fmi3SetDebugLogging: fmi3SetDebugLoggingTYPE
+                => set_debug_logging(instance: c::fmi3Instance, loggingOn: c::fmi3Boolean,
+                    nCategories: usize, categories: *const c::fmi3String) -> c::fmi3Status);
+            shim!(custom fmi3EnterInitializationMode: fmi3EnterInitializationModeTYPE
+                => enter_initialization_mode(instance: c::fmi3Instance,
+                    toleranceDefined: c::fmi3Boolean, tolerance: c::fmi3Float64,
+                    startTime: c::fmi3Float64, stopTimeDefined: c::fmi3Boolean,
+                    stopTime: c::fmi3Float64) -> c::fmi3Status);
+            shim!(plain fmi3ExitInitializationMode: fmi3ExitInitializationModeTYPE
+                => ExitInitializationMode, exit_initialization_mode);
+            shim!(plain fmi3Terminate: fmi3TerminateTYPE => Terminate, terminate);
+            shim!(plain fmi3Reset: fmi3ResetTYPE => Reset, reset);
+
+            shim!(get fmi3GetFloat64: fmi3GetFloat64TYPE => GetReal, get_real, fmi3Float64);
+            shim!(get fmi3GetInt32: fmi3GetInt32TYPE => GetInteger, get_integer, fmi3Int32);
+            shim!(get fmi3GetBoolean: fmi3GetBooleanTYPE => GetBoolean, get_bool, fmi3Boolean);
+            // The strings written stay valid until the next fmi3GetString on the instance.
+            shim!(get fmi3GetString: fmi3GetStringTYPE => GetString, get_string, fmi3String);
+            shim!(set fmi3SetFloat64: fmi3SetFloat64TYPE
+                => SetReal, set_real, fmi3Float64, slice);
+            shim!(set fmi3SetInt32: fmi3SetInt32TYPE => SetInteger, set_integer, fmi3Int32, slice);
+            // Read as bytes: a C host may pass any byte as a bool.
+            shim!(set fmi3SetBoolean: fmi3SetBooleanTYPE => SetBoolean, set_bool, fmi3Boolean,
+                bytes);
+            shim!(set fmi3SetString: fmi3SetStringTYPE
+                => SetString, set_string, fmi3String, c_str_array);
+
+            shim!(none fmi3GetFloat32: fmi3GetFloat32TYPE => GetFloat32, "Float32", *mut f32);
+            shim!(none fmi3GetInt8: fmi3GetInt8TYPE => GetInt8, "Int8", *mut i8);
+            shim!(none fmi3GetUInt8: fmi3GetUInt8TYPE => GetUInt8, "UInt8", *mut u8);
+            shim!(none fmi3GetInt16: fmi3GetInt16TYPE => GetInt16, "Int16", *mut i16);
+            shim!(none fmi3GetUInt16: fmi3GetUInt16TYPE => GetUInt16, "UInt16", *mut u16);
+            shim!(none fmi3GetUInt32: fmi3GetUInt32TYPE => GetUInt32, "UInt32", *mut u32);
+            shim!(none fmi3GetInt64: fmi3GetInt64TYPE => GetInt64, "Int64", *mut i64);
+            shim!(none fmi3GetUInt64: fmi3GetUInt64TYPE => GetUInt64, "UInt64", *mut u64);
+            shim!(none fmi3SetFloat32: fmi3SetFloat32TYPE => SetFloat32, "Float32", *const f32);
+            shim!(none fmi3SetInt8: fmi3SetInt8TYPE => SetInt8, "Int8", *const i8);
+            shim!(none fmi3SetUInt8: fmi3SetUInt8TYPE => SetUInt8, "UInt8", *const u8);
+            shim!(none fmi3SetInt16: fmi3SetInt16TYPE => SetInt16, "Int16", *const i16);
+            shim!(none fmi3SetUInt16: fmi3SetUInt16TYPE => SetUInt16, "UInt16", *const u16);
+            shim!(none fmi3SetUInt32: fmi3SetUInt32TYPE => SetUInt32, "UInt32", *const u32);
+            shim!(none fmi3SetInt64: fmi3SetInt64TYPE => SetInt64, "Int64", *const i64);
+            shim!(none fmi3SetUInt64: fmi3SetUInt64TYPE => SetUInt64, "UInt64", *const u64);
+            shim!(none_sized fmi3GetBinary: fmi3GetBinaryTYPE => GetBinary,
+                *mut usize, *mut c::fmi3Binary);
+            shim!(none_sized fmi3SetBinary: fmi3SetBinaryTYPE => SetBinary,
+                *const usize, *const c::fmi3Binary);
+            shim!(none_clock fmi3GetClock: fmi3GetClockTYPE => GetClock, *mut c::fmi3Clock);
+            shim!(none_clock fmi3SetClock: fmi3SetClockTYPE => SetClock, *const c::fmi3Clock);
+
+            shim!(custom fmi3GetNumberOfVariableDependencies:
+                fmi3GetNumberOfVariableDependenciesTYPE
+                => get_number_of_variable_dependencies(instance: c::fmi3Instance,
+                    valueReference: c::fmi3ValueReference, nDependencies: *mut usize)
+                -> c::fmi3Status);
+            shim!(custom fmi3GetVariableDependencies: fmi3GetVariableDependenciesTYPE
+                => get_variable_dependencies(instance: c::fmi3Instance,
+                    dependent: c::fmi3ValueReference, elementIndicesOfDependent: *mut usize,
+                    independents: *mut c::fmi3ValueReference,
+                    elementIndicesOfIndependents: *mut usize,
+                    dependencyKinds: *mut c::fmi3DependencyKind, nDependencies: usize)
+                -> c::fmi3Status);
+
+            shim!(custom fmi3GetFMUState: fmi3GetFMUStateTYPE
+                => get_fmu_state(instance: c::fmi3Instance, FMUState: *mut c::fmi3FMUState)
+                -> c::fmi3Status);
+            shim!(custom fmi3SetFMUState: fmi3SetFMUStateTYPE
+                => set_fmu_state(instance: c::fmi3Instance, FMUState: c::fmi3FMUState)
+                -> c::fmi3Status);
+            shim!(custom fmi3FreeFMUState: fmi3FreeFMUStateTYPE
+                => free_fmu_state(instance: c::fmi3Instance, FMUState: *mut c::fmi3FMUState)
+                -> c::fmi3Status);
+            shim!(custom fmi3SerializedFMUStateSize: fmi3SerializedFMUStateSizeTYPE
+                => serialized_fmu_state_size(instance: c::fmi3Instance,
+                    FMUState: c::fmi3FMUState, size: *mut usize) -> c::fmi3Status);
+            shim!(custom fmi3SerializeFMUState: fmi3SerializeFMUStateTYPE
+                => serialize_fmu_state(instance: c::fmi3Instance, FMUState: c::fmi3FMUState,
+                    serializedState: *mut c::fmi3Byte, size: usize) -> c::fmi3Status);
+            shim!(custom fmi3DeserializeFMUState: fmi3DeserializeFMUStateTYPE
+                => deserialize_fmu_state(instance: c::fmi3Instance,
+                    serializedState: *const c::fmi3Byte, size: usize,
+                    FMUState: *mut c::fmi3FMUState) -> c::fmi3Status);
+
+            shim!(unsupported fmi3GetDirectionalDerivative: fmi3GetDirectionalDerivativeTYPE
+                => GetDirectionalDerivative, "providesDirectionalDerivatives is false",
+                (unknowns: *const c::fmi3ValueReference, nUnknowns: usize,
+                 knowns: *const c::fmi3ValueReference, nKnowns: usize,
+                 seed: *const c::fmi3Float64, nSeed: usize,
+                 sensitivity: *mut c::fmi3Float64, nSensitivity: usize));
+            shim!(unsupported fmi3GetAdjointDerivative: fmi3GetAdjointDerivativeTYPE
+                => GetAdjointDerivative, "providesAdjointDerivatives is false",
+                (unknowns: *const c::fmi3ValueReference, nUnknowns: usize,
+                 knowns: *const c::fmi3ValueReference, nKnowns: usize,
+                 seed: *const c::fmi3Float64, nSeed: usize,
+                 sensitivity: *mut c::fmi3Float64, nSensitivity: usize));
+            shim!(unsupported fmi3EnterConfigurationMode: fmi3EnterConfigurationModeTYPE
+                => EnterConfigurationMode, "this FMU has no structural parameters", ());
+            shim!(unsupported fmi3ExitConfigurationMode: fmi3ExitConfigurationModeTYPE
+                => ExitConfigurationMode, "this FMU has no structural parameters", ());
+            shim!(unsupported fmi3GetIntervalDecimal: fmi3GetIntervalDecimalTYPE
+                => GetIntervalDecimal, "this FMU has no clocks",
+                (valueReferences: *const c::fmi3ValueReference, nValueReferences: usize,
+                 intervals: *mut c::fmi3Float64, qualifiers: *mut c::fmi3IntervalQualifier));
+            shim!(unsupported fmi3GetIntervalFraction: fmi3GetIntervalFractionTYPE
+                => GetIntervalFraction, "this FMU has no clocks",
+                (valueReferences: *const c::fmi3ValueReference, nValueReferences: usize,
+                 counters: *mut c::fmi3UInt64, resolutions: *mut c::fmi3UInt64,
+                 qualifiers: *mut c::fmi3IntervalQualifier));
+            shim!(unsupported fmi3GetShiftDecimal: fmi3GetShiftDecimalTYPE
+                => GetShiftDecimal, "this FMU has no clocks",
+                (valueReferences: *const c::fmi3ValueReference, nValueReferences: usize,
+                 shifts: *mut c::fmi3Float64));
+            shim!(unsupported fmi3GetShiftFraction: fmi3GetShiftFractionTYPE
+                => GetShiftFraction, "this FMU has no clocks",
+                (valueReferences: *const c::fmi3ValueReference, nValueReferences: usize,
+                 counters: *mut c::fmi3UInt64, resolutions: *mut c::fmi3UInt64));
+            shim!(unsupported fmi3SetIntervalDecimal: fmi3SetIntervalDecimalTYPE
+                => SetIntervalDecimal, "this FMU has no clocks",
+                (valueReferences: *const c::fmi3ValueReference, nValueReferences: usize,
+                 intervals: *const c::fmi3Float64));
+            shim!(unsupported fmi3SetIntervalFraction: fmi3SetIntervalFractionTYPE
+                => SetIntervalFraction, "this FMU has no clocks",
+                (valueReferences: *const c::fmi3ValueReference, nValueReferences: usize,
+                 counters: *const c::fmi3UInt64, resolutions: *const c::fmi3UInt64));
+            shim!(unsupported fmi3SetShiftDecimal: fmi3SetShiftDecimalTYPE
+                => SetShiftDecimal, "this FMU has no clocks",
+                (valueReferences: *const c::fmi3ValueReference, nValueReferences: usize,
+                 shifts: *const c::fmi3Float64));
+            shim!(unsupported fmi3SetShiftFraction: fmi3SetShiftFractionTYPE
+                => SetShiftFraction, "this FMU has no clocks",
+                (valueReferences: *const c::fmi3ValueReference, nValueReferences: usize,
+                 counters: *const c::fmi3UInt64, resolutions: *const c::fmi3UInt64));
+            shim!(unsupported fmi3EvaluateDiscreteStates: fmi3EvaluateDiscreteStatesTYPE
+                => EvaluateDiscreteStates, "this FMU has no clocks", ());
+            shim!(unsupported fmi3EnterStepMode: fmi3EnterStepModeTYPE
+                => EnterStepMode, "hasEventMode is false: Co-Simulation starts in Step Mode", ());
+            shim!(unsupported fmi3GetOutputDerivatives: fmi3GetOutputDerivativesTYPE
+                => GetRealOutputDerivatives, "maxOutputDerivativeOrder is 0",
+                (valueReferences: *const c::fmi3ValueReference, nValueReferences: usize,
+                 orders: *const c::fmi3Int32, values: *mut c::fmi3Float64, nValues: usize));
+            shim!(unsupported fmi3ActivateModelPartition: fmi3ActivateModelPartitionTYPE
+                => ActivateModelPartition, "this FMU is not a Scheduled Execution FMU",
+                (clockReference: c::fmi3ValueReference, activationTime: c::fmi3Float64));
+
+            shim!(custom fmi3DoStep: fmi3DoStepTYPE
+                => do_step(instance: c::fmi3Instance,
+                    currentCommunicationPoint: c::fmi3Float64,
+                    communicationStepSize: c::fmi3Float64,
+                    noSetFMUStatePriorToCurrentPoint: c::fmi3Boolean,
+                    eventHandlingNeeded: *mut c::fmi3Boolean,
+                    terminateSimulation: *mut c::fmi3Boolean, earlyReturn: *mut c::fmi3Boolean,
+                    lastSuccessfulTime: *mut c::fmi3Float64) -> c::fmi3Status);
+
+            /// A host array of bools read as bytes.
+            ///
+            /// # Safety
+            /// As [`slice`].
+            unsafe fn bytes<'a>(p: *const bool, n: usize) -> Option<&'a [u8]> {
+                // SAFETY: forwarded contract; a bool is one byte.
+                unsafe { slice(p.cast::<u8>(), n) }
+            }
+        }
+    };
+}
+
+/// One exported FMI 3.0 function of a given shape (see [`crate::export_fmi3`]), expanded inside
+/// the generated module, whose imports its bodies use.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_shim {
+    // A call on the instance alone.
+    (plain $name:ident: $ty:ident => $func:ident, $method:ident) => {
+        /// # Safety
+        /// `instance` is NULL or a live instance, not in use by another call.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(instance: c::fmi3Instance) -> c::fmi3Status {
+            // SAFETY: per this function's contract, which is `call3`'s.
+            unsafe { call3(instance, Func::$func, |s| s.$method()) }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // fmi3GetXXX: `nValueReferences` value references in, as many values out.
+    (get $name:ident: $ty:ident => $func:ident, $method:ident, $elem:ident) => {
+        /// # Safety
+        /// `instance` as for every instance function; the arrays NULL or of their lengths.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            instance: c::fmi3Instance,
+            valueReferences: *const c::fmi3ValueReference,
+            nValueReferences: usize,
+            values: *mut c::$elem,
+            nValues: usize,
+        ) -> c::fmi3Status {
+            let (f, n) = (Func::$func, nValueReferences);
+            // SAFETY: `instance` per `call3`'s contract; the arrays are read only once their
+            // lengths agree.
+            unsafe {
+                call3(instance, f, |s| {
+                    if let Some(failed) = values_mismatch(s, f, n, nValues) {
+                        return failed;
+                    }
+                    s.$method(slice(valueReferences, n), slice_mut(values, n))
+                })
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // fmi3SetXXX: `$read` turns the values into a slice.
+    (set $name:ident: $ty:ident => $func:ident, $method:ident, $elem:ident, $read:ident) => {
+        /// # Safety
+        /// `instance` as for every instance function; the arrays NULL or of their lengths.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            instance: c::fmi3Instance,
+            valueReferences: *const c::fmi3ValueReference,
+            nValueReferences: usize,
+            values: *const c::$elem,
+            nValues: usize,
+        ) -> c::fmi3Status {
+            let (f, n) = (Func::$func, nValueReferences);
+            // SAFETY: as for the getters.
+            unsafe {
+                call3(instance, f, |s| {
+                    if let Some(failed) = values_mismatch(s, f, n, nValues) {
+                        return failed;
+                    }
+                    let values = $read(values, n);
+                    s.$method(slice(valueReferences, n), values.as_deref())
+                })
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // Get or set of a type this FMU has no variables of.
+    (none $name:ident: $ty:ident => $func:ident, $type_name:literal, $values:ty) => {
+        /// # Safety
+        /// `instance` as for every instance function; the arrays NULL or of their lengths.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            instance: c::fmi3Instance,
+            valueReferences: *const c::fmi3ValueReference,
+            nValueReferences: usize,
+            values: $values,
+            nValues: usize,
+        ) -> c::fmi3Status {
+            let (f, n) = (Func::$func, nValueReferences);
+            // SAFETY: `instance` per `call3`'s contract; `valueReferences` NULL or n elements.
+            unsafe {
+                call3(instance, f, |s| {
+                    if let Some(failed) = values_mismatch(s, f, n, nValues) {
+                        return failed;
+                    }
+                    let given = n == 0 || !values.is_null();
+                    s.no_such_type(f, $type_name, slice(valueReferences, n), given)
+                })
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // fmi3Get/SetBinary: also the sizes.
+    (none_sized $name:ident: $ty:ident => $func:ident, $sizes:ty, $values:ty) => {
+        /// # Safety
+        /// `instance` as for every instance function; the arrays NULL or of their lengths.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            instance: c::fmi3Instance,
+            valueReferences: *const c::fmi3ValueReference,
+            nValueReferences: usize,
+            valueSizes: $sizes,
+            values: $values,
+            nValues: usize,
+        ) -> c::fmi3Status {
+            let (f, n) = (Func::$func, nValueReferences);
+            // SAFETY: as for `none`.
+            unsafe {
+                call3(instance, f, |s| {
+                    if let Some(failed) = values_mismatch(s, f, n, nValues) {
+                        return failed;
+                    }
+                    let given = n == 0 || !(values.is_null() || valueSizes.is_null());
+                    s.no_such_type(f, "Binary", slice(valueReferences, n), given)
+                })
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // fmi3Get/SetClock: no nValues.
+    (none_clock $name:ident: $ty:ident => $func:ident, $values:ty) => {
+        /// # Safety
+        /// `instance` as for every instance function; the arrays NULL or of their lengths.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            instance: c::fmi3Instance,
+            valueReferences: *const c::fmi3ValueReference,
+            nValueReferences: usize,
+            values: $values,
+        ) -> c::fmi3Status {
+            let (f, n) = (Func::$func, nValueReferences);
+            // SAFETY: as for `none`.
+            unsafe {
+                call3(instance, f, |s| {
+                    let given = n == 0 || !values.is_null();
+                    s.no_such_type(f, "Clock", slice(valueReferences, n), given)
+                })
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // A function whose capability flag (or the absence of what it needs) says it is not
+    // provided: fmi3Error and a log line, after the calling-sequence check.
+    (unsupported $name:ident: $ty:ident => $func:ident, $why:literal,
+        ($($arg:ident: $argty:ty),*)) => {
+        /// # Safety
+        /// `instance` as for every instance function (the other arguments are not touched).
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(instance: c::fmi3Instance, $($arg: $argty),*)
+            -> c::fmi3Status {
+            let _ = ($($arg),*);
+            // SAFETY: `instance` per `call3`'s contract.
+            unsafe { call3(instance, Func::$func, |s| s.unsupported(Func::$func, $why)) }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // A function whose body is in the FMI 3.0 `ffi` module, with the same signature.
+    (custom $name:ident: $ty:ident => $body:ident($($arg:ident: $argty:ty),*) -> $ret:ty) => {
+        /// # Safety
+        /// As the function of the same name in the FMI 3.0 layer's `ffi`.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name($($arg: $argty),*) -> $ret {
+            // SAFETY: forwarded contract.
+            unsafe { bodies::$body($($arg),*) }
+        }
+        const _: c::$ty = Some($name);
+    };
+}

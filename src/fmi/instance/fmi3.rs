@@ -1,0 +1,165 @@
+//! What FMI 3.0 asks of an instance beyond the calls it shares with FMI 2.0 (those are named
+//! and sequenced by the instance's [`Standard`]): fmi3Boolean (a C `bool`), the types this FMU
+//! has no variables of, fmi3DoStep's out-arguments, and variable dependencies.
+
+use super::Instance;
+use crate::fmi::calling_sequence::{Func, Standard, State};
+use crate::fmi::fmi3::structure::{is_unknown, knowns, Phase};
+use crate::fmi::logging::Status;
+use crate::fmi::model::{Access, FmuModel, VarType};
+
+/// The FMI 3.0 calls of an instance that FMI 2.0 does not have.
+pub trait Fmi3Calls {
+    /// Makes a new instance follow `s` (set once, by the instantiating function).
+    fn set_standard(&mut self, s: Standard);
+    /// The time reached (fmi3DoStep's `lastSuccessfulTime`).
+    fn last_successful_time(&self) -> f64;
+    /// fmi3GetBoolean.
+    fn get_bool(&mut self, vr: Option<&[u32]>, out: Option<&mut [bool]>) -> Status;
+    /// fmi3SetBoolean; any non-zero byte is true (a C host may pass any byte).
+    fn set_bool(&mut self, vr: Option<&[u32]>, values: Option<&[u8]>) -> Status;
+    /// fmi3Get/SetXXX of a type no variable of this FMU has (Float32, Int8, ..., Binary,
+    /// Clock): nothing to read or write, so every value reference is an error. `values` says
+    /// whether the value array is non-NULL.
+    fn no_such_type(&mut self, f: Func, type_name: &str, vr: Option<&[u32]>, values: bool)
+        -> Status;
+    /// fmi3GetNumberOfVariableDependencies.
+    fn number_of_dependencies(&mut self, vr: u32, out: Option<&mut usize>) -> Status;
+    /// fmi3GetVariableDependencies: the value references of the knowns `vr` depends on.
+    fn dependencies(&mut self, vr: u32, independents: Option<&mut [u32]>) -> Status;
+}
+
+impl<M: FmuModel> Instance<M> {
+    /// The dependencies of the current mode: Initialization Mode's before it is left.
+    fn phase(&self) -> Phase {
+        match self.sim.state {
+            State::Instantiated | State::InitializationMode => Phase::Initialization,
+            _ => Phase::Simulation,
+        }
+    }
+
+    /// The number of knowns `vr` depends on now, or the error status (logged).
+    fn count_dependencies(&mut self, f: Func, vr: u32) -> Result<usize, Status> {
+        self.enter(f)?;
+        self.trace(f, || format!("dependent={vr}"));
+        let phase = self.phase();
+        match self.variable(vr) {
+            Some(v) if is_unknown(v, phase) => Ok(knowns(v, phase).count()),
+            Some(v) => {
+                let message = format!(
+                    "{} (value reference {vr}) is not an unknown in state {} (ModelStructure lists the outputs, and in Initialization Mode those with initial=\"calculated\")",
+                    v.name,
+                    self.sim.state.name_in(self.standard)
+                );
+                Err(self.error(f, &message))
+            }
+            None => Err(self.error(f, &format!("unknown value reference {vr}"))),
+        }
+    }
+}
+
+impl<M: FmuModel> Fmi3Calls for Instance<M> {
+    fn set_standard(&mut self, s: Standard) {
+        self.standard = s;
+    }
+
+    fn last_successful_time(&self) -> f64 {
+        self.sim.time
+    }
+
+    fn get_bool(&mut self, vr: Option<&[u32]>, out: Option<&mut [bool]>) -> Status {
+        self.get(
+            Func::GetBoolean,
+            VarType::Boolean,
+            vr,
+            out,
+            |a, m, o| match a {
+                Access::Boolean { get, .. } => get(m, o),
+                _ => unreachable!("type checked by resolve"),
+            },
+        )
+    }
+
+    fn set_bool(&mut self, vr: Option<&[u32]>, values: Option<&[u8]>) -> Status {
+        self.set(
+            Func::SetBoolean,
+            VarType::Boolean,
+            vr,
+            values,
+            |x: u8| (if x != 0 { "true" } else { "false" }).to_string(),
+            |_| None,
+            |a, m, x| match a {
+                Access::Boolean { set: Some(set), .. } => set(m, x != 0),
+                _ => unreachable!("settability checked"),
+            },
+        )
+    }
+
+    fn no_such_type(
+        &mut self,
+        f: Func,
+        type_name: &str,
+        vr: Option<&[u32]>,
+        values: bool,
+    ) -> Status {
+        if let Err(s) = self.enter(f) {
+            return s;
+        }
+        let (Some(vrs), true) = (vr, values) else {
+            return self.error(f, "valueReferences[] or values[] is NULL with nValueReferences > 0");
+        };
+        let Some(&first) = vrs.first() else {
+            return Status::Ok;
+        };
+        let message = match self.variable(first) {
+            Some(v) => format!(
+                "value reference {first} is the {} variable {}, not a {type_name} variable (this FMU has none)",
+                v.var_type().name_in(self.standard),
+                v.name
+            ),
+            None => format!("unknown {type_name} value reference {first} (this FMU has no {type_name} variables)"),
+        };
+        self.error(f, &message)
+    }
+
+    fn number_of_dependencies(&mut self, vr: u32, out: Option<&mut usize>) -> Status {
+        let f = Func::GetNumberOfVariableDependencies;
+        let n = match self.count_dependencies(f, vr) {
+            Ok(n) => n,
+            Err(s) => return s,
+        };
+        match out {
+            Some(out) => {
+                *out = n;
+                Status::Ok
+            }
+            None => self.error(f, "nDependencies is NULL"),
+        }
+    }
+
+    fn dependencies(&mut self, vr: u32, independents: Option<&mut [u32]>) -> Status {
+        let f = Func::GetVariableDependencies;
+        let n = match self.count_dependencies(f, vr) {
+            Ok(n) => n,
+            Err(s) => return s,
+        };
+        let Some(out) = independents else {
+            return self.error(f, "an output array is NULL with nDependencies > 0");
+        };
+        if out.len() != n {
+            let message = format!(
+                "nDependencies = {} but {} has {n} (fmi3GetNumberOfVariableDependencies)",
+                out.len(),
+                self.variable(vr).map_or("?", |v| v.name)
+            );
+            return self.error(f, &message);
+        }
+        let phase = self.phase();
+        if let Some(v) = self.variable(vr) {
+            for (slot, k) in out.iter_mut().zip(knowns(v, phase)) {
+                *slot = k.vr;
+            }
+        }
+        Status::Ok
+    }
+}
