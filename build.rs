@@ -1,4 +1,5 @@
-//! Build script: the linker arguments that restrict the cdylib's exports to the FMI 2.0 CS API.
+//! Build script: the linker arguments that restrict the cdylib's exports to the FMI 2.0 and
+//! FMI 3.0 API.
 //! (The GUID no longer comes from a build fingerprint: src/fmi/guid.rs derives it from the
 //! interface, the same on every platform.)
 use std::env;
@@ -7,6 +8,8 @@ use std::path::Path;
 
 #[path = "src/fmi/exports.rs"]
 mod exports;
+#[path = "src/fmi/fmi3/exports.rs"]
+mod exports3;
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
@@ -18,6 +21,7 @@ fn main() {
     let os = env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
     println!("cargo:rerun-if-env-changed=RUSTC_LINKER");
     println!("cargo:rerun-if-changed=src/fmi/exports.rs");
+    println!("cargo:rerun-if-changed=src/fmi/fmi3/exports.rs");
     let zig = env::var("RUSTC_LINKER").is_ok_and(|l| l.contains("zigcc"));
     if zig {
         // zig's driver (cargo-zigbuild, the glibc 2.17 builds) refuses --exclude-libs, and
@@ -25,6 +29,7 @@ fn main() {
         let map = Path::new(&env::var("OUT_DIR").expect("OUT_DIR")).join("fmi2.map");
         let names: String = exports::FMI2_CS_EXPORTS
             .iter()
+            .chain(exports3::FMI3_EXPORTS.iter())
             .map(|n| format!("    {n};\n"))
             .collect();
         fs::write(

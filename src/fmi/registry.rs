@@ -21,6 +21,8 @@ pub struct PackEntry {
     pub guid: fn() -> String,
     /// modelDescription.xml from the template and the variable table.
     pub model_description: fn(&xml::Template) -> String,
+    /// The FMI 3.0 modelDescription.xml, from the same template and table.
+    pub model_description_fmi3: fn(&xml::Template) -> String,
     /// The HTML variable table for documentation/index.html.
     pub documentation_table: fn() -> String,
     /// Problems of the variable table (empty = consistent).
@@ -47,6 +49,7 @@ impl PackEntry {
             model_identifier: M::MODEL_IDENTIFIER,
             guid: super::guid::guid::<M>,
             model_description: xml::model_description::<M>,
+            model_description_fmi3: super::fmi3::xml::model_description::<M>,
             documentation_table: xml::documentation_table::<M>,
             check_table: xml::check_table::<M>,
         }

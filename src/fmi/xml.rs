@@ -67,7 +67,7 @@ pub fn real(x: f64) -> String {
 }
 
 /// A bound (min, max, nominal) of `v` as XML text: an integer for an Integer variable.
-fn bound<M: FmuModel>(v: &Variable<M>, x: f64) -> String {
+pub(crate) fn bound<M: FmuModel>(v: &Variable<M>, x: f64) -> String {
     match v.var_type() {
         VarType::Integer => format!("{}", x as i64),
         _ => real(x),
@@ -118,7 +118,7 @@ fn dependency_list<M: FmuModel>(
         .join(" ")
 }
 
-fn unit_definitions<M: FmuModel>() -> String {
+pub(crate) fn unit_definitions<M: FmuModel>() -> String {
     let mut s = String::from("  <UnitDefinitions>\n");
     // Only the units this model's variables use: models share one catalogue.
     let used = |u: &&Unit| M::variables().iter().any(|v| v.unit == Some(u.name));
@@ -150,7 +150,7 @@ fn unit_definitions<M: FmuModel>() -> String {
     s
 }
 
-fn log_categories() -> String {
+pub(crate) fn log_categories() -> String {
     let mut s = String::from("  <LogCategories>\n");
     for c in Category::ALL {
         let _ = writeln!(
@@ -248,7 +248,7 @@ fn model_structure<M: FmuModel>() -> String {
     s
 }
 
-fn default_experiment<M: FmuModel>() -> String {
+pub(crate) fn default_experiment<M: FmuModel>() -> String {
     let d = M::DEFAULT_EXPERIMENT;
     format!(
         "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" tolerance=\"{}\" stepSize=\"{}\"/>",

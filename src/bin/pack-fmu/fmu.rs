@@ -8,8 +8,27 @@ use std::path::Path;
 use tracked_vehicle::fmi::registry::PackEntry;
 use tracked_vehicle::fmi::xml::Template;
 
+/// The standard an `.fmu` follows: which modelDescription.xml and platform folders it gets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
 /// The platform folder of `binaries/` for the target this crate is built for.
-pub fn platform_folder() -> &'static str {
+pub fn platform_folder(standard: Standard) -> &'static str {
+    if standard == Standard::Fmi3 {
+        // FMI 3.0.2, section 2.5.1.1: <arch>-<os>.
+        return match (std::env::consts::ARCH, std::env::consts::OS) {
+            ("x86_64", "linux") => "x86_64-linux",
+            ("aarch64", "linux") => "aarch64-linux",
+            ("x86_64", "windows") => "x86_64-windows",
+            ("x86_64", "macos") => "x86_64-darwin",
+            ("aarch64", "macos") => "aarch64-darwin",
+            ("x86", "linux") => "x86-linux",
+            _ => "x86-windows",
+        };
+    }
     if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
         "linux64"
     } else if cfg!(target_os = "linux") {
@@ -62,11 +81,15 @@ pub struct FmuInputs<'a> {
     pub extra_dir: &'a Path,
     /// Every archive member's timestamp.
     pub time: zip::DateTime,
+    pub standard: Standard,
 }
 
 /// The `.fmu` of `entry` as bytes, and its modelDescription.xml.
 pub fn build_fmu(entry: &PackEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, String)> {
-    let xml = (entry.model_description)(inputs.template);
+    let xml = match inputs.standard {
+        Standard::Fmi2 => (entry.model_description)(inputs.template),
+        Standard::Fmi3 => (entry.model_description_fmi3)(inputs.template),
+    };
     let mut entries = vec![
         Entry {
             name: "modelDescription.xml".into(),
@@ -76,7 +99,7 @@ pub fn build_fmu(entry: &PackEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, 
         Entry {
             name: format!(
                 "binaries/{}/{}{}",
-                platform_folder(),
+                platform_folder(inputs.standard),
                 entry.model_identifier,
                 library_suffix()
             ),

@@ -1,5 +1,6 @@
-//! The packer: writes `<out>/<modelIdentifier>.fmu` for every model in the library, from
-//! `modelDescription.xml.in`, the variable tables, the built shared library and `fmu/<id>/`.
+//! The packer: writes `<out>/<modelIdentifier>.fmu` (FMI 2.0) and `<out>/fmi3/<modelIdentifier>.fmu`
+//! (FMI 3.0) for every model in the library, from `modelDescription.xml.in`, the variable
+//! tables, the built shared library (which exports both APIs) and `fmu/<id>/`.
 //!
 //! Usage: `pack-fmu <library> <out-dir> [<fmu-dir>]` (run by scripts/build-fmu). The GUID comes
 //! from the interface (src/fmi/guid.rs), so the library may be of another profile or target.
@@ -10,8 +11,8 @@ mod archive;
 mod fmu;
 
 use archive::{iso8601, zip_time};
-use fmu::{build_fmu, FmuInputs};
-use std::path::PathBuf;
+use fmu::{build_fmu, FmuInputs, Standard};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use tracked_vehicle::fmi::xml::Template;
 use tracked_vehicle::fmus::PACKAGING;
@@ -39,8 +40,9 @@ fn run() -> Result<(), String> {
     let date = iso8601(epoch);
     let bytes =
         std::fs::read(&library).map_err(|e| format!("cannot read {}: {e}", library.display()))?;
-    std::fs::create_dir_all(&out_dir)
-        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
+    let fmi3_dir = out_dir.join("fmi3");
+    std::fs::create_dir_all(&fmi3_dir)
+        .map_err(|e| format!("cannot create {}: {e}", fmi3_dir.display()))?;
     let template = Template {
         text: TEMPLATE,
         version: env!("CARGO_PKG_VERSION"),
@@ -55,24 +57,32 @@ fn run() -> Result<(), String> {
                 problems.join("\n  ")
             ));
         }
-        let inputs = FmuInputs {
-            template: &template,
-            library: &bytes,
-            extra_dir: &fmu_dir.join(entry.model_identifier),
-            time: zip_time(epoch),
-        };
-        let (fmu, _) = build_fmu(entry, &inputs).map_err(|e| format!("packing: {e}"))?;
-        let path = out_dir.join(format!("{}.fmu", entry.model_identifier));
-        if std::fs::read(&path).ok().as_deref() == Some(fmu.as_slice()) {
-            println!("{} is up to date", path.display());
-            continue;
+        for (standard, dir) in [(Standard::Fmi2, out_dir.clone()), (Standard::Fmi3, fmi3_dir.clone())] {
+            let inputs = FmuInputs {
+                template: &template,
+                library: &bytes,
+                extra_dir: &fmu_dir.join(entry.model_identifier),
+                time: zip_time(epoch),
+                standard,
+            };
+            let (fmu, _) = build_fmu(entry, &inputs).map_err(|e| format!("packing: {e}"))?;
+            write_if_changed(&dir.join(format!("{}.fmu", entry.model_identifier)), &fmu)?;
         }
-        let tmp = path.with_extension("fmu.tmp");
-        std::fs::write(&tmp, &fmu).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-        std::fs::rename(&tmp, &path)
-            .map_err(|e| format!("cannot move {} into place: {e}", path.display()))?;
-        println!("wrote {} ({} bytes)", path.display(), fmu.len());
     }
+    Ok(())
+}
+
+/// Writes `bytes` to `path` (through a temporary file) unless it holds them already.
+fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    if std::fs::read(path).ok().as_deref() == Some(bytes) {
+        println!("{} is up to date", path.display());
+        return Ok(());
+    }
+    let tmp = path.with_extension("fmu.tmp");
+    std::fs::write(&tmp, bytes).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path)
+        .map_err(|e| format!("cannot move {} into place: {e}", path.display()))?;
+    println!("wrote {} ({} bytes)", path.display(), bytes.len());
     Ok(())
 }
 

@@ -9,6 +9,7 @@
 //! same serialized format) and the panic boundary are FMI 2.0's code. The logger is
 //! [`Logger::fmi3`](super::logging::Logger::fmi3): fmi3LogMessageCallback is not variadic.
 pub mod calling_sequence;
+pub mod exports;
 pub mod ffi;
 mod shims;
 pub mod structure;
