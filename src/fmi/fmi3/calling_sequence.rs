@@ -1,6 +1,6 @@
 //! The FMI 3.0 calling sequence as data: each function's C name and the states in which
-//! FMI 3.0 allows it (the Co-Simulation state machine of section 4.2, the common functions of
-//! section 3.2). The states are the shared [`State`]s: stepComplete is Step Mode, stepFailed the
+//! FMI 3.0 allows it (the Model Exchange state machine of section 3.2, Co-Simulation's of
+//! section 4.2, the common functions of section 2.3). The states are the shared [`State`]s: stepComplete is Step Mode, stepFailed the
 //! Step Mode after a discarded fmi3DoStep (`terminateSimulation = true`: only getting values,
 //! FMU states and termination are left).
 
@@ -12,6 +12,8 @@ const ALIVE: States = States::of(&[
     InitializationMode,
     StepComplete,
     StepFailed,
+    EventMode,
+    ContinuousTimeMode,
     Terminated,
     Error,
 ]);
@@ -19,11 +21,30 @@ const GET: States = States::of(&[
     InitializationMode,
     StepComplete,
     StepFailed,
+    EventMode,
+    ContinuousTimeMode,
     Terminated,
     Error,
 ]);
-const SET: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
-const DERIVATIVES: States = States::of(&[InitializationMode, StepComplete, Terminated]);
+/// fmi3SetFloat64: continuous inputs may be set in Continuous-Time Mode too.
+const SET_FLOAT64: States = States::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    EventMode,
+    ContinuousTimeMode,
+]);
+const SET: States = States::of(&[Instantiated, InitializationMode, StepComplete, EventMode]);
+const DERIVATIVES: States = States::of(&[
+    InitializationMode,
+    StepComplete,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+]);
+/// The Model Exchange evaluations (section 3.2.3).
+const EVALUATE: States =
+    States::of(&[InitializationMode, EventMode, ContinuousTimeMode, Terminated]);
 
 /// The FMI 3.0 name of `f`.
 pub fn name(f: Func) -> &'static str {
@@ -97,6 +118,19 @@ pub fn name(f: Func) -> &'static str {
         EvaluateDiscreteStates => "fmi3EvaluateDiscreteStates",
         EnterStepMode => "fmi3EnterStepMode",
         ActivateModelPartition => "fmi3ActivateModelPartition",
+        InstantiateModelExchange => "fmi3InstantiateModelExchange",
+        EnterEventMode => "fmi3EnterEventMode",
+        NewDiscreteStates => "fmi3UpdateDiscreteStates",
+        EnterContinuousTimeMode => "fmi3EnterContinuousTimeMode",
+        CompletedIntegratorStep => "fmi3CompletedIntegratorStep",
+        SetTime => "fmi3SetTime",
+        SetContinuousStates => "fmi3SetContinuousStates",
+        GetDerivatives => "fmi3GetContinuousStateDerivatives",
+        GetEventIndicators => "fmi3GetEventIndicators",
+        GetContinuousStates => "fmi3GetContinuousStates",
+        GetNominalsOfContinuousStates => "fmi3GetNominalsOfContinuousStates",
+        GetNumberOfEventIndicators => "fmi3GetNumberOfEventIndicators",
+        GetNumberOfContinuousStates => "fmi3GetNumberOfContinuousStates",
     }
 }
 
@@ -107,36 +141,38 @@ pub fn allowed(f: Func) -> States {
     use Func::*;
     match f {
         GetVersion => States::of(&State::ALL),
-        SetDebugLogging => States::of(&[
-            Instantiated,
-            InitializationMode,
-            StepComplete,
-            StepFailed,
-            Terminated,
-            Error,
-        ]),
-        Instantiate => States::of(&[StartAndEnd]),
+        SetDebugLogging => ALIVE,
+        Instantiate | InstantiateModelExchange => States::of(&[StartAndEnd]),
         FreeInstance | Reset => ALIVE,
         GetFMUstate | SetFMUstate | FreeFMUstate | SerializedFMUstateSize | SerializeFMUstate
         | DeSerializeFMUstate => ALIVE,
         SetupExperiment | EnterInitializationMode => States::of(&[Instantiated]),
         ExitInitializationMode => States::of(&[InitializationMode]),
-        Terminate => States::of(&[StepComplete, StepFailed]),
+        Terminate => States::of(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode]),
         GetReal | GetInteger | GetBoolean | GetString | GetFloat32 | GetInt8 | GetUInt8
         | GetInt16 | GetUInt16 | GetUInt32 | GetInt64 | GetUInt64 | GetBinary => GET,
-        SetReal | SetInteger | SetBoolean | SetString | SetFloat32 | SetInt8 | SetUInt8
-        | SetInt16 | SetUInt16 | SetUInt32 | SetInt64 | SetUInt64 | SetBinary => SET,
+        SetReal | SetFloat32 => SET_FLOAT64,
+        SetInteger | SetBoolean | SetString | SetInt8 | SetUInt8 | SetInt16 | SetUInt16
+        | SetUInt32 | SetInt64 | SetUInt64 | SetBinary => SET,
         GetDirectionalDerivative | GetAdjointDerivative => DERIVATIVES,
         GetNumberOfVariableDependencies | GetVariableDependencies => ALIVE,
         GetRealOutputDerivatives => States::of(&[StepComplete, StepFailed, Terminated, Error]),
         DoStep => States::of(&[StepComplete]),
-        EnterConfigurationMode => States::of(&[Instantiated, StepComplete]),
+        EnterConfigurationMode => States::of(&[Instantiated, StepComplete, EventMode]),
         // Only reachable from Configuration Mode, which this FMU never enters.
         ExitConfigurationMode => States::NONE,
         GetClock | SetClock | GetIntervalDecimal | GetIntervalFraction | GetShiftDecimal
         | GetShiftFraction | SetIntervalDecimal | SetIntervalFraction | SetShiftDecimal
         | SetShiftFraction | EvaluateDiscreteStates | ActivateModelPartition => ALIVE,
         EnterStepMode => States::of(&[InitializationMode]),
+        EnterEventMode => States::of(&[ContinuousTimeMode]),
+        NewDiscreteStates | EnterContinuousTimeMode => States::of(&[EventMode]),
+        CompletedIntegratorStep | SetContinuousStates => States::of(&[ContinuousTimeMode]),
+        SetTime => States::of(&[EventMode, ContinuousTimeMode]),
+        GetDerivatives | GetEventIndicators | GetContinuousStates
+        | GetNominalsOfContinuousStates => EVALUATE,
+        // Constants of the model: allowed wherever an instance exists.
+        GetNumberOfEventIndicators | GetNumberOfContinuousStates => ALIVE,
         GetTypesPlatform | SetRealInputDerivatives | CancelStep | GetStatus | GetRealStatus
         | GetIntegerStatus | GetBooleanStatus | GetStringStatus => States::NONE,
     }
@@ -149,6 +185,8 @@ pub fn state_name(s: State) -> &'static str {
         Instantiated => "Instantiated",
         InitializationMode => "Initialization Mode",
         StepComplete => "Step Mode",
+        EventMode => "Event Mode",
+        ContinuousTimeMode => "Continuous-Time Mode",
         StepFailed => "Step Mode after a discarded step",
         StepInProgress => "(no FMI 3.0 state: step in progress)",
         StepCanceled => "(no FMI 3.0 state: step canceled)",
@@ -190,7 +228,7 @@ mod tests {
         }
     }
 
-    const FMI3_ONLY: [Func; 36] = {
+    const FMI3_ONLY: [Func; 39] = {
         use Func::*;
         [
             GetFloat32,
@@ -229,6 +267,9 @@ mod tests {
             EvaluateDiscreteStates,
             EnterStepMode,
             ActivateModelPartition,
+            InstantiateModelExchange,
+            GetNumberOfEventIndicators,
+            GetNumberOfContinuousStates,
         ]
     };
 }

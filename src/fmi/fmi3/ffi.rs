@@ -5,12 +5,12 @@
 //! same handle as an fmi2FMUstate.
 #![allow(non_snake_case)]
 
-use crate::fmi::calling_sequence::{Func, Standard};
+use crate::fmi::calling_sequence::{Func, Interface, Standard};
 use crate::fmi::ffi::bodies::{self, find_model};
 use crate::fmi::ffi::{c_str, call_status, slice, slice_mut, Component, StateTable};
 use crate::fmi::instance::Slave;
 use crate::fmi::logging::{Category, Logger, Status};
-use crate::fmi::model::Context;
+use crate::fmi::model::{Context, EventUpdate};
 use crate::fmi::registry::ModelEntry;
 use fmi_sys::fmi2 as c2;
 use fmi_sys::fmi3 as c;
@@ -113,7 +113,14 @@ unsafe fn create(
         .map(|p| PathBuf::from(p.to_string_lossy().into_owned()))
         .filter(|p| p.is_dir());
     let logger = Logger::fmi3(log, env, &name, loggingOn);
-    let mut slave = (entry.create)(Context { resources }, logger, loggingOn);
+    let interface = match f {
+        Func::InstantiateModelExchange => Interface::ModelExchange,
+        _ => Interface::CoSimulation,
+    };
+    if interface == Interface::ModelExchange && !(entry.model_exchange)() {
+        return refuse(log, env, f, &format!("{} has no Model Exchange interface", entry.model_identifier));
+    }
+    let mut slave = (entry.create)(interface, Context { resources }, logger, loggingOn);
     slave.set_standard(Standard::Fmi3);
     Component::into_raw(slave)
 }
@@ -172,6 +179,79 @@ pub unsafe fn instantiate_co_simulation(
         }
     })
     .unwrap_or(ptr::null_mut())
+}
+
+/// # Safety
+/// Arguments as in FMI 3.0.2, section 3.2.1: strings NULL or NUL-terminated.
+#[allow(clippy::too_many_arguments)] // the standard's seven, and the registry
+pub unsafe fn instantiate_model_exchange(
+    registry: &[ModelEntry],
+    instanceName: c::fmi3String,
+    instantiationToken: c::fmi3String,
+    resourcePath: c::fmi3String,
+    visible: c::fmi3Boolean,
+    loggingOn: c::fmi3Boolean,
+    instanceEnvironment: c::fmi3InstanceEnvironment,
+    logMessage: c::fmi3LogMessageCallback,
+) -> c::fmi3Instance {
+    let _ = visible; // no user interface
+    catch_unwind(|| {
+        // SAFETY: forwarded contract.
+        unsafe {
+            create(
+                registry,
+                Func::InstantiateModelExchange,
+                instanceName,
+                instantiationToken,
+                resourcePath,
+                loggingOn,
+                instanceEnvironment,
+                logMessage,
+            )
+        }
+    })
+    .unwrap_or(ptr::null_mut())
+}
+
+/// # Safety
+/// `c` as for every instance function; each out-argument NULL (an error) or writable.
+pub unsafe fn update_discrete_states(
+    c: c::fmi3Instance,
+    discreteStatesNeedUpdate: *mut c::fmi3Boolean,
+    terminateSimulation: *mut c::fmi3Boolean,
+    nominalsOfContinuousStatesChanged: *mut c::fmi3Boolean,
+    valuesOfContinuousStatesChanged: *mut c::fmi3Boolean,
+    nextEventTimeDefined: *mut c::fmi3Boolean,
+    nextEventTime: *mut c::fmi3Float64,
+) -> c::fmi3Status {
+    let f = Func::NewDiscreteStates;
+    // SAFETY: each out-argument NULL or writable, per the contract; `c` per `call3`'s.
+    unsafe {
+        let outs = (
+            discreteStatesNeedUpdate.as_mut(),
+            terminateSimulation.as_mut(),
+            nominalsOfContinuousStatesChanged.as_mut(),
+            valuesOfContinuousStatesChanged.as_mut(),
+            nextEventTimeDefined.as_mut(),
+            nextEventTime.as_mut(),
+        );
+        call3(c, f, |s| {
+            let (Some(again), Some(terminate), Some(nominals), Some(values), Some(defined), Some(next)) =
+                outs
+            else {
+                return s.fail(f, "an out-argument is NULL");
+            };
+            let mut update = EventUpdate::default();
+            let status = s.new_discrete_states(Some(&mut update));
+            *again = update.discrete_states_need_update;
+            *terminate = update.terminate_simulation;
+            *nominals = update.nominals_changed;
+            *values = update.states_changed;
+            *defined = update.next_event_time.is_some();
+            *next = update.next_event_time.unwrap_or(0.0);
+            status
+        })
+    }
 }
 
 /// # Safety

@@ -49,6 +49,36 @@ macro_rules! export_fmi3 {
         const _: $crate::fmi::fmi3::c::fmi3InstantiateCoSimulationTYPE =
             Some(fmi3InstantiateCoSimulation);
 
+        /// # Safety
+        /// Arguments as in FMI 3.0.2, section 3.2.1.
+        #[allow(non_snake_case)]
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+            instanceName: $crate::fmi::fmi3::c::fmi3String,
+            instantiationToken: $crate::fmi::fmi3::c::fmi3String,
+            resourcePath: $crate::fmi::fmi3::c::fmi3String,
+            visible: $crate::fmi::fmi3::c::fmi3Boolean,
+            loggingOn: $crate::fmi::fmi3::c::fmi3Boolean,
+            instanceEnvironment: $crate::fmi::fmi3::c::fmi3InstanceEnvironment,
+            logMessage: $crate::fmi::fmi3::c::fmi3LogMessageCallback,
+        ) -> $crate::fmi::fmi3::c::fmi3Instance {
+            // SAFETY: forwarded contract; the registry is this library's.
+            unsafe {
+                $crate::fmi::fmi3::ffi::instantiate_model_exchange(
+                    &$registry,
+                    instanceName,
+                    instantiationToken,
+                    resourcePath,
+                    visible,
+                    loggingOn,
+                    instanceEnvironment,
+                    logMessage,
+                )
+            }
+        }
+        const _: $crate::fmi::fmi3::c::fmi3InstantiateModelExchangeTYPE =
+            Some(fmi3InstantiateModelExchange);
+
         pub use __fmi3_exports::*;
 
         #[doc(hidden)]
@@ -96,7 +126,7 @@ macro_rules! export_fmi3 {
             shim!(plain fmi3Terminate: fmi3TerminateTYPE => Terminate, terminate);
             shim!(plain fmi3Reset: fmi3ResetTYPE => Reset, reset);
 
-            shim!(get fmi3GetFloat64: fmi3GetFloat64TYPE => GetReal, get_real, fmi3Float64);
+            shim!(get fmi3GetFloat64: fmi3GetFloat64TYPE => GetReal, get_float64, fmi3Float64);
             shim!(get fmi3GetInt32: fmi3GetInt32TYPE => GetInteger, get_integer, fmi3Int32);
             shim!(get fmi3GetBoolean: fmi3GetBooleanTYPE => GetBoolean, get_bool, fmi3Boolean);
             // The strings written stay valid until the next fmi3GetString on the instance.
@@ -166,18 +196,81 @@ macro_rules! export_fmi3 {
                     serializedState: *const c::fmi3Byte, size: usize,
                     FMUState: *mut c::fmi3FMUState) -> c::fmi3Status);
 
-            shim!(unsupported fmi3GetDirectionalDerivative: fmi3GetDirectionalDerivativeTYPE
-                => GetDirectionalDerivative, "providesDirectionalDerivatives is false",
-                (unknowns: *const c::fmi3ValueReference, nUnknowns: usize,
-                 knowns: *const c::fmi3ValueReference, nKnowns: usize,
-                 seed: *const c::fmi3Float64, nSeed: usize,
-                 sensitivity: *mut c::fmi3Float64, nSensitivity: usize));
-            shim!(unsupported fmi3GetAdjointDerivative: fmi3GetAdjointDerivativeTYPE
-                => GetAdjointDerivative, "providesAdjointDerivatives is false",
-                (unknowns: *const c::fmi3ValueReference, nUnknowns: usize,
-                 knowns: *const c::fmi3ValueReference, nKnowns: usize,
-                 seed: *const c::fmi3Float64, nSeed: usize,
-                 sensitivity: *mut c::fmi3Float64, nSensitivity: usize));
+            // Forward: nSeed = nKnowns, nSensitivity = nUnknowns.
+            shim!(derivative fmi3GetDirectionalDerivative: fmi3GetDirectionalDerivativeTYPE
+                => GetDirectionalDerivative, get_directional_derivative, true);
+            // Adjoint: nSeed = nUnknowns, nSensitivity = nKnowns.
+            shim!(derivative fmi3GetAdjointDerivative: fmi3GetAdjointDerivativeTYPE
+                => GetAdjointDerivative, adjoint_derivative, false);
+
+            shim!(plain fmi3EnterEventMode: fmi3EnterEventModeTYPE
+                => EnterEventMode, enter_event_mode);
+            shim!(custom fmi3UpdateDiscreteStates: fmi3UpdateDiscreteStatesTYPE
+                => update_discrete_states(instance: c::fmi3Instance,
+                    discreteStatesNeedUpdate: *mut c::fmi3Boolean,
+                    terminateSimulation: *mut c::fmi3Boolean,
+                    nominalsOfContinuousStatesChanged: *mut c::fmi3Boolean,
+                    valuesOfContinuousStatesChanged: *mut c::fmi3Boolean,
+                    nextEventTimeDefined: *mut c::fmi3Boolean,
+                    nextEventTime: *mut c::fmi3Float64) -> c::fmi3Status);
+            shim!(plain fmi3EnterContinuousTimeMode: fmi3EnterContinuousTimeModeTYPE
+                => EnterContinuousTimeMode, enter_continuous_time_mode);
+            /// # Safety
+            /// `instance` as for every instance function; the out-arguments NULL or writable.
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+                instance: c::fmi3Instance,
+                noSetFMUStatePriorToCurrentPoint: c::fmi3Boolean,
+                enterEventMode: *mut c::fmi3Boolean,
+                terminateSimulation: *mut c::fmi3Boolean,
+            ) -> c::fmi3Status {
+                // SAFETY: out-arguments NULL or writable; `instance` per `call3`'s contract.
+                unsafe {
+                    let (event, terminate) = (enterEventMode.as_mut(), terminateSimulation.as_mut());
+                    call3(instance, Func::CompletedIntegratorStep, |s| {
+                        s.completed_integrator_step(noSetFMUStatePriorToCurrentPoint, event, terminate)
+                    })
+                }
+            }
+            const _: c::fmi3CompletedIntegratorStepTYPE = Some(fmi3CompletedIntegratorStep);
+            /// # Safety
+            /// `instance` as for every instance function.
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetTime(
+                instance: c::fmi3Instance,
+                time: c::fmi3Float64,
+            ) -> c::fmi3Status {
+                // SAFETY: `instance` per `call3`'s contract.
+                unsafe { call3(instance, Func::SetTime, |s| s.set_time(time)) }
+            }
+            const _: c::fmi3SetTimeTYPE = Some(fmi3SetTime);
+            /// # Safety
+            /// `instance` as for every instance function; the array NULL or of its length.
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetContinuousStates(
+                instance: c::fmi3Instance,
+                continuousStates: *const c::fmi3Float64,
+                nContinuousStates: usize,
+            ) -> c::fmi3Status {
+                // SAFETY: the host's array; `instance` per `call3`'s contract.
+                unsafe {
+                    let x = slice(continuousStates, nContinuousStates);
+                    call3(instance, Func::SetContinuousStates, |s| s.set_continuous_states(x))
+                }
+            }
+            const _: c::fmi3SetContinuousStatesTYPE = Some(fmi3SetContinuousStates);
+            shim!(array fmi3GetContinuousStateDerivatives: fmi3GetContinuousStateDerivativesTYPE
+                => GetDerivatives, get_derivatives);
+            shim!(array fmi3GetEventIndicators: fmi3GetEventIndicatorsTYPE
+                => GetEventIndicators, get_event_indicators);
+            shim!(array fmi3GetContinuousStates: fmi3GetContinuousStatesTYPE
+                => GetContinuousStates, get_continuous_states);
+            shim!(array fmi3GetNominalsOfContinuousStates: fmi3GetNominalsOfContinuousStatesTYPE
+                => GetNominalsOfContinuousStates, get_nominals_of_continuous_states);
+            shim!(count fmi3GetNumberOfEventIndicators: fmi3GetNumberOfEventIndicatorsTYPE
+                => GetNumberOfEventIndicators, false);
+            shim!(count fmi3GetNumberOfContinuousStates: fmi3GetNumberOfContinuousStatesTYPE
+                => GetNumberOfContinuousStates, true);
             shim!(unsupported fmi3EnterConfigurationMode: fmi3EnterConfigurationModeTYPE
                 => EnterConfigurationMode, "this FMU has no structural parameters", ());
             shim!(unsupported fmi3ExitConfigurationMode: fmi3ExitConfigurationModeTYPE
@@ -311,6 +404,83 @@ macro_rules! __fmi3_shim {
                     }
                     let values = $read(values, n);
                     s.$method(slice(valueReferences, n), values.as_deref())
+                })
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // An array of the model's continuous values out (states, derivatives, indicators, ...).
+    (array $name:ident: $ty:ident => $func:ident, $method:ident) => {
+        /// # Safety
+        /// `instance` as for every instance function; the array NULL or of its length.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            instance: c::fmi3Instance,
+            values: *mut c::fmi3Float64,
+            n: usize,
+        ) -> c::fmi3Status {
+            // SAFETY: the host's array; `instance` per `call3`'s contract.
+            unsafe {
+                let out = slice_mut(values, n);
+                call3(instance, Func::$func, |s| s.$method(out))
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // fmi3GetNumberOfContinuousStates / EventIndicators.
+    (count $name:ident: $ty:ident => $func:ident, $states:literal) => {
+        /// # Safety
+        /// `instance` as for every instance function; `n` NULL (an error) or writable.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(instance: c::fmi3Instance, n: *mut usize) -> c::fmi3Status {
+            // SAFETY: `n` NULL or writable; `instance` per `call3`'s contract.
+            unsafe {
+                let out = n.as_mut();
+                call3(instance, Func::$func, |s| s.number_of($states, out))
+            }
+        }
+        const _: c::$ty = Some($name);
+    };
+    // fmi3GetDirectional/AdjointDerivative: forward, the seed is as long as the knowns and the
+    // sensitivity as the unknowns; adjoint, the other way round (checked before the arrays are
+    // read).
+    (derivative $name:ident: $ty:ident => $func:ident, $method:ident, $forward:literal) => {
+        /// # Safety
+        /// `instance` as for every instance function; the arrays NULL or of their lengths.
+        #[no_mangle]
+        #[allow(clippy::too_many_arguments)] // the standard's nine
+        pub unsafe extern "C" fn $name(
+            instance: c::fmi3Instance,
+            unknowns: *const c::fmi3ValueReference,
+            nUnknowns: usize,
+            knowns: *const c::fmi3ValueReference,
+            nKnowns: usize,
+            seed: *const c::fmi3Float64,
+            nSeed: usize,
+            sensitivity: *mut c::fmi3Float64,
+            nSensitivity: usize,
+        ) -> c::fmi3Status {
+            let f = Func::$func;
+            // SAFETY: the host's arrays, read only once their lengths agree; `instance` per
+            // `call3`'s contract.
+            unsafe {
+                call3(instance, f, |s| {
+                    let (seed_len, out_len, names) = match $forward {
+                        true => (nKnowns, nUnknowns, ("nKnowns", "nUnknowns")),
+                        false => (nUnknowns, nKnowns, ("nUnknowns", "nKnowns")),
+                    };
+                    if nSeed != seed_len || nSensitivity != out_len {
+                        return s.fail(f, &format!(
+                            "nSeed = {nSeed} and nSensitivity = {nSensitivity} must be {} = {seed_len} and {} = {out_len}",
+                            names.0, names.1
+                        ));
+                    }
+                    s.$method(
+                        slice(unknowns, nUnknowns),
+                        slice(knowns, nKnowns),
+                        slice(seed, nSeed),
+                        slice_mut(sensitivity, nSensitivity),
+                    )
                 })
             }
         }

@@ -4,9 +4,9 @@
 //! FMI 2.0 GUID), the interface element(s) with FMI 3.0's capability flags, typed variable
 //! elements (Float64, Int32, Boolean, String), and `<ModelStructure>` by value reference.
 
-use super::structure::{is_unknown, knowns, Phase};
+use super::structure::{event_indicator_vr, is_unknown, knowns, time_vr, Phase};
 use crate::fmi::guid::guid;
-use crate::fmi::model::{Access, FmuModel, Variable};
+use crate::fmi::model::{Access, Causality, FmuModel, Variable};
 use crate::fmi::xml::{
     bound, default_experiment, escape, log_categories, start_value, unit_definitions, Template,
 };
@@ -21,9 +21,7 @@ pub const CO_SIMULATION_CAPABILITIES: &[(&str, &str)] = &[
     // fmi3Get/Set/FreeFMUState and the serialization functions (FMI 2.0's code and format).
     ("canGetAndSetFMUState", "true"),
     ("canSerializeFMUState", "true"),
-    // fmi3GetDirectionalDerivative and fmi3GetAdjointDerivative return fmi3Error.
-    ("providesDirectionalDerivatives", "false"),
-    ("providesAdjointDerivatives", "false"),
+    // providesDirectionalDerivatives, providesAdjointDerivatives: see `derivatives`.
     ("canHandleVariableCommunicationStepSize", "true"),
     // fmi3GetOutputDerivatives returns fmi3Error.
     ("maxOutputDerivativeOrder", "0"),
@@ -38,8 +36,13 @@ pub const CO_SIMULATION_CAPABILITIES: &[(&str, &str)] = &[
 
 /// The FMI 2.0 template made FMI 3.0's: each replaced text must be there exactly once.
 fn template(t: &Template) -> Result<String, String> {
-    let mut text = t.text.to_string();
-    let cosim_start = text.find("  <CoSimulation").ok_or("no <CoSimulation in the template")?;
+    // FMI 2.0's ModelExchange element and numberOfEventIndicators have no place here.
+    let mut text = t
+        .text
+        .replace("@MODEL_EXCHANGE@", "")
+        .replace("@NUMBER_OF_EVENT_INDICATORS@", "");
+    let cosim = text.find("<CoSimulation").ok_or("no <CoSimulation in the template")?;
+    let cosim_start = text[..cosim].rfind('\n').map_or(0, |i| i + 1);
     let cosim_end = cosim_start
         + text[cosim_start..]
             .find("/>\n")
@@ -58,13 +61,47 @@ fn template(t: &Template) -> Result<String, String> {
     Ok(text)
 }
 
-fn interface(element: &str, id: &str, flags: &[(&str, &str)]) -> String {
-    let mut s = format!("  <{element}\n    modelIdentifier=\"{}\"", escape(id));
-    for (k, v) in flags {
+/// The Model Exchange capability flags (section 3.2.3), for a model with a continuous side.
+pub const MODEL_EXCHANGE_CAPABILITIES: &[(&str, &str)] = &[
+    ("needsExecutionTool", "false"),
+    ("canBeInstantiatedOnlyOncePerProcess", "false"),
+    ("canGetAndSetFMUState", "true"),
+    ("canSerializeFMUState", "true"),
+    // fmi3CompletedIntegratorStep keeps nothing and never asks for an event: every switch of
+    // the model has its event indicator.
+    ("needsCompletedIntegratorStep", "false"),
+    ("providesEvaluateDiscreteStates", "false"),
+];
+
+/// `providesDirectionalDerivatives` and `providesAdjointDerivatives`: both functions work in
+/// both interfaces for a model with a continuous side, and return fmi3Error otherwise.
+fn derivatives<M: FmuModel>() -> [(&'static str, &'static str); 2] {
+    let provided = if M::continuous().is_some() { "true" } else { "false" };
+    [
+        ("providesDirectionalDerivatives", provided),
+        ("providesAdjointDerivatives", provided),
+    ]
+}
+
+fn interface<M: FmuModel>(element: &str, flags: &[(&str, &str)]) -> String {
+    let id = escape(M::MODEL_IDENTIFIER);
+    let mut s = format!("  <{element}\n    modelIdentifier=\"{id}\"");
+    for (k, v) in flags.iter().chain(&derivatives::<M>()) {
         let _ = write!(s, "\n    {k}=\"{v}\"");
     }
     s.push_str("/>");
     s
+}
+
+fn interfaces<M: FmuModel>() -> String {
+    let cs = interface::<M>("CoSimulation", CO_SIMULATION_CAPABILITIES);
+    match M::continuous() {
+        Some(_) => {
+            let me = interface::<M>("ModelExchange", MODEL_EXCHANGE_CAPABILITIES);
+            format!("{me}\n{cs}")
+        }
+        None => cs,
+    }
 }
 
 /// The FMI 3.0 element and extra attributes of a variable of the table.
@@ -95,6 +132,9 @@ fn model_variables<M: FmuModel>() -> String {
         if let Some(initial) = v.initial {
             let _ = write!(s, " initial=\"{}\"", initial.as_str());
         }
+        if let Some(state) = v.derivative_of.and_then(state_vr::<M>) {
+            let _ = write!(s, " derivative=\"{state}\"");
+        }
         for (attr, x) in [("unit", v.unit), ("displayUnit", v.display_unit)] {
             if let Some(x) = x {
                 let _ = write!(s, " {attr}=\"{}\"", escape(x));
@@ -116,12 +156,37 @@ fn model_variables<M: FmuModel>() -> String {
             (_, None) => s.push_str("/>\n"),
         }
     }
+    let _ = writeln!(
+        s,
+        "    <Float64 name=\"time\" valueReference=\"{}\" description=\"Simulation time\" causality=\"independent\" variability=\"continuous\"/>",
+        time_vr::<M>()
+    );
+    if let Some(c) = M::continuous() {
+        for (i, doc) in c.event_indicators_doc.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "    <Float64 name=\"eventIndicator{i}\" valueReference=\"{}\" description=\"Event indicator {i} (fmi3GetEventIndicators): {}\" causality=\"local\" variability=\"continuous\" initial=\"calculated\"/>",
+                event_indicator_vr::<M>(i),
+                escape(doc)
+            );
+        }
+    }
     s.push_str("  </ModelVariables>");
     s
 }
 
-fn unknowns<M: FmuModel>(s: &mut String, element: &str, phase: Phase) {
-    for v in M::variables().iter().filter(|v| is_unknown(v, phase)) {
+/// The value reference of continuous state `i`.
+fn state_vr<M: FmuModel>(i: usize) -> Option<u32> {
+    M::variables().iter().find(|v| v.state == Some(i)).map(|v| v.vr)
+}
+
+fn unknowns<'a, M: FmuModel>(
+    s: &mut String,
+    element: &str,
+    phase: Phase,
+    rows: impl Iterator<Item = &'a Variable<M>>,
+) {
+    for v in rows.filter(|v| is_unknown(v, phase)) {
         let deps: Vec<String> = knowns(v, phase).map(|k| k.vr.to_string()).collect();
         let _ = writeln!(
             s,
@@ -133,9 +198,26 @@ fn unknowns<M: FmuModel>(s: &mut String, element: &str, phase: Phase) {
 }
 
 fn model_structure<M: FmuModel>() -> String {
+    let vars = M::variables();
+    let continuous = M::continuous();
+    let after = Phase::Simulation(continuous.is_some());
     let mut s = String::from("  <ModelStructure>\n");
-    unknowns::<M>(&mut s, "Output", Phase::Simulation);
-    unknowns::<M>(&mut s, "InitialUnknown", Phase::Initialization);
+    let outputs = vars.iter().filter(|v| v.causality == Causality::Output);
+    unknowns(&mut s, "Output", after, outputs);
+    if let Some(c) = continuous {
+        // In state order: the i-th is the derivative of the i-th state.
+        let derivatives =
+            (0..c.n_states).filter_map(|i| vars.iter().find(|v| v.derivative_of == Some(i)));
+        unknowns(&mut s, "ContinuousStateDerivative", after, derivatives);
+    }
+    unknowns(&mut s, "InitialUnknown", Phase::Initialization, vars.iter());
+    if let Some(c) = continuous {
+        // No dependencies attribute: an indicator may depend on every known.
+        for i in 0..c.n_event_indicators {
+            let vr = event_indicator_vr::<M>(i);
+            let _ = writeln!(s, "    <EventIndicator valueReference=\"{vr}\"/>");
+        }
+    }
     s.push_str("  </ModelStructure>");
     s
 }
@@ -144,7 +226,7 @@ fn model_structure<M: FmuModel>() -> String {
 pub fn model_description<M: FmuModel>(t: &Template) -> String {
     let text = template(t).unwrap_or_else(|e| panic!("modelDescription.xml.in: {e}"));
     let text = text.replace("@GUID@", &guid::<M>());
-    let interfaces = interface("CoSimulation", M::MODEL_IDENTIFIER, CO_SIMULATION_CAPABILITIES);
+    let interfaces = interfaces::<M>();
     let replacements: [(&str, String); 11] = [
         ("@MODEL_NAME@", escape(M::MODEL_IDENTIFIER)),
         ("@DESCRIPTION@", escape(M::DESCRIPTION)),

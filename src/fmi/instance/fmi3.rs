@@ -2,9 +2,9 @@
 //! and sequenced by the instance's [`Standard`]): fmi3Boolean (a C `bool`), the types this FMU
 //! has no variables of, fmi3DoStep's out-arguments, and variable dependencies.
 
-use super::Instance;
-use crate::fmi::calling_sequence::{Func, Standard, State};
-use crate::fmi::fmi3::structure::{is_unknown, knowns, Phase};
+use super::{fmt_real, Instance, Slave, Values};
+use crate::fmi::calling_sequence::{Func, Interface, Standard, State};
+use crate::fmi::fmi3::structure::{event_indicator_of, is_unknown, knowns, time_vr, Phase};
 use crate::fmi::logging::Status;
 use crate::fmi::model::{Access, FmuModel, VarType};
 
@@ -14,6 +14,9 @@ pub trait Fmi3Calls {
     fn set_standard(&mut self, s: Standard);
     /// The time reached (fmi3DoStep's `lastSuccessfulTime`).
     fn last_successful_time(&self) -> f64;
+    /// fmi3GetFloat64: the table's Float64 variables, and those FMI 3.0 adds after them (time
+    /// and the event indicators).
+    fn get_float64(&mut self, vr: Option<&[u32]>, out: Option<&mut [f64]>) -> Status;
     /// fmi3GetBoolean.
     fn get_bool(&mut self, vr: Option<&[u32]>, out: Option<&mut [bool]>) -> Status;
     /// fmi3SetBoolean; any non-zero byte is true (a C host may pass any byte).
@@ -27,6 +30,17 @@ pub trait Fmi3Calls {
     fn number_of_dependencies(&mut self, vr: u32, out: Option<&mut usize>) -> Status;
     /// fmi3GetVariableDependencies: the value references of the knowns `vr` depends on.
     fn dependencies(&mut self, vr: u32, independents: Option<&mut [u32]>) -> Status;
+    /// fmi3GetNumberOfContinuousStates (`states`) or fmi3GetNumberOfEventIndicators.
+    fn number_of(&mut self, states: bool, out: Option<&mut usize>) -> Status;
+    /// fmi3GetAdjointDerivative: `out[j] = sum_i seed[i] d unknowns[i] / d knowns[j]`, from
+    /// the exact forward columns of the model's directional derivative.
+    fn adjoint_derivative(
+        &mut self,
+        unknowns: Option<&[u32]>,
+        knowns: Option<&[u32]>,
+        seed: Option<&[f64]>,
+        out: Option<&mut [f64]>,
+    ) -> Status;
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -34,7 +48,7 @@ impl<M: FmuModel> Instance<M> {
     fn phase(&self) -> Phase {
         match self.sim.state {
             State::Instantiated | State::InitializationMode => Phase::Initialization,
-            _ => Phase::Simulation,
+            _ => Phase::Simulation(self.interface == Interface::ModelExchange),
         }
     }
 
@@ -47,7 +61,7 @@ impl<M: FmuModel> Instance<M> {
             Some(v) if is_unknown(v, phase) => Ok(knowns(v, phase).count()),
             Some(v) => {
                 let message = format!(
-                    "{} (value reference {vr}) is not an unknown in state {} (ModelStructure lists the outputs, and in Initialization Mode those with initial=\"calculated\")",
+                    "{} (value reference {vr}) is not an unknown in state {} (ModelStructure lists the outputs and, for Model Exchange, the state derivatives; in Initialization Mode those computed there)",
                     v.name,
                     self.sim.state.name_in(self.standard)
                 );
@@ -65,6 +79,38 @@ impl<M: FmuModel> Fmi3Calls for Instance<M> {
 
     fn last_successful_time(&self) -> f64 {
         self.sim.time
+    }
+
+    fn get_float64(&mut self, vr: Option<&[u32]>, out: Option<&mut [f64]>) -> Status {
+        let n = self.continuous.map_or(0, |c| c.n_event_indicators);
+        let indicator = |v: u32| event_indicator_of::<M>(v, n);
+        let added = |v: u32| v == time_vr::<M>() || indicator(v).is_some();
+        let Some(vrs) = vr.filter(|vrs| vrs.iter().any(|&v| added(v))) else {
+            return self.get_real(vr, out);
+        };
+        let Some(out) = out else {
+            return self.get_real(vr, None); // the NULL array's error
+        };
+        // Time or an event indicator among them: the rest one at a time (a rare call).
+        let f = Func::GetReal;
+        if let Err(s) = self.enter(f) {
+            return s;
+        }
+        let mut z = vec![0.0; n];
+        if let Some(c) = self.continuous {
+            (c.event_indicators)(&self.sim.model, self.sim.time, &mut z);
+        }
+        for (slot, &v) in out.iter_mut().zip(vrs) {
+            match indicator(v) {
+                Some(i) => *slot = z[i],
+                None if v == time_vr::<M>() => *slot = self.sim.time,
+                None => match self.get_real(Some(&[v]), Some(std::slice::from_mut(slot))) {
+                    Status::Ok => {}
+                    failed => return failed,
+                },
+            }
+        }
+        Status::Ok
     }
 
     fn get_bool(&mut self, vr: Option<&[u32]>, out: Option<&mut [bool]>) -> Status {
@@ -159,6 +205,79 @@ impl<M: FmuModel> Fmi3Calls for Instance<M> {
             for (slot, k) in out.iter_mut().zip(knowns(v, phase)) {
                 *slot = k.vr;
             }
+        }
+        Status::Ok
+    }
+
+    fn number_of(&mut self, states: bool, out: Option<&mut usize>) -> Status {
+        let f = match states {
+            true => Func::GetNumberOfContinuousStates,
+            false => Func::GetNumberOfEventIndicators,
+        };
+        if let Err(s) = self.enter(f) {
+            return s;
+        }
+        let (Some(c), Interface::ModelExchange) = (self.continuous, self.interface) else {
+            return self.error(
+                f,
+                "illegal call sequence: a Model Exchange function, and this instance is Co-Simulation",
+            );
+        };
+        let Some(out) = out else {
+            return self.error(f, "the output argument is NULL");
+        };
+        *out = if states {
+            c.n_states
+        } else {
+            c.n_event_indicators
+        };
+        Status::Ok
+    }
+
+    fn adjoint_derivative(
+        &mut self,
+        unknowns: Option<&[u32]>,
+        knowns: Option<&[u32]>,
+        seed: Option<&[f64]>,
+        out: Option<&mut [f64]>,
+    ) -> Status {
+        let f = Func::GetAdjointDerivative;
+        if let Err(s) = self.enter(f) {
+            return s;
+        }
+        let Some(c) = self.continuous else {
+            return self.unsupported(f, "providesAdjointDerivatives is false");
+        };
+        let (Some(unknowns), Some(knowns), Some(seed), Some(out)) = (unknowns, knowns, seed, out)
+        else {
+            return self.error(
+                f,
+                "unknowns[], knowns[], seed[] or sensitivity[] is NULL with a length > 0",
+            );
+        };
+        self.trace(f, || {
+            format!("nUnknowns={}, nKnowns={}", unknowns.len(), knowns.len())
+        });
+        if let Err(s) = self.check_directional(f, knowns, true) {
+            return s;
+        }
+        if let Err(s) = self.check_directional(f, unknowns, false) {
+            return s;
+        }
+        if let Some(i) = seed.iter().position(|x| !x.is_finite()) {
+            let message = format!("seed[{i}] = {} is not finite", fmt_real(seed[i]));
+            return self.error(f, &message);
+        }
+        // Column j of the Jacobian is the directional derivative along known j.
+        let mut column = vec![0.0; unknowns.len()];
+        for (slot, &k) in out.iter_mut().zip(knowns) {
+            (c.directional_derivative)(&self.sim.model, unknowns, &[k], &[1.0], &mut column);
+            *slot = column.iter().zip(seed).map(|(d, s)| d * s).sum();
+        }
+        if let Some(j) = out.iter().position(|x| !x.is_finite()) {
+            let name = self.variable(knowns[j]).map_or("?", |v| v.name);
+            let message = format!("the adjoint derivative for {name} is not finite at this state");
+            return self.error(f, &message);
         }
         Status::Ok
     }
