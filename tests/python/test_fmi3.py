@@ -10,6 +10,7 @@ import shutil
 import subprocess
 import zipfile
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
@@ -26,7 +27,8 @@ MANOEUVRES = {
                        [(0, 20, 20), (1, 30, 14), (4, 14, 30), (7, 20, 20)]),
     "TrackedVehicleTorque": ({"u": 3.0, "omegaLeft": 10.0, "omegaRight": 10.0},
                              ["driveTorqueLeft", "driveTorqueRight"],
-                             [(0, 2000, 2000), (1, 6000, -1000), (4, -1000, 6000), (7, 1500, 1500)]),
+                             [(0, 2000, 2000), (1, 20000, -5000), (4, -5000, 20000),
+                              (7, 1500, 1500)]),
     "Drivetrain": ({}, ["speedCommand", "steerRatio", "loadTorqueLeft", "loadTorqueRight"],
                    [(0, 4, 1, 500, 500), (1, 5, 1.6, 1500, -500), (4, 3, 0.6, -500, 1500),
                     (7, 4, 1, 0, 0)]),
@@ -98,12 +100,17 @@ def test_model_description_is_fmi3_from_the_same_table(model):
     md3 = read_model_description(fmi3_path(model))
     assert md3.fmiVersion == "3.0" and md3.instantiationToken == md2.guid
     assert md3.coSimulation is not None and md3.modelExchange is not None
-    for flag in ("canGetAndSetFMUState", "canSerializeFMUState", "providesDirectionalDerivatives",
-                 "providesAdjointDerivatives"):
-        assert getattr(md3.coSimulation, flag) is True, flag
-    assert md3.coSimulation.hasEventMode is False
-    assert md3.coSimulation.mightReturnEarlyFromDoStep is False
-    assert md3.coSimulation.providesIntermediateUpdate is False
+    with zipfile.ZipFile(fmi3_path(model)) as z:
+        root = ElementTree.fromstring(z.read("modelDescription.xml"))
+    for element in ("CoSimulation", "ModelExchange"):
+        flags = root.find(element).attrib
+        for flag in ("canGetAndSetFMUState", "canSerializeFMUState",
+                     "providesDirectionalDerivatives", "providesAdjointDerivatives"):
+            assert flags[flag] == "true", (element, flag)
+    cs = root.find("CoSimulation").attrib
+    for flag in ("hasEventMode", "mightReturnEarlyFromDoStep", "providesIntermediateUpdate",
+                 "canReturnEarlyAfterIntermediateUpdate"):
+        assert cs[flag] == "false", flag
     # Every FMI 2.0 variable, with its value reference, causality, unit and display unit.
     by_name = {v.name: v for v in md3.modelVariables}
     for v in md2.modelVariables:
@@ -160,16 +167,17 @@ def test_the_library_exports_exactly_the_fmi3_api(tmp_path):
 def test_cs_and_me_agree_with_fmi2_cs(runs):
     model, out, cs2, cs3, me3 = runs
     for name in out:
-        scale = max(1e-3, np.abs(cs2[name]).max())
+        scale = max(1e-3, float(np.abs(np.asarray(cs2[name])).max()))
         # The same code behind both standards: the same numbers.
-        assert cs3[name][-1] == pytest.approx(cs2[name][-1], abs=1e-12 * scale), name
+        a, b, c = float(cs2[name][-1]), float(cs3[name][-1]), float(me3[name][-1])
+        assert abs(b - a) <= 1e-12 * scale, (model, name, b, a)
         # fmpy integrating the FMU itself: the same solution to 1e-6 of the variable's scale.
-        assert abs(me3[name][-1] - cs2[name][-1]) <= 1e-6 * scale, \
-            (model, name, me3[name][-1], cs2[name][-1])
+        assert abs(c - a) <= 1e-6 * scale, (model, name, c, a, scale)
         assert np.all(np.isfinite(me3[name]))
     # The manoeuvre turns both ways (TrackedVehicle and TrackedVehicleTorque: r changes sign).
     if "r" in out:
-        assert cs2["r"].max() > 0.05 and cs2["r"].min() < -0.05
+        r = np.asarray(cs2["r"])
+        assert r.max() > 0.05 and r.min() < -0.05
 
 
 def test_lift_off_events_are_located(tmp_path):
@@ -181,20 +189,24 @@ def test_lift_off_events_are_located(tmp_path):
              "FzRight"]
     me = run(model, fmi3_path(model), "ModelExchange", relative_tolerance=1e-9,
              output_interval=0.01, output=names, record_events=True)
+    me = np.asarray(me)
+    t = me["time"]
+    # fmpy records each event twice (before and after the event update), at the same time.
+    events = set(t[1:][t[1:] == t[:-1]])
     flips = 0
     for side, z in (("liftOffLeft", "eventIndicator0"), ("liftOffRight", "eventIndicator1")):
         flag = me[side].astype(bool)
-        scale = np.abs(me[z]).max()
-        changed = np.nonzero(flag[1:] != flag[:-1])[0] + 1
-        for i in changed:
+        scale = float(np.abs(me[z]).max())
+        for i in np.nonzero(flag[1:] != flag[:-1])[0] + 1:
             flips += 1
-            # An event row: the time repeats, and the indicator is at its zero.
-            assert me["time"][i] == me["time"][i - 1], (side, me["time"][i])
-            assert abs(me[z][i]) <= 1e-6 * scale, (side, me["time"][i], me[z][i])
-    assert flips >= 2, "the manoeuvre lifts a track off and puts it down again"
+            # The flag switches at an event, not between two output points, where the
+            # indicator is at its zero.
+            assert t[i] in events, (side, t[i])
+            assert abs(me[z][i]) <= 1e-6 * scale, (side, t[i], me[z][i])
+    assert flips >= 4, "the manoeuvre lifts each track off and puts it down again"
     # Co-Simulation sees the same lift-off (its flag, at communication points).
     cs = run(model, built(model), "CoSimulation", output_interval=0.01, output=["liftOffRight"])
-    assert cs["liftOffRight"].any()
+    assert np.asarray(cs["liftOffRight"]).any()
 
 
 def test_bad_input_is_fmi3_error_with_one_log_line():
