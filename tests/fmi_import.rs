@@ -99,7 +99,7 @@ fn imports_and_simulates_with_the_fmi_crate() {
     }
 }
 
-/// The library exports exactly the FMI 2.0 common + Co-Simulation functions.
+/// The library exports exactly the FMI 2.0 and FMI 3.0 functions.
 #[test]
 fn exports_exactly_the_fmi2_cs_api() {
     // target/<profile>/deps/<this test> -> target/<profile>/libtracked_vehicle.so
@@ -131,6 +131,7 @@ fn exports_exactly_the_fmi2_cs_api() {
     got.sort();
     let mut want: Vec<String> = tracked_vehicle::fmi::exports::FMI2_EXPORTS
         .iter()
+        .chain(&tracked_vehicle::fmi::fmi3::exports::FMI3_EXPORTS)
         .map(|s| s.to_string())
         .collect();
     want.sort();

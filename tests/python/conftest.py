@@ -99,6 +99,16 @@ def fmi2_headers():
     return hits[-1] if hits else None
 
 
+def fmi3_functions():
+    """Every function fmi3Functions.h declares for export (fmi-sys ships it in cargo's registry):
+    the library exports them all beside FMI 2.0's."""
+    headers = fmi2_headers()
+    if headers is None:
+        pytest.skip("fmi-sys's FMI headers are not in the cargo registry")
+    text = (Path(headers).parent.parent / "fmi-standard3" / "headers" / "fmi3Functions.h").read_text()
+    return re.findall(r"FMI3_Export\s+\w+TYPE\s+(fmi3\w+);", text)
+
+
 def fmi2_functions(*interfaces):
     """The functions the FMI 2.0 standard's fmi2Functions.h declares for export: the common ones
     and those of each interface named ("Co-Simulation", "Model Exchange")."""

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, Captured, fmi2_functions, vr
+from conftest import ROOT, Captured, fmi2_functions, fmi3_functions, vr
 
 VENV_BIN = Path(sys.executable).parent
 
@@ -127,7 +127,10 @@ def test_exported_symbols_are_exactly_the_fmi2_cs_api(md, unzipped):
     # The standard's own list (its header), for the interfaces modelDescription.xml declares.
     interfaces = [name for name, declared in (("Co-Simulation", md.coSimulation),
                                               ("Model Exchange", md.modelExchange)) if declared]
-    assert symbols == sorted(fmi2_functions(*interfaces))
+    fmi2 = [s for s in symbols if s.startswith("fmi2")]
+    assert fmi2 == sorted(fmi2_functions(*interfaces))
+    # Besides them the FMI 3.0 API (tests/python/test_fmi3.py), and nothing else.
+    assert sorted(set(symbols) - set(fmi2)) == sorted(fmi3_functions())
 
 
 def test_packing_is_reproducible(fmu_path, tmp_path):

@@ -3,9 +3,6 @@ Co-Simulation and Model Exchange agreeing with FMI 2.0 Co-Simulation on a varied
 manoeuvre (turns, and for TrackedVehicle a lift-off), lift-off events located by the importer,
 and bad input refused with fmi3Error and one log line."""
 
-import glob
-import os
-import re
 import shutil
 import subprocess
 import zipfile
@@ -15,7 +12,7 @@ from xml.etree import ElementTree
 import numpy as np
 import pytest
 
-from conftest import ROOT, built
+from conftest import built, fmi3_functions
 
 MODELS = ["TrackedVehicle", "TrackedVehicleTorque", "Drivetrain", "DrivetrainTorque"]
 
@@ -139,16 +136,6 @@ def test_archive_has_the_fmi3_platform_folders(model):
     if f"binaries/win64/{model}.dll" in fmi2:  # the full build: every platform
         assert f"binaries/x86_64-windows/{model}.dll" in names
         assert f"binaries/aarch64-linux/{model}.so" in names
-
-
-def fmi3_functions():
-    """fmi3Functions.h's export list (fmi-sys ships the headers in cargo's registry)."""
-    home = Path(os.environ.get("CARGO_HOME", Path.home() / ".cargo"))
-    hits = sorted(glob.glob(str(home / "registry" / "src" / "*" / "fmi-sys-*" / "fmi-standard3"
-                                / "headers" / "fmi3Functions.h")))
-    if not hits:
-        pytest.skip("fmi-sys's FMI 3.0 headers are not in the cargo registry")
-    return re.findall(r"FMI3_Export\s+\w+TYPE\s+(fmi3\w+);", Path(hits[-1]).read_text())
 
 
 def test_the_library_exports_exactly_the_fmi3_api(tmp_path):

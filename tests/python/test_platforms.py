@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import fmi2_functions, fmi2_headers
+from conftest import fmi2_functions, fmi2_headers, fmi3_functions
 
 ROOT = Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmu"
@@ -122,7 +122,9 @@ def test_win64_dll_exports_exactly_the_fmi2_cs_api(libs):
     text = objdump("-p", libs["win64"])
     table = text.split("[Ordinal/Name Pointer] Table", 1)[1].split("\n\n", 1)[0]
     exported = sorted(re.findall(r"\]\s+(\S+)", table))
-    assert exported == sorted(fmi2_functions("Co-Simulation"))
+    fmi2 = [s for s in exported if s.startswith("fmi2")]
+    assert fmi2 == sorted(fmi2_functions("Co-Simulation"))
+    assert sorted(set(exported) - set(fmi2)) == sorted(fmi3_functions())  # and nothing else
 
 
 # -- running them ---------------------------------------------------------------------------------
