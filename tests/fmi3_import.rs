@@ -32,8 +32,15 @@ fn fmu_dir() -> Option<PathBuf> {
     if dir.join("fmi3/TrackedVehicle.fmu").exists() {
         return Some(dir);
     }
-    assert!(explicit.is_none(), "no fmi3/TrackedVehicle.fmu in {}", dir.display());
-    eprintln!("SKIPPED: {} not built yet (scripts/build-fmu)", dir.display());
+    assert!(
+        explicit.is_none(),
+        "no fmi3/TrackedVehicle.fmu in {}",
+        dir.display()
+    );
+    eprintln!(
+        "SKIPPED: {} not built yet (scripts/build-fmu)",
+        dir.display()
+    );
     None
 }
 
@@ -126,7 +133,11 @@ fn run_fmi3(dir: &std::path::Path) -> Vec<[f64; 6]> {
         )
         .expect("step");
         assert!(!event && !terminate && !early, "step {i}");
-        assert_eq!(last, i as f64 * H + H, "lastSuccessfulTime is the end of the step");
+        assert_eq!(
+            last,
+            i as f64 * H + H,
+            "lastSuccessfulTime is the end of the step"
+        );
         let mut y = [0.0; 6];
         inst.get_float64(&state_vrs, &mut y).expect("get");
         rows.push(y);

@@ -80,8 +80,8 @@
 //!   for FMI 3.0 is a second writer over the same table.
 pub mod calling_sequence;
 pub mod exports;
-pub mod fmi3;
 pub mod ffi;
+pub mod fmi3;
 pub mod fmu_state;
 pub mod guid;
 pub mod instance;

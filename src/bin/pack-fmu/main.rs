@@ -57,7 +57,10 @@ fn run() -> Result<(), String> {
                 problems.join("\n  ")
             ));
         }
-        for (standard, dir) in [(Standard::Fmi2, out_dir.clone()), (Standard::Fmi3, fmi3_dir.clone())] {
+        for (standard, dir) in [
+            (Standard::Fmi2, out_dir.clone()),
+            (Standard::Fmi3, fmi3_dir.clone()),
+        ] {
             let inputs = FmuInputs {
                 template: &template,
                 library: &bytes,

@@ -43,8 +43,12 @@ const DERIVATIVES: States = States::of(&[
     Terminated,
 ]);
 /// The Model Exchange evaluations (section 3.2.3).
-const EVALUATE: States =
-    States::of(&[InitializationMode, EventMode, ContinuousTimeMode, Terminated]);
+const EVALUATE: States = States::of(&[
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+]);
 
 /// The FMI 3.0 name of `f`.
 pub fn name(f: Func) -> &'static str {
@@ -144,7 +148,11 @@ pub fn allowed(f: Func) -> States {
         SetDebugLogging => ALIVE,
         Instantiate | InstantiateModelExchange => States::of(&[StartAndEnd]),
         FreeInstance | Reset => ALIVE,
-        GetFMUstate | SetFMUstate | FreeFMUstate | SerializedFMUstateSize | SerializeFMUstate
+        GetFMUstate
+        | SetFMUstate
+        | FreeFMUstate
+        | SerializedFMUstateSize
+        | SerializeFMUstate
         | DeSerializeFMUstate => ALIVE,
         SetupExperiment | EnterInitializationMode => States::of(&[Instantiated]),
         ExitInitializationMode => States::of(&[InitializationMode]),
@@ -161,20 +169,37 @@ pub fn allowed(f: Func) -> States {
         EnterConfigurationMode => States::of(&[Instantiated, StepComplete, EventMode]),
         // Only reachable from Configuration Mode, which this FMU never enters.
         ExitConfigurationMode => States::NONE,
-        GetClock | SetClock | GetIntervalDecimal | GetIntervalFraction | GetShiftDecimal
-        | GetShiftFraction | SetIntervalDecimal | SetIntervalFraction | SetShiftDecimal
-        | SetShiftFraction | EvaluateDiscreteStates | ActivateModelPartition => ALIVE,
+        GetClock
+        | SetClock
+        | GetIntervalDecimal
+        | GetIntervalFraction
+        | GetShiftDecimal
+        | GetShiftFraction
+        | SetIntervalDecimal
+        | SetIntervalFraction
+        | SetShiftDecimal
+        | SetShiftFraction
+        | EvaluateDiscreteStates
+        | ActivateModelPartition => ALIVE,
         EnterStepMode => States::of(&[InitializationMode]),
         EnterEventMode => States::of(&[ContinuousTimeMode]),
         NewDiscreteStates | EnterContinuousTimeMode => States::of(&[EventMode]),
         CompletedIntegratorStep | SetContinuousStates => States::of(&[ContinuousTimeMode]),
         SetTime => States::of(&[EventMode, ContinuousTimeMode]),
-        GetDerivatives | GetEventIndicators | GetContinuousStates
+        GetDerivatives
+        | GetEventIndicators
+        | GetContinuousStates
         | GetNominalsOfContinuousStates => EVALUATE,
         // Constants of the model: allowed wherever an instance exists.
         GetNumberOfEventIndicators | GetNumberOfContinuousStates => ALIVE,
-        GetTypesPlatform | SetRealInputDerivatives | CancelStep | GetStatus | GetRealStatus
-        | GetIntegerStatus | GetBooleanStatus | GetStringStatus => States::NONE,
+        GetTypesPlatform
+        | SetRealInputDerivatives
+        | CancelStep
+        | GetStatus
+        | GetRealStatus
+        | GetIntegerStatus
+        | GetBooleanStatus
+        | GetStringStatus => States::NONE,
     }
 }
 
@@ -209,7 +234,11 @@ mod tests {
         assert!(!allowed(Func::GetReal).contains(Instantiated));
         assert!(!allowed(Func::SetInteger).contains(Terminated));
         assert!(allowed(Func::GetFMUstate).contains(Error));
-        for f in [Func::GetStatus, Func::CancelStep, Func::ExitConfigurationMode] {
+        for f in [
+            Func::GetStatus,
+            Func::CancelStep,
+            Func::ExitConfigurationMode,
+        ] {
             assert_eq!(allowed(f), States::NONE, "{f:?}");
         }
         assert_eq!(name(Func::GetReal), "fmi3GetFloat64");

@@ -71,12 +71,15 @@ pub fn values_mismatch(s: &mut dyn Slave, f: Func, nvr: usize, n_values: usize) 
 fn refuse(
     log: c::fmi3LogMessageCallback,
     env: c::fmi3InstanceEnvironment,
-    f: Func,
+    function: &str,
     message: &str,
 ) -> c::fmi3Instance {
     let logger = Logger::fmi3(log, env, "", false);
-    let name = f.name_in(Standard::Fmi3);
-    logger.log(Status::Error, Category::StatusError, &format!("{name}: {message}"));
+    logger.log(
+        Status::Error,
+        Category::StatusError,
+        &format!("{function}: {message}"),
+    );
     ptr::null_mut()
 }
 
@@ -96,16 +99,21 @@ unsafe fn create(
 ) -> c::fmi3Instance {
     // SAFETY: NULL or NUL-terminated, per the contract.
     let Some(name) = (unsafe { c_str(instanceName) }) else {
-        return refuse(log, env, f, "instanceName is NULL");
+        return refuse(log, env, f.name_in(Standard::Fmi3), "instanceName is NULL");
     };
     let name = name.to_string_lossy().into_owned();
     // SAFETY: as above.
     let Some(token) = (unsafe { c_str(instantiationToken) }) else {
-        return refuse(log, env, f, "instantiationToken is NULL");
+        return refuse(
+            log,
+            env,
+            f.name_in(Standard::Fmi3),
+            "instantiationToken is NULL",
+        );
     };
     let entry = match find_model(registry, "instantiationToken", &token.to_string_lossy()) {
         Ok(entry) => entry,
-        Err(message) => return refuse(log, env, f, &message),
+        Err(message) => return refuse(log, env, f.name_in(Standard::Fmi3), &message),
     };
     // FMI 3.0 passes a plain path (section 2.3.1), not a URI.
     // SAFETY: as above.
@@ -118,7 +126,12 @@ unsafe fn create(
         _ => Interface::CoSimulation,
     };
     if interface == Interface::ModelExchange && !(entry.model_exchange)() {
-        return refuse(log, env, f, &format!("{} has no Model Exchange interface", entry.model_identifier));
+        return refuse(
+            log,
+            env,
+            f.name_in(Standard::Fmi3),
+            &format!("{} has no Model Exchange interface", entry.model_identifier),
+        );
     }
     let mut slave = (entry.create)(interface, Context { resources }, logger, loggingOn);
     slave.set_standard(Standard::Fmi3);
@@ -151,7 +164,7 @@ pub unsafe fn instantiate_co_simulation(
     let (env, log, f) = (instanceEnvironment, logMessage, Func::Instantiate);
     catch_unwind(|| {
         if eventModeUsed {
-            return refuse(log, env, f, "eventModeUsed = true, but hasEventMode is false: this FMU has no Event Mode in Co-Simulation (FMI 3.0.2, section 4.2.1)");
+            return refuse(log, env, f.name_in(Standard::Fmi3), "eventModeUsed = true, but hasEventMode is false: this FMU has no Event Mode in Co-Simulation (FMI 3.0.2, section 4.2.1)");
         }
         if nRequiredIntermediateVariables > 0 {
             // SAFETY: NULL or nRequiredIntermediateVariables elements, per the contract.
@@ -160,7 +173,7 @@ pub unsafe fn instantiate_co_simulation(
             return refuse(
                 log,
                 env,
-                f,
+                f.name_in(Standard::Fmi3),
                 &format!("requiredIntermediateVariables = [{first:?}, ...]: no variable of this FMU has intermediateUpdate=\"true\""),
             );
         }
@@ -236,8 +249,14 @@ pub unsafe fn update_discrete_states(
             nextEventTime.as_mut(),
         );
         call3(c, f, |s| {
-            let (Some(again), Some(terminate), Some(nominals), Some(values), Some(defined), Some(next)) =
-                outs
+            let (
+                Some(again),
+                Some(terminate),
+                Some(nominals),
+                Some(values),
+                Some(defined),
+                Some(next),
+            ) = outs
             else {
                 return s.fail(f, "an out-argument is NULL");
             };
@@ -269,14 +288,20 @@ pub unsafe fn instantiate_scheduled_execution(
     lockPreemption: c::fmi3LockPreemptionCallback,
     unlockPreemption: c::fmi3UnlockPreemptionCallback,
 ) -> c::fmi3Instance {
-    let _ = (instanceName, instantiationToken, resourcePath, visible, loggingOn);
+    let _ = (
+        instanceName,
+        instantiationToken,
+        resourcePath,
+        visible,
+        loggingOn,
+    );
     let _ = (clockUpdate, lockPreemption, unlockPreemption);
     catch_unwind(|| {
         refuse(
             logMessage,
             instanceEnvironment,
-            Func::Instantiate,
-            "fmi3InstantiateScheduledExecution: this FMU implements Co-Simulation (and Model Exchange) only",
+            "fmi3InstantiateScheduledExecution",
+            "this FMU implements Co-Simulation and Model Exchange only",
         )
     })
     .unwrap_or(ptr::null_mut())
@@ -469,7 +494,5 @@ pub unsafe fn deserialize_fmu_state(
     FMUState: *mut c::fmi3FMUState,
 ) -> c::fmi3Status {
     // SAFETY: forwarded contract.
-    from_fmi2(unsafe {
-        bodies::deserialize_fmu_state(c, serializedState.cast(), size, FMUState)
-    })
+    from_fmi2(unsafe { bodies::deserialize_fmu_state(c, serializedState.cast(), size, FMUState) })
 }

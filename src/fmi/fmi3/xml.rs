@@ -41,7 +41,9 @@ fn template(t: &Template) -> Result<String, String> {
         .text
         .replace("@MODEL_EXCHANGE@", "")
         .replace("@NUMBER_OF_EVENT_INDICATORS@", "");
-    let cosim = text.find("<CoSimulation").ok_or("no <CoSimulation in the template")?;
+    let cosim = text
+        .find("<CoSimulation")
+        .ok_or("no <CoSimulation in the template")?;
     let cosim_start = text[..cosim].rfind('\n').map_or(0, |i| i + 1);
     let cosim_end = cosim_start
         + text[cosim_start..]
@@ -76,7 +78,11 @@ pub const MODEL_EXCHANGE_CAPABILITIES: &[(&str, &str)] = &[
 /// `providesDirectionalDerivatives` and `providesAdjointDerivatives`: both functions work in
 /// both interfaces for a model with a continuous side, and return fmi3Error otherwise.
 fn derivatives<M: FmuModel>() -> [(&'static str, &'static str); 2] {
-    let provided = if M::continuous().is_some() { "true" } else { "false" };
+    let provided = if M::continuous().is_some() {
+        "true"
+    } else {
+        "false"
+    };
     [
         ("providesDirectionalDerivatives", provided),
         ("providesAdjointDerivatives", provided),
@@ -177,7 +183,10 @@ fn model_variables<M: FmuModel>() -> String {
 
 /// The value reference of continuous state `i`.
 fn state_vr<M: FmuModel>(i: usize) -> Option<u32> {
-    M::variables().iter().find(|v| v.state == Some(i)).map(|v| v.vr)
+    M::variables()
+        .iter()
+        .find(|v| v.state == Some(i))
+        .map(|v| v.vr)
 }
 
 fn unknowns<'a, M: FmuModel>(

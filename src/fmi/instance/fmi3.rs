@@ -24,8 +24,13 @@ pub trait Fmi3Calls {
     /// fmi3Get/SetXXX of a type no variable of this FMU has (Float32, Int8, ..., Binary,
     /// Clock): nothing to read or write, so every value reference is an error. `values` says
     /// whether the value array is non-NULL.
-    fn no_such_type(&mut self, f: Func, type_name: &str, vr: Option<&[u32]>, values: bool)
-        -> Status;
+    fn no_such_type(
+        &mut self,
+        f: Func,
+        type_name: &str,
+        vr: Option<&[u32]>,
+        values: bool,
+    ) -> Status;
     /// fmi3GetNumberOfVariableDependencies.
     fn number_of_dependencies(&mut self, vr: u32, out: Option<&mut usize>) -> Status;
     /// fmi3GetVariableDependencies: the value references of the knowns `vr` depends on.
@@ -152,7 +157,10 @@ impl<M: FmuModel> Fmi3Calls for Instance<M> {
             return s;
         }
         let (Some(vrs), true) = (vr, values) else {
-            return self.error(f, "valueReferences[] or values[] is NULL with nValueReferences > 0");
+            return self.error(
+                f,
+                "valueReferences[] or values[] is NULL with nValueReferences > 0",
+            );
         };
         let Some(&first) = vrs.first() else {
             return Status::Ok;

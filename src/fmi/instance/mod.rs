@@ -36,7 +36,9 @@ use std::ffi::{CStr, CString};
 /// What the C shims need from an instance, whatever its model: object-safe, so that one set of
 /// exported functions serves every model this library contains. The calls are grouped by
 /// concern into the supertraits, each implemented in its own file.
-pub trait Slave: Lifecycle + Values + StatusQueries + FmuStates + ModelExchange + Fmi3Calls {
+pub trait Slave:
+    Lifecycle + Values + StatusQueries + FmuStates + ModelExchange + Fmi3Calls
+{
     fn logger(&self) -> &Logger;
     fn state(&self) -> State;
     /// A panic escaped the model during `f`: log it and make the instance unusable.

@@ -149,7 +149,12 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// Checks the value references of a directional derivative (a NULL array is caught before).
-    pub(super) fn check_directional(&mut self, f: Func, vrs: &[u32], known: bool) -> Result<(), Status> {
+    pub(super) fn check_directional(
+        &mut self,
+        f: Func,
+        vrs: &[u32],
+        known: bool,
+    ) -> Result<(), Status> {
         let arg = if known { "vKnown_ref" } else { "vUnknown_ref" };
         for (i, &vr) in vrs.iter().enumerate() {
             let why = match self.variable(vr) {

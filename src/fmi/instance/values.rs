@@ -38,10 +38,7 @@ impl<M: FmuModel> Instance<M> {
                     v.name,
                     ty.name_in(self.standard)
                 ),
-                None => format!(
-                    "unknown {} value reference {vr}",
-                    ty.name_in(self.standard)
-                ),
+                None => format!("unknown {} value reference {vr}", ty.name_in(self.standard)),
             };
             return Err(self.error(f, &message));
         }
