@@ -431,3 +431,179 @@ fn model_exchange_calls_and_event_iteration_allocate_nothing() {
         }
     }
 }
+
+/// An FMI 3.0 instance of `m` (no logger), instantiated through the exported functions.
+fn fmi3_instance(m: &Model, model_exchange: bool) -> fmi_sys::fmi3::fmi3Instance {
+    let token = CString::new(m.guid.as_str()).unwrap();
+    let null = std::ptr::null_mut();
+    // SAFETY: valid NUL-terminated strings; no environment, logger or callbacks.
+    let inst = unsafe {
+        if model_exchange {
+            fmi3InstantiateModelExchange(
+                c"no-alloc-3".as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                false,
+                false,
+                null,
+                None,
+            )
+        } else {
+            fmi3InstantiateCoSimulation(
+                c"no-alloc-3".as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                null,
+                None,
+                None,
+            )
+        }
+    };
+    assert!(!inst.is_null(), "{}", m.id);
+    inst
+}
+
+/// FMI 3.0 Co-Simulation, for every FMU: varying inputs, fmi3DoStep with its out-arguments,
+/// every Float64 read back; none of it allocates.
+#[test]
+fn fmi3_do_step_and_exchanges_allocate_nothing() {
+    let ok = fmi_sys::fmi3::fmi3Status_fmi3OK;
+    for m in models() {
+        let inst = fmi3_instance(m, false);
+        let inputs: Vec<u32> = m.inputs().iter().map(|v| v.vr).collect();
+        let reals = m.real_vrs();
+        let mut r = vec![0.0; reals.len()];
+        let values: Vec<Vec<f64>> = (0..400).map(|k| m.varying(k)).collect();
+        let h = 0.01;
+        let mut exchange = |k: usize| {
+            let (mut event, mut terminate, mut early, mut last) = (true, true, true, 0.0);
+            let (ni, nr) = (inputs.len(), reals.len());
+            // SAFETY: live instance; every array has the length passed.
+            unsafe {
+                let set = fmi3SetFloat64(inst, inputs.as_ptr(), ni, values[k].as_ptr(), ni);
+                assert_eq!(set, ok);
+                let t = k as f64 * h;
+                let st = fmi3DoStep(
+                    inst,
+                    t,
+                    h,
+                    true,
+                    &mut event,
+                    &mut terminate,
+                    &mut early,
+                    &mut last,
+                );
+                assert_eq!(st, ok, "{} at {t}", m.id);
+                assert!(!event && !terminate && !early && last == t + h);
+                assert_eq!(
+                    fmi3GetFloat64(inst, reals.as_ptr(), nr, r.as_mut_ptr(), nr),
+                    ok
+                );
+            }
+        };
+        // SAFETY: live instance.
+        unsafe {
+            assert_eq!(
+                fmi3EnterInitializationMode(inst, true, 1e-6, 0.0, false, 0.0),
+                ok
+            );
+            assert_eq!(fmi3ExitInitializationMode(inst), ok);
+        }
+        exchange(0);
+        let n = allocations(|| (1..400).for_each(&mut exchange));
+        assert_eq!(n, 0, "{}: {n} allocations in 399 fmi3DoStep", m.id);
+        assert!(r.iter().all(|x| x.is_finite()), "{}: {r:?}", m.id);
+        // SAFETY: live instance, freed once.
+        unsafe { fmi3FreeInstance(inst) };
+    }
+}
+
+/// FMI 3.0 Model Exchange, for every FMU: time, states, fmi3GetContinuousStateDerivatives,
+/// event indicators, completed steps (explicit Euler), input changes through Event Mode with
+/// fmi3UpdateDiscreteStates, outputs read back; none of it allocates.
+#[test]
+fn fmi3_model_exchange_calls_and_event_iteration_allocate_nothing() {
+    let ok = fmi_sys::fmi3::fmi3Status_fmi3OK;
+    for m in models() {
+        let inst = fmi3_instance(m, true);
+        let (mut nx, mut nz) = (0, 0);
+        let inputs: Vec<u32> = m.inputs().iter().map(|v| v.vr).collect();
+        let values: Vec<Vec<f64>> = (0..100).map(|k| m.varying(k)).collect();
+        let reals = m.real_vrs();
+        // SAFETY: live instance; every array has the length passed.
+        unsafe {
+            assert_eq!(fmi3GetNumberOfContinuousStates(inst, &mut nx), ok);
+            assert_eq!(fmi3GetNumberOfEventIndicators(inst, &mut nz), ok);
+            let (mut x, mut dx, mut z, mut r) = (
+                vec![0.0; nx],
+                vec![0.0; nx],
+                vec![0.0; nz],
+                vec![0.0; reals.len()],
+            );
+            let mut flags = [false; 5];
+            let mut next = 0.0;
+            assert_eq!(
+                fmi3EnterInitializationMode(inst, true, 1e-6, 0.0, false, 0.0),
+                ok
+            );
+            assert_eq!(fmi3ExitInitializationMode(inst), ok);
+            let h = 1e-4;
+            let mut run = |k0: usize, k1: usize| {
+                for k in k0..k1 {
+                    if k % 100 == 0 {
+                        if k > 0 {
+                            assert_eq!(fmi3EnterEventMode(inst), ok);
+                        }
+                        let v = &values[k / 100 % values.len()];
+                        let ni = inputs.len();
+                        assert_eq!(
+                            fmi3SetFloat64(inst, inputs.as_ptr(), ni, v.as_ptr(), ni),
+                            ok
+                        );
+                        let [a, b, c, d, e] = &mut flags;
+                        assert_eq!(fmi3UpdateDiscreteStates(inst, a, b, c, d, e, &mut next), ok);
+                        assert!(!flags[0] && !flags[1]);
+                        assert_eq!(fmi3EnterContinuousTimeMode(inst), ok);
+                        assert_eq!(fmi3GetContinuousStates(inst, x.as_mut_ptr(), nx), ok);
+                    }
+                    assert_eq!(fmi3SetTime(inst, k as f64 * h), ok);
+                    assert_eq!(fmi3SetContinuousStates(inst, x.as_ptr(), nx), ok);
+                    assert_eq!(
+                        fmi3GetContinuousStateDerivatives(inst, dx.as_mut_ptr(), nx),
+                        ok
+                    );
+                    assert_eq!(fmi3GetEventIndicators(inst, z.as_mut_ptr(), nz), ok);
+                    let (mut enter, mut terminate) = (true, true);
+                    assert_eq!(
+                        fmi3CompletedIntegratorStep(inst, true, &mut enter, &mut terminate),
+                        ok
+                    );
+                    assert!(!enter && !terminate);
+                    let nr = reals.len();
+                    assert_eq!(
+                        fmi3GetFloat64(inst, reals.as_ptr(), nr, r.as_mut_ptr(), nr),
+                        ok
+                    );
+                    for (x, dx) in x.iter_mut().zip(&dx) {
+                        *x += h * dx;
+                    }
+                }
+            };
+            run(0, 1);
+            let n = allocations(|| run(1, 1000));
+            assert_eq!(
+                n, 0,
+                "{}: {n} allocations in 999 Model Exchange steps",
+                m.id
+            );
+            assert!(x.iter().chain(&r).all(|v| v.is_finite()), "{}", m.id);
+            fmi3FreeInstance(inst);
+        }
+    }
+}
