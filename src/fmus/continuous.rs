@@ -1,7 +1,7 @@
 //! The integration shell's Model Exchange side ([`ContinuousModel`] for every [`Shell`]): the
 //! importer integrates the shell's state vector with the system's right-hand side, and locates
 //! the events of what each system switches on ([`Switches`]). Directional derivatives (both
-//! interfaces) come from the same system.
+//! interfaces) are the system's forward-mode tangent ([`OdeFmu::outputs_tangent`]).
 
 use super::shell::{OdeFmu, Shell};
 use crate::fmi::instance::fmt_real;
@@ -9,7 +9,7 @@ use crate::fmi::model::{
     Access, Causality, ContinuousModel, EventUpdate, FmuModel, ModelError, Variable,
 };
 use crate::physics::drive::{
-    torque_bound, DriveOutputs, DriveParams, SpeedDrive, TorqueDrive, N_SPEED_DRIVE_STATES,
+    torque_bound, DriveParams, SideOutput, SpeedDrive, TorqueDrive, N_SPEED_DRIVE_STATES,
     N_TORQUE_DRIVE_STATES,
 };
 use crate::physics::torque_vehicle::{TorqueVehicle, N_TORQUE_STATES};
@@ -30,11 +30,9 @@ pub trait Switches<const N: usize> {
 pub const MAX_INPUTS: usize = 8;
 
 impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
-    /// `dy/dt` at the current state (the systems are autonomous: inputs are held).
-    pub fn derivative(&self, i: usize) -> f64 {
-        let mut dy = SVector::zeros();
-        self.system.rhs(0.0, &self.state, &mut dy);
-        dy[i]
+    /// `dy_i/dt` from the outputs (the getter of a `der(x)` row).
+    pub fn rate(o: &S::Outputs, i: usize) -> f64 {
+        S::state_derivatives(o)[i]
     }
 
     fn row(vr: u32) -> &'static Variable<Self> {
@@ -45,24 +43,6 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
                 .iter()
                 .find(|v| v.vr == vr)
                 .expect("vr checked by the instance"),
-        }
-    }
-
-    /// The position of an input row among the table's inputs (the order of `du`).
-    fn input_index(vr: u32) -> Option<usize> {
-        Self::variables()
-            .iter()
-            .filter(|v| v.causality == Causality::Input)
-            .position(|v| v.vr == vr)
-    }
-
-    /// The value of row `v` of model `m` (a state, a derivative or an output).
-    fn value(m: &Self, v: &Variable<Self>) -> f64 {
-        match (v.state, v.derivative_of, &v.access) {
-            (Some(i), _, _) => m.state[i],
-            (_, Some(i), _) => m.derivative(i),
-            (_, _, Access::Real { get, .. }) => get(m, &m.calculate()),
-            _ => unreachable!("the instance passes Real unknowns only"),
         }
     }
 }
@@ -128,52 +108,34 @@ impl<S: OdeFmu<N>, const N: usize> ContinuousModel for Shell<S, N> {
     ) {
         let mut dy = SVector::<f64, N>::zeros();
         let mut du = [0.0; MAX_INPUTS];
+        let inputs = Self::variables()
+            .iter()
+            .filter(|v| v.causality == Causality::Input);
+        let n_inputs = inputs.clone().count();
         for (&vr, &s) in knowns.iter().zip(seed) {
-            match (Self::row(vr).state, Self::input_index(vr)) {
-                (Some(i), _) => dy[i] += s,
-                (None, Some(k)) => du[k] += s,
-                (None, None) => unreachable!("knowns checked by the instance"),
+            match Self::row(vr).state {
+                Some(i) => dy[i] += s,
+                None => match inputs.clone().position(|v| v.vr == vr) {
+                    Some(k) => du[k] += s,
+                    None => unreachable!("knowns checked by the instance"),
+                },
             }
         }
+        // Forward mode through the model's own code (exact); the table's getters are linear
+        // reads of the outputs, so they read the tangent as well.
+        let (_, tangent) = self
+            .system
+            .outputs_tangent(&self.state, &dy, &du[..n_inputs]);
+        let d_rates = S::state_derivatives(&tangent);
         for (slot, &vr) in out.iter_mut().zip(unknowns) {
-            *slot = self.tangent(Self::row(vr), &dy, &du);
+            let v = Self::row(vr);
+            *slot = match (v.state, v.derivative_of, &v.access) {
+                (Some(i), _, _) => dy[i],
+                (_, Some(i), _) => d_rates[i],
+                (_, _, Access::Real { get, .. }) => get(self, &tangent),
+                _ => unreachable!("the instance passes Real unknowns only"),
+            };
         }
-    }
-}
-
-impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
-    // TEMPORARY until branch ad lands: central differences of the value along (dy, du).
-    fn tangent(&self, v: &Variable<Self>, dy: &SVector<f64, N>, du: &[f64; MAX_INPUTS]) -> f64 {
-        if let Some(i) = v.state {
-            return dy[i];
-        }
-        let scale = dy.norm() + du.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if scale == 0.0 {
-            return 0.0;
-        }
-        let h = 1e-6 * (1.0 + self.state.norm()) / scale;
-        let at = |sign: f64| {
-            // `sign` scales the step `h` along (dy, du).
-            let mut m = self.clone();
-            m.state += dy * (sign * h);
-            let inputs = Self::variables()
-                .iter()
-                .filter(|v| v.causality == Causality::Input);
-            for (k, row) in inputs.enumerate() {
-                if let Access::Real {
-                    get,
-                    set: Some(set),
-                } = &row.access
-                {
-                    let x = get(&m, &Default::default());
-                    let _ = set(&mut m, x + sign * h * du[k]);
-                }
-            }
-            Self::value(&m, v)
-        };
-        // Richardson-extrapolated central differences (error O(h^4)).
-        let (d1, d2) = ((at(1.0) - at(-1.0)) / 2.0, (at(0.5) - at(-0.5)));
-        (4.0 * d2 - d1) / (3.0 * h)
     }
 }
 
@@ -209,8 +171,8 @@ const DRIVE_INDICATORS: &[&str] = &[
     "right drive: powerLimit - torqueLimit |omega| (power-limited below 0)",
 ];
 
-fn drive_indicators(p: &DriveParams, o: &DriveOutputs, z: &mut [f64]) {
-    for (i, s) in o.side.iter().enumerate() {
+fn drive_indicators(p: &DriveParams, sides: &[SideOutput; 2], z: &mut [f64]) {
+    for (i, s) in sides.iter().enumerate() {
         z[i] = torque_bound(p, s.omega) - s.raw_torque.abs();
         z[2 + i] = p.power_limit - p.torque_limit * s.omega.abs();
     }
@@ -219,13 +181,13 @@ fn drive_indicators(p: &DriveParams, o: &DriveOutputs, z: &mut [f64]) {
 impl Switches<N_SPEED_DRIVE_STATES> for SpeedDrive {
     const INDICATORS: &'static [&'static str] = DRIVE_INDICATORS;
     fn indicators(&self, y: &SVector<f64, N_SPEED_DRIVE_STATES>, z: &mut [f64]) {
-        drive_indicators(&self.params, &self.outputs(y), z);
+        drive_indicators(&self.params, &self.outputs(y).side, z);
     }
 }
 
 impl Switches<N_TORQUE_DRIVE_STATES> for TorqueDrive {
     const INDICATORS: &'static [&'static str] = DRIVE_INDICATORS;
     fn indicators(&self, y: &SVector<f64, N_TORQUE_DRIVE_STATES>, z: &mut [f64]) {
-        drive_indicators(&self.params, &self.outputs(y), z);
+        drive_indicators(&self.params, &self.outputs(y).side, z);
     }
 }

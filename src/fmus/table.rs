@@ -42,7 +42,6 @@ fn row<M: FmuModel>(
         depends_on: &[],
         state: None,
         derivative_of: None,
-        tangent: None,
         access,
     }
 }
@@ -313,7 +312,7 @@ macro_rules! derivative {
             concat!("Time derivative of ", $state),
             $i,
             $deps,
-            |m, _| m.derivative($i),
+            |_, o| <$fmu>::rate(o, $i),
         )
     };
 }
