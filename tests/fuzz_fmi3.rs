@@ -157,7 +157,28 @@ fn op(m: &'static Model) -> impl Strategy<Value = Op> {
 /// fmi3DoStep from the host's time (0.01 stands for it) or another, by 0.01 or another.
 fn step() -> impl Strategy<Value = Op> {
     let t = prop_oneof![3 => Just(0.01), 1 => value()];
-    let h = prop_oneof![3 => Just(0.01), 1 => value()];
+    // Steps the integrator cannot finish end at its work bound (0.4 s of work in a release
+    // build, far more in a debug one): long ones only in release builds.
+    let long: &[f64] = if cfg!(debug_assertions) {
+        &[]
+    } else {
+        &[1e300, f64::MAX, 1e4]
+    };
+    let hostile = [
+        0.0,
+        -0.0,
+        -1.0,
+        f64::NAN,
+        f64::INFINITY,
+        5e-324,
+        1e-9,
+        1.0,
+        10.0,
+    ];
+    let h = prop_oneof![
+        3 => Just(0.01),
+        1 => prop::sample::select([&hostile[..], long].concat())
+    ];
     (t, h, prop::bool::weighted(0.1)).prop_map(|(t, h, z)| Op::DoStep(t, h, z))
 }
 
