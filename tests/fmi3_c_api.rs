@@ -21,11 +21,14 @@ fn drive(h: &mut Host3, steps: usize) {
     }
 }
 
+/// A misuse: what it is, the call, and what its one log line must contain.
+type Case = (&'static str, Box<dyn Fn(&Host3) -> u32>, Vec<&'static str>);
+
 #[test]
 fn bad_input_is_fmi3_error_with_one_log_line() {
     let m = tracked_vehicle();
     let output = m.vr("latac");
-    let cases: Vec<(&str, Box<dyn Fn(&Host3) -> u32>, Vec<&str>)> = vec![
+    let cases: Vec<Case> = vec![
         (
             "set an output",
             Box::new(|h| h.set("latac", 2.5)),

@@ -87,6 +87,7 @@ fn refuse(
 ///
 /// # Safety
 /// Each string NULL or NUL-terminated.
+#[allow(clippy::too_many_arguments)] // what both fmi3Instantiate functions pass on
 unsafe fn create(
     registry: &[ModelEntry],
     f: Func,
