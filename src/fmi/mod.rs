@@ -1,4 +1,5 @@
-//! The FMI 2.0 Co-Simulation layer, generic over [`model::FmuModel`].
+//! The FMI layer (FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange), generic over
+//! [`model::FmuModel`].
 //!
 //! Three layers, outside in:
 //! - [`ffi`]: the exported `extern "C"` functions: pointer-to-slice conversion, the panic
@@ -69,15 +70,21 @@
 //!   element, `derivative=` attributes, `<Derivatives>` and `numberOfEventIndicators`, from a
 //!   `derivative_of` field of [`model::Variable`]. Get/set, status, FMU state, logging and the
 //!   panic boundary are shared unchanged.
-//! - **FMI 3.0.** The model trait, the variable table and the instance logic are version-free:
-//!   FMI 3.0 adds types to [`model::Access`] (Float32, Int8 ... UInt64, Binary, Clock; FMI 2's
-//!   Real and Integer are Float64 and Int32), a second mask table in [`calling_sequence`], a
-//!   `Status` to fmi3Status mapping, and a logger for fmi3LogMessageCallback (not variadic).
-//!   The C side is a second macro, `export_fmi3!`, generating the fmi3* symbols over the same
-//!   [`instance::Slave`] from the same registry (fmi-sys's `fmi3` feature gives the typedefs
-//!   each shim is checked against); a library may invoke both, the symbol names do not clash.
-//!   [`fmu_state::Snapshot`] serves fmi3GetFMUState and friends as it is. modelDescription.xml
-//!   for FMI 3.0 is a second writer over the same table.
+//! - **FMI 3.0** ([`fmi3`]). The model trait, the variable table and the instance logic are
+//!   version-free. An instance is told its [`calling_sequence::Standard`], which names its
+//!   functions in log lines and picks FMI 3.0's mask table (src/fmi/fmi3/calling_sequence.rs)
+//!   over the same [`calling_sequence::Func`]s and states (an FMI 2.0 function stands for its
+//!   FMI 3.0 counterpart: GetReal for fmi3GetFloat64; [`calling_sequence::Func`] lists those
+//!   only FMI 3.0 has). The C side is a second macro, [`export_fmi3!`](crate::export_fmi3),
+//!   generating all 75 fmi3* symbols over the same [`instance::Slave`] from the same registry
+//!   (each shim checked against fmi-sys's `fmi3` typedef), beside [`export_fmi2!`]; a `Status`
+//!   to fmi3Status mapping; [`logging::Logger::fmi3`] for fmi3LogMessageCallback (not
+//!   variadic). What FMI 3.0 asks beyond FMI 2.0's calls (C `bool`s, types without variables,
+//!   fmi3DoStep's out-arguments, variable dependencies, adjoint derivatives) is
+//!   `instance/fmi3.rs`. [`fmu_state::Snapshot`] serves fmi3GetFMUState and friends as it is (one
+//!   serialized format for both standards), and FMI 3.0's modelDescription.xml is a second
+//!   writer over the same template and table ([`fmi3::xml`]). FMI 3.0's own choices are listed
+//!   in [`fmi3`].
 pub mod calling_sequence;
 pub mod exports;
 pub mod ffi;
