@@ -333,22 +333,35 @@ fn directional_and_adjoint_derivatives() {
         let x0 = cs.get_all(&states);
         let mut seed = 7;
         let mut compared = 0;
+        let mut kinds = [false; 3]; // random, r = 0, u_s = 0 compared
         for k in 0..9 {
             let x = point(m, &h, &x0, k, &mut seed);
             assert_eq!(h.set_states(&x), OK, "{:?}", h.take());
             if h.event_indicators().iter().any(|z| z.abs() < 1.0) {
                 continue; // at a switch the derivative jumps
             }
-            let columns: Vec<Vec<f64>> = states
+            kinds[k % 3] = true;
+            // Along every state and every input.
+            let u_now = h.get_all(&inputs);
+            let base: Vec<f64> = x.iter().chain(&u_now).copied().collect();
+            let knowns: Vec<u32> = states.iter().chain(&inputs).copied().collect();
+            let set_at = |p: &[f64]| {
+                assert_eq!(h.set_states(&p[..n]), OK);
+                let ni = inputs.len();
+                // SAFETY: arrays of ni elements.
+                let s = unsafe { fmi3SetFloat64(h.c, inputs.as_ptr(), ni, p[n..].as_ptr(), ni) };
+                assert_eq!(s, OK, "{:?}", h.take());
+            };
+            let columns: Vec<Vec<f64>> = knowns
                 .iter()
-                .map(|&s| h.directional(&ders, &[s], &[1.0]))
+                .map(|&k| h.directional(&ders, &[k], &[1.0]))
                 .collect();
             for (j, col) in columns.iter().enumerate() {
-                let step = 1e-5 * x[j].abs().max(1e-1);
+                let step = 1e-5 * base[j].abs().max(1e-1);
                 let f = |d: f64| {
-                    let mut p = x.clone();
+                    let mut p = base.clone();
                     p[j] += d;
-                    assert_eq!(h.set_states(&p), OK);
+                    set_at(&p);
                     h.derivatives()
                 };
                 // Richardson-extrapolated central differences (error O(step^4)): the slip
@@ -358,14 +371,14 @@ fn directional_and_adjoint_derivatives() {
                     a.iter().zip(&b).map(|(a, b)| (a - b) / (2.0 * s)).collect()
                 };
                 let (d1, d2) = (central(step), central(step / 2.0));
-                assert_eq!(h.set_states(&x), OK);
+                set_at(&base);
                 for i in 0..n {
                     let fd = (4.0 * d2[i] - d1[i]) / 3.0;
                     let largest = columns.iter().map(|c| c[i].abs()).fold(0.0, f64::max);
                     let tol = 1e-6 * fd.abs() + 1e-9 * largest + 1e-6;
                     assert!(
                         (col[i] - fd).abs() <= tol,
-                        "{}: d der{i} / d x{j} = {} vs {fd} at {x:?}",
+                        "{}: d der{i} / d known{j} = {} vs {fd} at {base:?}",
                         m.id,
                         col[i]
                     );
@@ -380,7 +393,6 @@ fn directional_and_adjoint_derivatives() {
             }
             // Adjoint: sensitivity_j = sum_i seed_i J_ij, over states and inputs.
             let seed_v: Vec<f64> = (0..n).map(|_| rand(&mut seed)).collect();
-            let knowns: Vec<u32> = states.iter().chain(&inputs).copied().collect();
             let adjoint = h.adjoint(&ders, &knowns, &seed_v);
             for (j, &known) in knowns.iter().enumerate() {
                 let col = h.directional(&ders, &[known], &[1.0]);
@@ -392,8 +404,15 @@ fn directional_and_adjoint_derivatives() {
                 );
             }
         }
+        if m.has("r") {
+            assert_eq!(
+                kinds, [true; 3],
+                "{}: r = 0 and u_s = 0 among the points",
+                m.id
+            );
+        }
         assert!(
-            compared >= 3 * n * n,
+            compared >= 3 * n * (n + inputs.len()),
             "{}: only {compared} entries compared",
             m.id
         );
