@@ -192,40 +192,58 @@ fn model_variables<M: FmuModel>() -> String {
     let mut s = String::from("  <ModelVariables>\n");
     for (i, v) in M::variables().iter().enumerate() {
         let _ = writeln!(s, "    <!-- {} -->", i + 1);
+        let _ = writeln!(s, "    <ScalarVariable{}>", variable_attributes(v));
+        let derivative = v.derivative_of.and_then(state_row::<M>).map(|i| i + 1);
         let _ = write!(
             s,
-            "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
-            escape(v.name),
-            v.vr,
-            escape(v.description),
-            v.causality.as_str(),
-            v.variability.as_str()
+            "      <{}{}",
+            v.var_type().as_str(),
+            value_attributes(v, derivative)
         );
-        if let Some(initial) = v.initial {
-            let _ = write!(s, " initial=\"{}\"", initial.as_str());
-        }
-        s.push_str(">\n");
-        let _ = write!(s, "      <{}", v.var_type().as_str());
-        if let Some(i) = v.derivative_of.and_then(state_row::<M>) {
-            let _ = write!(s, " derivative=\"{}\"", i + 1);
-        }
-        if let Some(unit) = v.unit {
-            let _ = write!(s, " unit=\"{}\"", escape(unit));
-        }
-        if let Some(du) = v.display_unit {
-            let _ = write!(s, " displayUnit=\"{}\"", escape(du));
-        }
-        for (attr, x) in [("min", v.min), ("max", v.max), ("nominal", v.nominal)] {
-            if let Some(x) = x {
-                let _ = write!(s, " {attr}=\"{}\"", bound(v, x));
-            }
-        }
         if let Some(start) = start_value(v, &model, &outputs) {
             let _ = write!(s, " start=\"{start}\"");
         }
         s.push_str("/>\n    </ScalarVariable>\n");
     }
     s.push_str("  </ModelVariables>");
+    s
+}
+
+/// The attributes every standard gives a variable: name, value reference, description,
+/// causality, variability and initial (FMI 2.0: of `<ScalarVariable>`; FMI 3.0: of its typed
+/// element), each with a leading space.
+pub(crate) fn variable_attributes<M: FmuModel>(v: &Variable<M>) -> String {
+    let mut s = format!(
+        " name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
+        escape(v.name),
+        v.vr,
+        escape(v.description),
+        v.causality.as_str(),
+        v.variability.as_str()
+    );
+    if let Some(initial) = v.initial {
+        let _ = write!(s, " initial=\"{}\"", initial.as_str());
+    }
+    s
+}
+
+/// The attributes of a variable's value, with a leading space each: `derivative` (the state's
+/// index or value reference, as the standard counts), unit, display unit and bounds.
+pub(crate) fn value_attributes<M: FmuModel>(v: &Variable<M>, derivative: Option<usize>) -> String {
+    let mut s = String::new();
+    if let Some(d) = derivative {
+        let _ = write!(s, " derivative=\"{d}\"");
+    }
+    for (attr, x) in [("unit", v.unit), ("displayUnit", v.display_unit)] {
+        if let Some(x) = x {
+            let _ = write!(s, " {attr}=\"{}\"", escape(x));
+        }
+    }
+    for (attr, x) in [("min", v.min), ("max", v.max), ("nominal", v.nominal)] {
+        if let Some(x) = x {
+            let _ = write!(s, " {attr}=\"{}\"", bound(v, x));
+        }
+    }
     s
 }
 

@@ -248,31 +248,48 @@ impl Host3 {
 
     /// fmi3GetDirectionalDerivative of `unknowns` along `seed` on `knowns`.
     pub fn directional(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64]) -> Vec<f64> {
-        let mut out = vec![f64::NAN; unknowns.len()];
-        // SAFETY: arrays of the lengths passed.
-        let s = unsafe {
-            fmi3GetDirectionalDerivative(
-                self.c,
-                unknowns.as_ptr(),
-                unknowns.len(),
-                knowns.as_ptr(),
-                knowns.len(),
-                seed.as_ptr(),
-                seed.len(),
-                out.as_mut_ptr(),
-                out.len(),
-            )
-        };
-        assert_eq!(s, OK, "{:?}", self.take());
-        out
+        self.derivative(
+            fmi3GetDirectionalDerivative,
+            unknowns,
+            knowns,
+            seed,
+            unknowns.len(),
+        )
     }
 
     /// fmi3GetAdjointDerivative: `seed` on the unknowns, one value per known.
     pub fn adjoint(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64]) -> Vec<f64> {
-        let mut out = vec![f64::NAN; knowns.len()];
+        self.derivative(
+            fmi3GetAdjointDerivative,
+            unknowns,
+            knowns,
+            seed,
+            knowns.len(),
+        )
+    }
+
+    fn derivative(
+        &self,
+        f: unsafe extern "C" fn(
+            c::fmi3Instance,
+            *const u32,
+            usize,
+            *const u32,
+            usize,
+            *const f64,
+            usize,
+            *mut f64,
+            usize,
+        ) -> c::fmi3Status,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        n_out: usize,
+    ) -> Vec<f64> {
+        let mut out = vec![f64::NAN; n_out];
         // SAFETY: arrays of the lengths passed.
         let s = unsafe {
-            fmi3GetAdjointDerivative(
+            f(
                 self.c,
                 unknowns.as_ptr(),
                 unknowns.len(),
@@ -281,7 +298,7 @@ impl Host3 {
                 seed.as_ptr(),
                 seed.len(),
                 out.as_mut_ptr(),
-                out.len(),
+                n_out,
             )
         };
         assert_eq!(s, OK, "{:?}", self.take());

@@ -8,7 +8,8 @@ use super::structure::{event_indicator_vr, is_unknown, knowns, time_vr, Phase};
 use crate::fmi::guid::guid;
 use crate::fmi::model::{Access, Causality, FmuModel, Variable};
 use crate::fmi::xml::{
-    bound, default_experiment, escape, log_categories, start_value, unit_definitions, Template,
+    default_experiment, escape, log_categories, start_value, unit_definitions, value_attributes,
+    variable_attributes, Template,
 };
 use std::fmt::Write as _;
 
@@ -126,31 +127,16 @@ fn model_variables<M: FmuModel>() -> String {
     let mut s = String::from("  <ModelVariables>\n");
     for v in M::variables() {
         let ty = element(v);
+        let derivative = v
+            .derivative_of
+            .and_then(state_vr::<M>)
+            .map(|vr| vr as usize);
         let _ = write!(
             s,
-            "    <{ty} name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
-            escape(v.name),
-            v.vr,
-            escape(v.description),
-            v.causality.as_str(),
-            v.variability.as_str()
+            "    <{ty}{}{}",
+            variable_attributes(v),
+            value_attributes(v, derivative)
         );
-        if let Some(initial) = v.initial {
-            let _ = write!(s, " initial=\"{}\"", initial.as_str());
-        }
-        if let Some(state) = v.derivative_of.and_then(state_vr::<M>) {
-            let _ = write!(s, " derivative=\"{state}\"");
-        }
-        for (attr, x) in [("unit", v.unit), ("displayUnit", v.display_unit)] {
-            if let Some(x) = x {
-                let _ = write!(s, " {attr}=\"{}\"", escape(x));
-            }
-        }
-        for (attr, x) in [("min", v.min), ("max", v.max), ("nominal", v.nominal)] {
-            if let Some(x) = x {
-                let _ = write!(s, " {attr}=\"{}\"", bound(v, x));
-            }
-        }
         let start = start_value(v, &model, &outputs);
         match (ty, start) {
             ("String", Some(start)) => {

@@ -2,11 +2,11 @@
 //! and sequenced by the instance's [`Standard`]): fmi3Boolean (a C `bool`), the types this FMU
 //! has no variables of, fmi3DoStep's out-arguments, and variable dependencies.
 
-use super::{fmt_real, Instance, Slave, Values};
+use super::{Instance, Values};
 use crate::fmi::calling_sequence::{Func, Interface, Standard, State};
 use crate::fmi::fmi3::structure::{event_indicator_of, is_unknown, knowns, time_vr, Phase};
 use crate::fmi::logging::Status;
-use crate::fmi::model::{Access, FmuModel, VarType};
+use crate::fmi::model::FmuModel;
 
 /// The FMI 3.0 calls of an instance that FMI 2.0 does not have.
 pub trait Fmi3Calls {
@@ -119,31 +119,11 @@ impl<M: FmuModel> Fmi3Calls for Instance<M> {
     }
 
     fn get_bool(&mut self, vr: Option<&[u32]>, out: Option<&mut [bool]>) -> Status {
-        self.get(
-            Func::GetBoolean,
-            VarType::Boolean,
-            vr,
-            out,
-            |a, m, o| match a {
-                Access::Boolean { get, .. } => get(m, o),
-                _ => unreachable!("type checked by resolve"),
-            },
-        )
+        self.get_booleans(vr, out, |b| b)
     }
 
     fn set_bool(&mut self, vr: Option<&[u32]>, values: Option<&[u8]>) -> Status {
-        self.set(
-            Func::SetBoolean,
-            VarType::Boolean,
-            vr,
-            values,
-            |x: u8| (if x != 0 { "true" } else { "false" }).to_string(),
-            |_| None,
-            |a, m, x| match a {
-                Access::Boolean { set: Some(set), .. } => set(m, x != 0),
-                _ => unreachable!("settability checked"),
-            },
-        )
+        self.set_booleans(vr, values, |x| x != 0)
     }
 
     fn no_such_type(
@@ -250,32 +230,13 @@ impl<M: FmuModel> Fmi3Calls for Instance<M> {
         out: Option<&mut [f64]>,
     ) -> Status {
         let f = Func::GetAdjointDerivative;
-        if let Err(s) = self.enter(f) {
-            return s;
-        }
-        let Some(c) = self.continuous else {
-            return self.unsupported(f, "providesAdjointDerivatives is false");
-        };
-        let (Some(unknowns), Some(knowns), Some(seed), Some(out)) = (unknowns, knowns, seed, out)
-        else {
-            return self.error(
-                f,
-                "unknowns[], knowns[], seed[] or sensitivity[] is NULL with a length > 0",
-            );
-        };
-        self.trace(f, || {
-            format!("nUnknowns={}, nKnowns={}", unknowns.len(), knowns.len())
-        });
-        if let Err(s) = self.check_directional(f, knowns, true) {
-            return s;
-        }
-        if let Err(s) = self.check_directional(f, unknowns, false) {
-            return s;
-        }
-        if let Some(i) = seed.iter().position(|x| !x.is_finite()) {
-            let message = format!("seed[{i}] = {} is not finite", fmt_real(seed[i]));
-            return self.error(f, &message);
-        }
+        let why = "providesAdjointDerivatives is false";
+        let (c, unknowns, knowns, seed) =
+            match self.enter_derivative(f, why, unknowns, knowns, seed, out.is_some()) {
+                Ok(args) => args,
+                Err(s) => return s,
+            };
+        let out = out.expect("checked");
         // Column j of the Jacobian is the directional derivative along known j.
         let mut column = vec![0.0; unknowns.len()];
         for (slot, &k) in out.iter_mut().zip(knowns) {

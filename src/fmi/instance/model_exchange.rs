@@ -148,13 +148,44 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    /// Checks the value references of a directional derivative (a NULL array is caught before).
-    pub(super) fn check_directional(
+    /// The checks a directional (or adjoint) derivative starts with: the calling sequence, a
+    /// model with a continuous side (else `why_not`), no NULL array (`out_given`: the output
+    /// array is not NULL), Knowns and Unknowns that are such, a finite seed.
+    #[allow(clippy::type_complexity)] // the checked arguments, as they came
+    pub(super) fn enter_derivative<'a>(
         &mut self,
         f: Func,
-        vrs: &[u32],
-        known: bool,
-    ) -> Result<(), Status> {
+        why_not: &str,
+        unknowns: Option<&'a [u32]>,
+        knowns: Option<&'a [u32]>,
+        seed: Option<&'a [f64]>,
+        out_given: bool,
+    ) -> Result<(ContinuousFns<M>, &'a [u32], &'a [u32], &'a [f64]), Status> {
+        self.enter(f)?;
+        let Some(c) = self.continuous else {
+            return Err(self.unsupported(f, why_not));
+        };
+        let (Some(unknowns), Some(knowns), Some(seed), true) = (unknowns, knowns, seed, out_given)
+        else {
+            return Err(self.error(
+                f,
+                "vUnknown_ref[], vKnown_ref[], dvKnown[] or dvUnknown[] is NULL with a length > 0",
+            ));
+        };
+        self.trace(f, || {
+            format!("nUnknown={}, nKnown={}", unknowns.len(), knowns.len())
+        });
+        self.check_directional(f, knowns, true)?;
+        self.check_directional(f, unknowns, false)?;
+        if let Some(i) = seed.iter().position(|x| !x.is_finite()) {
+            let message = format!("dvKnown[{i}] = {} is not finite", fmt_real(seed[i]));
+            return Err(self.error(f, &message));
+        }
+        Ok((c, unknowns, knowns, seed))
+    }
+
+    /// Checks the value references of a directional derivative (a NULL array is caught before).
+    fn check_directional(&mut self, f: Func, vrs: &[u32], known: bool) -> Result<(), Status> {
         let arg = if known { "vKnown_ref" } else { "vUnknown_ref" };
         for (i, &vr) in vrs.iter().enumerate() {
             let why = match self.variable(vr) {
@@ -301,32 +332,13 @@ impl<M: FmuModel> ModelExchange for Instance<M> {
         out: Option<&mut [f64]>,
     ) -> Status {
         let f = Func::GetDirectionalDerivative;
-        if let Err(s) = self.enter(f) {
-            return s;
-        }
-        let Some(c) = self.continuous else {
-            return self.unsupported(f, "providesDirectionalDerivative is false");
-        };
-        let (Some(unknowns), Some(knowns), Some(seed), Some(out)) = (unknowns, knowns, seed, out)
-        else {
-            return self.error(
-                f,
-                "vUnknown_ref[], vKnown_ref[], dvKnown[] or dvUnknown[] is NULL with a length > 0",
-            );
-        };
-        self.trace(f, || {
-            format!("nUnknown={}, nKnown={}", unknowns.len(), knowns.len())
-        });
-        if let Err(s) = self.check_directional(f, knowns, true) {
-            return s;
-        }
-        if let Err(s) = self.check_directional(f, unknowns, false) {
-            return s;
-        }
-        if let Some(i) = seed.iter().position(|x| !x.is_finite()) {
-            let message = format!("dvKnown[{i}] = {} is not finite", fmt_real(seed[i]));
-            return self.error(f, &message);
-        }
+        let why = "providesDirectionalDerivative is false";
+        let (c, unknowns, knowns, seed) =
+            match self.enter_derivative(f, why, unknowns, knowns, seed, out.is_some()) {
+                Ok(args) => args,
+                Err(s) => return s,
+            };
+        let out = out.expect("checked");
         (c.directional_derivative)(&self.sim.model, unknowns, knowns, seed, out);
         if let Some(i) = out.iter().position(|x| !x.is_finite()) {
             let name = self.variable(unknowns[i]).map_or("?", |v| v.name);

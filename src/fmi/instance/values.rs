@@ -28,7 +28,7 @@ const NULL_ARRAYS: &str = "vr[] or value[] is NULL with nvr > 0";
 impl<M: FmuModel> Instance<M> {
     /// Checks that every value reference names a variable of type `ty` (no allocation: the
     /// callers look each one up again, which is an index).
-    pub(super) fn resolve(&mut self, f: Func, vrs: &[u32], ty: VarType) -> Result<(), Status> {
+    fn resolve(&mut self, f: Func, vrs: &[u32], ty: VarType) -> Result<(), Status> {
         for &vr in vrs {
             let message = match self.variable(vr) {
                 Some(v) if v.var_type() == ty => continue,
@@ -46,7 +46,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// The variable of a value reference that [`Self::resolve`] accepted.
-    pub(super) fn var(&self, vr: u32) -> &'static Variable<M> {
+    fn var(&self, vr: u32) -> &'static Variable<M> {
         &M::variables()[self.by_vr[vr as usize] as usize]
     }
 
@@ -128,7 +128,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// The common entry of every get and set: calling sequence, NULL arrays, trace, types.
-    pub(super) fn enter_values<'a, T>(
+    fn enter_values<'a, T>(
         &mut self,
         f: Func,
         ty: VarType,
@@ -144,7 +144,7 @@ impl<M: FmuModel> Instance<M> {
         Ok((vrs, values))
     }
 
-    pub(super) fn get<T>(
+    fn get<T>(
         &mut self,
         f: Func,
         ty: VarType,
@@ -164,7 +164,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn set<T: Copy>(
+    fn set<T: Copy>(
         &mut self,
         f: Func,
         ty: VarType,
@@ -213,6 +213,48 @@ impl<M: FmuModel> Instance<M> {
     }
 }
 
+impl<M: FmuModel> Instance<M> {
+    /// fmi2GetBoolean and fmi3GetBoolean: the values as the standard's C type (`from`).
+    pub(super) fn get_booleans<T>(
+        &mut self,
+        vr: Option<&[u32]>,
+        out: Option<&mut [T]>,
+        from: fn(bool) -> T,
+    ) -> Status {
+        self.get(
+            Func::GetBoolean,
+            VarType::Boolean,
+            vr,
+            out,
+            |a, m, o| match a {
+                Access::Boolean { get, .. } => from(get(m, o)),
+                _ => unreachable!("type checked by resolve"),
+            },
+        )
+    }
+
+    /// fmi2SetBoolean and fmi3SetBoolean: `truth` reads the standard's C type.
+    pub(super) fn set_booleans<T: Copy>(
+        &mut self,
+        vr: Option<&[u32]>,
+        values: Option<&[T]>,
+        truth: fn(T) -> bool,
+    ) -> Status {
+        self.set(
+            Func::SetBoolean,
+            VarType::Boolean,
+            vr,
+            values,
+            |x: T| (if truth(x) { "true" } else { "false" }).to_string(),
+            |_| None,
+            |a, m, x| match a {
+                Access::Boolean { set: Some(set), .. } => set(m, truth(x)),
+                _ => unreachable!("settability checked"),
+            },
+        )
+    }
+}
+
 impl<M: FmuModel> Values for Instance<M> {
     fn get_real(&mut self, vr: Option<&[u32]>, out: Option<&mut [f64]>) -> Status {
         self.get(Func::GetReal, VarType::Real, vr, out, |a, m, o| match a {
@@ -235,16 +277,7 @@ impl<M: FmuModel> Values for Instance<M> {
     }
 
     fn get_boolean(&mut self, vr: Option<&[u32]>, out: Option<&mut [c::fmi2Boolean]>) -> Status {
-        self.get(
-            Func::GetBoolean,
-            VarType::Boolean,
-            vr,
-            out,
-            |a, m, o| match a {
-                Access::Boolean { get, .. } => get(m, o) as c::fmi2Boolean,
-                _ => unreachable!("type checked by resolve"),
-            },
-        )
+        self.get_booleans(vr, out, |b| b as c::fmi2Boolean)
     }
 
     fn get_string(&mut self, vr: Option<&[u32]>, out: Option<&mut [*const c_char]>) -> Status {
@@ -299,19 +332,8 @@ impl<M: FmuModel> Values for Instance<M> {
     }
 
     fn set_boolean(&mut self, vr: Option<&[u32]>, values: Option<&[c::fmi2Boolean]>) -> Status {
-        self.set(
-            Func::SetBoolean,
-            VarType::Boolean,
-            vr,
-            values,
-            |x: c::fmi2Boolean| (if x != 0 { "true" } else { "false" }).to_string(),
-            |_| None,
-            // Any non-zero fmi2Boolean is true.
-            |a, m, x| match a {
-                Access::Boolean { set: Some(set), .. } => set(m, x != 0),
-                _ => unreachable!("settability checked"),
-            },
-        )
+        // Any non-zero fmi2Boolean is true.
+        self.set_booleans(vr, values, |x| x != 0)
     }
 
     fn set_string(&mut self, vr: Option<&[u32]>, values: Option<&[Option<&CStr>]>) -> Status {
