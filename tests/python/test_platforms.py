@@ -118,12 +118,12 @@ def test_win64_dll_imports_only_windows10_system_dlls(libs):
     assert "calloc" in functions and not functions & MATH, functions & MATH
 
 
-def test_win64_dll_exports_exactly_the_fmi2_cs_api(libs):
+def test_win64_dll_exports_exactly_the_fmi_api(libs):
     text = objdump("-p", libs["win64"])
     table = text.split("[Ordinal/Name Pointer] Table", 1)[1].split("\n\n", 1)[0]
     exported = sorted(re.findall(r"\]\s+(\S+)", table))
     fmi2 = [s for s in exported if s.startswith("fmi2")]
-    assert fmi2 == sorted(fmi2_functions("Co-Simulation"))
+    assert fmi2 == sorted(fmi2_functions("Co-Simulation", "Model Exchange"))
     assert sorted(set(exported) - set(fmi2)) == sorted(fmi3_functions())  # and nothing else
 
 
