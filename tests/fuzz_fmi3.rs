@@ -9,8 +9,8 @@
 //! caught at the boundary is a bug all the same); every fmi3Error wrote exactly one log line,
 //! naming the function; every value read back with fmi3OK is finite.
 //!
-//! Bounded by time: `TVFMU_FUZZ_SECONDS` (default 10, split between the FMUs). A failing
-//! sequence is shrunk by proptest and printed.
+//! Bounded by time: `TVFMU_FUZZ_SECONDS` (default 10, split between the FMUs), at least 100
+//! sequences per FMU, from a fixed seed. A failing sequence is shrunk by proptest and printed.
 mod common;
 mod fmi3_host;
 
@@ -18,7 +18,7 @@ use common::{models, Model};
 use fmi3_host::{Host3, ERROR, OK};
 use fmi_sys::fmi3 as c;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use proptest::test_runner::{TestCaseError, TestRunner};
 use std::ptr::{null, null_mut};
 use std::time::{Duration, Instant};
 use tracked_vehicle::ffi::*;
@@ -579,6 +579,9 @@ fn run_case(
     Ok(())
 }
 
+/// Sequences per FMU at the least.
+const MIN_CASES: u64 = 100;
+
 #[test]
 fn random_fmi3_call_sequences_never_crash_and_every_error_is_one_line() {
     let seconds: f64 = std::env::var("TVFMU_FUZZ_SECONDS")
@@ -588,13 +591,11 @@ fn random_fmi3_call_sequences_never_crash_and_every_error_is_one_line() {
     let mut total = 0;
     for m in models() {
         let until = Instant::now() + Duration::from_secs_f64(seconds / models().len() as f64);
-        let mut runner = TestRunner::new(Config {
-            cases: u32::MAX,
-            failure_persistence: None,
-            ..Config::default()
-        });
+        // Deterministic, and at least MIN_CASES sequences whatever the time: the coverage
+        // check below does not depend on the machine's speed.
+        let mut runner = TestRunner::deterministic();
         let mut cases = 0u64;
-        while Instant::now() < until {
+        while cases < MIN_CASES || Instant::now() < until {
             let value = sequence(m).new_tree(&mut runner).unwrap();
             let (kind, ops) = proptest::strategy::ValueTree::current(&value);
             cases += 1;
