@@ -12,7 +12,7 @@ from xml.etree import ElementTree
 import numpy as np
 import pytest
 
-from conftest import built, fmi3_functions
+from conftest import ROOT, built, fmi3_functions
 
 MODELS = ["TrackedVehicle", "TrackedVehicleTorque", "Drivetrain", "DrivetrainTorque"]
 
@@ -238,3 +238,26 @@ def test_bad_input_is_fmi3_error_with_one_log_line():
         fmu.terminate()
         fmu.freeInstance()
         shutil.rmtree(unzipped, ignore_errors=True)
+
+
+def test_fmu_binaries_names_fmi3_platform_folders(tmp_path):
+    """scripts/fmu-binaries (build-fmu's cross and merge modes): an FMI 2.0 platform name given
+    for an FMI 3.0 archive lands in FMI 3.0's folder; an FMI 3.0 name for an FMI 2.0 archive is
+    refused."""
+    import sys
+    src = fmi3_path("TrackedVehicle")
+    bare = tmp_path / "TrackedVehicle.fmu"
+    with zipfile.ZipFile(src) as z, zipfile.ZipFile(bare, "w") as out:
+        for info in z.infolist():
+            if not info.filename.startswith("binaries/x86_64-linux"):
+                out.writestr(info, z.read(info))
+    lib = tmp_path / "lib.so"
+    lib.write_bytes(b"\x7fELF a library")
+    tool = [sys.executable, str(ROOT / "scripts" / "fmu-binaries")]
+    subprocess.run(tool + ["--new", "linux64", str(lib), str(bare)], check=True, capture_output=True)
+    with zipfile.ZipFile(bare) as z:
+        assert z.read("binaries/x86_64-linux/TrackedVehicle.so") == lib.read_bytes()
+        assert not any(n.startswith("binaries/linux64") for n in z.namelist())
+    p = subprocess.run(tool + ["aarch64-linux", str(lib), built("TrackedVehicle"),
+                               str(tmp_path / "out.fmu")], capture_output=True, text=True)
+    assert p.returncode != 0 and "FMI 3.0 platform name" in p.stderr
