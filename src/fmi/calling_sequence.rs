@@ -3,6 +3,8 @@
 //! two state machines share their first and last states (instantiated, initializationMode,
 //! terminated, error, fatal) and allow the same calls there, so one mask per function serves
 //! both; [`Func::interface`] keeps an instance of one interface from the other's functions.
+//! An instance follows one [`Standard`]: FMI 3.0's names and state sets are a second table
+//! (src/fmi/fmi3/calling_sequence.rs) over the same functions and states.
 
 use std::fmt;
 
@@ -60,6 +62,16 @@ impl State {
     }
 }
 
+impl State {
+    /// The state's name in standard `s` (FMI 3.0 calls stepComplete Step Mode).
+    pub fn name_in(self, s: Standard) -> &'static str {
+        match s {
+            Standard::Fmi2 => self.name(),
+            Standard::Fmi3 => super::fmi3::calling_sequence::state_name(self),
+        }
+    }
+}
+
 impl fmt::Display for State {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
@@ -71,7 +83,9 @@ impl fmt::Display for State {
 pub struct States(u16);
 
 impl States {
-    const fn of(states: &[State]) -> States {
+    pub const NONE: States = States(0);
+
+    pub const fn of(states: &[State]) -> States {
         let mut bits = 0;
         let mut i = 0;
         while i < states.len() {
@@ -86,15 +100,30 @@ impl States {
     }
 }
 
-impl fmt::Display for States {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl States {
+    /// The states' names in standard `s`, comma-separated.
+    pub fn names_in(self, s: Standard) -> String {
         let names: Vec<&str> = State::ALL
             .iter()
-            .filter(|s| self.contains(**s))
-            .map(|s| s.name())
+            .filter(|x| self.contains(**x))
+            .map(|x| x.name_in(s))
             .collect();
-        f.write_str(&names.join(", "))
+        names.join(", ")
     }
+}
+
+impl fmt::Display for States {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.names_in(Standard::Fmi2))
+    }
+}
+
+/// The standard an instance serves: which names its log lines use and which state sets apply.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Standard {
+    #[default]
+    Fmi2,
+    Fmi3,
 }
 
 /// Which interface a function belongs to.
@@ -105,7 +134,9 @@ pub enum Interface {
     ModelExchange,
 }
 
-/// Every function of the FMI 2.0 API: common, Co-Simulation, Model Exchange.
+/// Every function of the FMI 2.0 API (common, Co-Simulation, Model Exchange), then those only
+/// FMI 3.0 has (an FMI 2.0 function stands for its FMI 3.0 counterpart: GetReal for
+/// fmi3GetFloat64).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Func {
     GetTypesPlatform,
@@ -152,6 +183,46 @@ pub enum Func {
     GetEventIndicators,
     GetContinuousStates,
     GetNominalsOfContinuousStates,
+    // FMI 3.0 only: named, and their states given, by src/fmi/fmi3/calling_sequence.rs.
+    GetFloat32,
+    GetInt8,
+    GetUInt8,
+    GetInt16,
+    GetUInt16,
+    GetUInt32,
+    GetInt64,
+    GetUInt64,
+    GetBinary,
+    GetClock,
+    SetFloat32,
+    SetInt8,
+    SetUInt8,
+    SetInt16,
+    SetUInt16,
+    SetUInt32,
+    SetInt64,
+    SetUInt64,
+    SetBinary,
+    SetClock,
+    GetNumberOfVariableDependencies,
+    GetVariableDependencies,
+    GetAdjointDerivative,
+    EnterConfigurationMode,
+    ExitConfigurationMode,
+    GetIntervalDecimal,
+    GetIntervalFraction,
+    GetShiftDecimal,
+    GetShiftFraction,
+    SetIntervalDecimal,
+    SetIntervalFraction,
+    SetShiftDecimal,
+    SetShiftFraction,
+    EvaluateDiscreteStates,
+    EnterStepMode,
+    ActivateModelPartition,
+    InstantiateModelExchange,
+    GetNumberOfEventIndicators,
+    GetNumberOfContinuousStates,
 }
 
 use State::*;
@@ -265,9 +336,33 @@ impl Func {
         Func::GetNominalsOfContinuousStates,
     ];
 
-    /// The C name, `fmi2...`.
+    /// The C name, `fmi2...` (`fmi3...` for a function only FMI 3.0 has).
     pub fn name(self) -> &'static str {
-        super::exports::FMI2_EXPORTS[self as usize]
+        match super::exports::FMI2_EXPORTS.get(self as usize) {
+            Some(name) if !self.fmi3_only() => name,
+            _ => super::fmi3::calling_sequence::name(self),
+        }
+    }
+
+    /// Whether only FMI 3.0 has this function.
+    pub fn fmi3_only(self) -> bool {
+        self as usize >= Func::GetFloat32 as usize
+    }
+
+    /// The C name in standard `s`.
+    pub fn name_in(self, s: Standard) -> &'static str {
+        match s {
+            Standard::Fmi2 => self.name(),
+            Standard::Fmi3 => super::fmi3::calling_sequence::name(self),
+        }
+    }
+
+    /// The states in which standard `s` allows the call.
+    pub fn allowed_in(self, s: Standard) -> States {
+        match s {
+            Standard::Fmi2 => self.allowed(),
+            Standard::Fmi3 => super::fmi3::calling_sequence::allowed(self),
+        }
     }
 
     /// The interface the function belongs to: an instance refuses the other one's.
@@ -367,6 +462,7 @@ impl Func {
                     ])
                 }
             }
+            _ => States::NONE, // FMI 3.0 only
         }
     }
 }

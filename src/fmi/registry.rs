@@ -24,6 +24,8 @@ pub struct PackEntry {
     pub guid: fn() -> String,
     /// modelDescription.xml from the template and the variable table.
     pub model_description: fn(&xml::Template) -> String,
+    /// The FMI 3.0 modelDescription.xml, from the same template and table.
+    pub model_description_fmi3: fn(&xml::Template) -> String,
     /// The HTML variable table for documentation/index.html.
     pub documentation_table: fn() -> String,
     /// The Model Exchange section (states, event indicators) for documentation/index.html.
@@ -64,6 +66,7 @@ impl PackEntry {
             model_identifier: M::MODEL_IDENTIFIER,
             guid: super::guid::guid::<M>,
             model_description: xml::model_description::<M>,
+            model_description_fmi3: super::fmi3::xml::model_description::<M>,
             documentation_table: xml::documentation_table::<M>,
             model_exchange_documentation: xml::model_exchange_documentation::<M>,
             check_table: xml::check_table::<M>,

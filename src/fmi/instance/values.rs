@@ -34,11 +34,11 @@ impl<M: FmuModel> Instance<M> {
                 Some(v) if v.var_type() == ty => continue,
                 Some(v) => format!(
                     "value reference {vr} is the {} variable {}, not a {} variable",
-                    v.var_type().as_str(),
+                    v.var_type().name_in(self.standard),
                     v.name,
-                    ty.as_str()
+                    ty.name_in(self.standard)
                 ),
-                None => format!("unknown {} value reference {vr}", ty.as_str()),
+                None => format!("unknown {} value reference {vr}", ty.name_in(self.standard)),
             };
             return Err(self.error(f, &message));
         }
@@ -111,7 +111,7 @@ impl<M: FmuModel> Instance<M> {
                 {
                     None
                 } else if v.causality == Causality::Parameter {
-                    Some("a fixed parameter can only be set before fmi2ExitInitializationMode")
+                    Some("a fixed parameter can only be set before initialization mode is left")
                 } else {
                     Some("only inputs and tunable parameters may be set after initialization")
                 }
@@ -213,6 +213,48 @@ impl<M: FmuModel> Instance<M> {
     }
 }
 
+impl<M: FmuModel> Instance<M> {
+    /// fmi2GetBoolean and fmi3GetBoolean: the values as the standard's C type (`from`).
+    pub(super) fn get_booleans<T>(
+        &mut self,
+        vr: Option<&[u32]>,
+        out: Option<&mut [T]>,
+        from: fn(bool) -> T,
+    ) -> Status {
+        self.get(
+            Func::GetBoolean,
+            VarType::Boolean,
+            vr,
+            out,
+            |a, m, o| match a {
+                Access::Boolean { get, .. } => from(get(m, o)),
+                _ => unreachable!("type checked by resolve"),
+            },
+        )
+    }
+
+    /// fmi2SetBoolean and fmi3SetBoolean: `truth` reads the standard's C type.
+    pub(super) fn set_booleans<T: Copy>(
+        &mut self,
+        vr: Option<&[u32]>,
+        values: Option<&[T]>,
+        truth: fn(T) -> bool,
+    ) -> Status {
+        self.set(
+            Func::SetBoolean,
+            VarType::Boolean,
+            vr,
+            values,
+            |x: T| (if truth(x) { "true" } else { "false" }).to_string(),
+            |_| None,
+            |a, m, x| match a {
+                Access::Boolean { set: Some(set), .. } => set(m, truth(x)),
+                _ => unreachable!("settability checked"),
+            },
+        )
+    }
+}
+
 impl<M: FmuModel> Values for Instance<M> {
     fn get_real(&mut self, vr: Option<&[u32]>, out: Option<&mut [f64]>) -> Status {
         self.get(Func::GetReal, VarType::Real, vr, out, |a, m, o| match a {
@@ -235,16 +277,7 @@ impl<M: FmuModel> Values for Instance<M> {
     }
 
     fn get_boolean(&mut self, vr: Option<&[u32]>, out: Option<&mut [c::fmi2Boolean]>) -> Status {
-        self.get(
-            Func::GetBoolean,
-            VarType::Boolean,
-            vr,
-            out,
-            |a, m, o| match a {
-                Access::Boolean { get, .. } => get(m, o) as c::fmi2Boolean,
-                _ => unreachable!("type checked by resolve"),
-            },
-        )
+        self.get_booleans(vr, out, |b| b as c::fmi2Boolean)
     }
 
     fn get_string(&mut self, vr: Option<&[u32]>, out: Option<&mut [*const c_char]>) -> Status {
@@ -299,19 +332,8 @@ impl<M: FmuModel> Values for Instance<M> {
     }
 
     fn set_boolean(&mut self, vr: Option<&[u32]>, values: Option<&[c::fmi2Boolean]>) -> Status {
-        self.set(
-            Func::SetBoolean,
-            VarType::Boolean,
-            vr,
-            values,
-            |x: c::fmi2Boolean| (if x != 0 { "true" } else { "false" }).to_string(),
-            |_| None,
-            // Any non-zero fmi2Boolean is true.
-            |a, m, x| match a {
-                Access::Boolean { set: Some(set), .. } => set(m, x != 0),
-                _ => unreachable!("settability checked"),
-            },
-        )
+        // Any non-zero fmi2Boolean is true.
+        self.set_booleans(vr, values, |x| x != 0)
     }
 
     fn set_string(&mut self, vr: Option<&[u32]>, values: Option<&[Option<&CStr>]>) -> Status {
