@@ -15,6 +15,41 @@ pub enum Standard {
     Fmi3,
 }
 
+impl Standard {
+    fn name(self) -> &'static str {
+        match self {
+            Standard::Fmi2 => "FMI 2.0",
+            Standard::Fmi3 => "FMI 3.0",
+        }
+    }
+
+    /// What the standard calls the interface hash (FMI 3.0 renamed the GUID).
+    fn token_name(self) -> &'static str {
+        match self {
+            Standard::Fmi2 => "GUID",
+            Standard::Fmi3 => "instantiationToken",
+        }
+    }
+
+    /// How to read this page's FMI 2.0 function names in an FMI 3.0 FMU.
+    fn note(self) -> &'static str {
+        match self {
+            Standard::Fmi2 => "",
+            Standard::Fmi3 => {
+                "<p>This page names the FMI 2.0 functions; in this FMI 3.0 FMU read their FMI 3.0 \
+                 counterparts: <code>fmi2SetupExperiment</code>'s tolerance and times are the \
+                 arguments of <code>fmi3EnterInitializationMode</code>, <code>fmi2GetReal</code>/\
+                 <code>fmi2SetReal</code> are <code>fmi3GetFloat64</code>/<code>fmi3SetFloat64</code>, \
+                 <code>fmi2Integer</code> is Int32, <code>fmi2Discard</code>/<code>fmi2Error</code> \
+                 are <code>fmi3Discard</code>/<code>fmi3Error</code>, and the last successful time \
+                 of a discarded step is <code>fmi3DoStep</code>'s <code>lastSuccessfulTime</code>. \
+                 Event mode, early return and intermediate update are not offered in \
+                 Co-Simulation.</p>"
+            }
+        }
+    }
+}
+
 /// The platform folder of `binaries/` for the target this crate is built for.
 pub fn platform_folder(standard: Standard) -> &'static str {
     if standard == Standard::Fmi3 {
@@ -127,7 +162,10 @@ pub fn build_fmu(entry: &PackEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, 
                     .replace("@MODEL_EXCHANGE@", &(entry.model_exchange_documentation)())
                     .replace("@GUID@", &(entry.guid)())
                     .replace("@VERSION@", inputs.template.version)
-                    .replace("@MODEL_IDENTIFIER@", entry.model_identifier);
+                    .replace("@MODEL_IDENTIFIER@", entry.model_identifier)
+                    .replace("@STANDARD@", inputs.standard.name())
+                    .replace("@TOKEN_NAME@", inputs.standard.token_name())
+                    .replace("@STANDARD_NOTE@", inputs.standard.note());
                 (stem.to_string(), text.into_bytes())
             }
             None => (name, data),
