@@ -27,6 +27,18 @@ pub struct Params {
     pub weight_transfer: bool,
     /// Regularising sliding velocity `eps` in `|V_s| = sqrt(u_s^2 + v_s^2 + eps^2)` [m/s].
     pub slip_regularization: f64,
+    /// Inclination of the ground plane `theta` [rad] (SPEC section 8).
+    pub slope_angle: f64,
+    /// Earth-axes heading of the uphill direction `chi` [rad], from X toward Y like `psi`.
+    pub slope_heading: f64,
+    /// Running resistance per unit normal load of each track `f_r` [1].
+    pub rolling_resistance: f64,
+    /// Centre of mass ahead of the plan centre of the contact patches `a` [m].
+    pub cg_offset: f64,
+    /// Pitch balance shifts the load along the tracks (longitudinal weight transfer).
+    pub longitudinal_weight_transfer: bool,
+    /// The right track's friction is `mu * mu_right_factor` (split mu) [1].
+    pub mu_right_factor: f64,
 }
 
 /// Most sections a track may have; beyond this the cost grows with no gain in accuracy.
@@ -48,6 +60,12 @@ impl Default for Params {
             // 1 mm/s: forces within ~1e-6 of pure Coulomb at turning slip speeds, time
             // constant eps/(mu g) ~ 0.1 ms in straight running (stiff, handled by the integrator).
             slip_regularization: 1e-3,
+            slope_angle: 0.0,
+            slope_heading: 0.0,
+            rolling_resistance: 0.0,
+            cg_offset: 0.0,
+            longitudinal_weight_transfer: false,
+            mu_right_factor: 1.0,
         }
     }
 }
@@ -139,6 +157,16 @@ pub mod ranges {
     pub const N_SECTIONS: Range = Range::new(0.0, MAX_SECTIONS as f64);
     /// Not below 1e-9: eps^2 must not underflow, or a track sliding nowhere divides 0 by 0.
     pub const SLIP_REGULARIZATION: Range = Range::new(1e-9, 10.0);
+    /// Short of a wall: the tracks keep a positive share `cos(theta)` of the weight.
+    pub const SLOPE_ANGLE: Range = Range::new(-1.5, 1.5);
+    /// Any heading; bounded so `psi - chi` keeps its digits.
+    pub const SLOPE_HEADING: Range = Range::symmetric(1e3);
+    pub const ROLLING_RESISTANCE: Range = Range::new(0.0, 1.0);
+    /// As far as a contact patch reaches ([`CONTACT_LENGTH`] / 2); where it lies beyond the
+    /// patch of the vehicle at hand, the centre of pressure is held at the patch's end.
+    pub const CG_OFFSET: Range = Range::symmetric(50.0);
+    /// `mu * muRightFactor` within 1e-6 and 1e4: every product stays finite.
+    pub const MU_RIGHT_FACTOR: Range = Range::new(1e-3, 1e3);
 }
 
 impl Params {
@@ -164,7 +192,27 @@ impl Params {
         SPROCKET_RADIUS.check_field("sprocket_radius", self.sprocket_radius)?;
         GRAVITY.check_field("gravity", self.gravity)?;
         N_SECTIONS.check_field("n_sections", self.n_sections as f64)?;
-        SLIP_REGULARIZATION.check_field("slip_regularization", self.slip_regularization)
+        SLIP_REGULARIZATION.check_field("slip_regularization", self.slip_regularization)?;
+        SLOPE_ANGLE.check_field("slope_angle", self.slope_angle)?;
+        SLOPE_HEADING.check_field("slope_heading", self.slope_heading)?;
+        ROLLING_RESISTANCE.check_field("rolling_resistance", self.rolling_resistance)?;
+        CG_OFFSET.check_field("cg_offset", self.cg_offset)?;
+        MU_RIGHT_FACTOR.check_field("mu_right_factor", self.mu_right_factor)
+    }
+
+    /// True where every option of SPEC section 8 is at its default: the paper's model, whose
+    /// code path is kept as it was (bit for bit).
+    pub fn is_paper(&self) -> bool {
+        self.slope_angle == 0.0
+            && self.rolling_resistance == 0.0
+            && self.cg_offset == 0.0
+            && !self.longitudinal_weight_transfer
+            && self.mu_right_factor == 1.0
+    }
+
+    /// `mu` of the left and the right track.
+    pub fn track_mu(&self) -> (f64, f64) {
+        (self.mu, self.mu * self.mu_right_factor)
     }
 }
 

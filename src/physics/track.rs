@@ -77,7 +77,7 @@ pub fn sections<T: Real>(
 /// `asinh` to within an ulp or two without `hypot` (std's is several times slower here):
 /// `ln1p(|d| + d^2 / (1 + sqrt(1 + d^2)))`, odd, exact at 0; `ln(2|d|)` where `d^2` would overflow.
 /// A dual's tangent is `d' / sqrt(1 + d^2)` (`d' / |d|` where `d^2` would overflow).
-fn asinh<T: Real>(d: T) -> T {
+pub(super) fn asinh<T: Real>(d: T) -> T {
     let x = d.re();
     d.chain(asinh_f64(x), || {
         let a = x.abs();
@@ -100,7 +100,7 @@ fn asinh_f64(d: f64) -> f64 {
 }
 
 /// Gauss-Legendre 12-point nodes (positive half, on [-1, 1]) and weights.
-const GL12: [(f64, f64); 6] = [
+pub(super) const GL12: [(f64, f64); 6] = [
     (0.125_233_408_511_468_9, 0.249_147_045_813_402_77),
     (0.367_831_498_998_180_2, 0.233_492_536_538_354_8),
     (0.587_317_954_286_617_5, 0.203_167_426_723_065_92),
@@ -113,11 +113,11 @@ const GL12: [(f64, f64); 6] = [
 /// 12-point Gauss-Legendre is exact to round-off (measured: within 3e-15 of a 40-digit
 /// reference up to 0.35, where 8 points give 1e-9); above it the closed form loses at most a
 /// factor of about 30 to cancellation (within 7e-15 at 0.35).
-const MOMENT_QUADRATURE_LIMIT: f64 = 0.35;
+pub(super) const MOMENT_QUADRATURE_LIMIT: f64 = 0.35;
 
 /// `x 2^n`, exact unless the result is subnormal; `n` may lie outside the exponent range.
 /// Both parts of a dual are scaled.
-fn ldexp<T: Real>(x: T, n: i32) -> T {
+pub(super) fn ldexp<T: Real>(x: T, n: i32) -> T {
     // 2^k for k in [-1022, 1023], built from its exponent bits.
     let pow2 = |k: i32| f64::from_bits(((k + 1023) as u64) << 52);
     let n = n.clamp(-2044, 2046);
@@ -135,7 +135,7 @@ fn exponent(x: f64) -> i32 {
 
 /// The exponent `e` of the velocity unit `2^e` that brings the largest of `|u_s|, eps, |v|,
 /// |r| L` into [1/2, 2) (`eps > 0`, `L > 0` normal), from the value parts.
-fn velocity_exponent<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> i32 {
+pub(super) fn velocity_exponent<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> i32 {
     let (u_s, v, r) = (k.u_s.re(), k.v.re(), k.r.re());
     let big = exponent(u_s.abs().max(eps).max(v.abs()));
     if r == 0.0 {
@@ -146,17 +146,26 @@ fn velocity_exponent<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> i32 
     }
 }
 
-/// The continuous limit `N -> infinity` in closed form (docs/model.md), for every finite
-/// `u_s, v, r` and `eps > 0`.
-///
-/// `x` and `y` and `m / L` are homogeneous of degree 0 in the velocities `(u_s, eps, v, r L)`,
-/// so they are evaluated on the velocities scaled by a power of two (exact) that brings the
-/// largest into [1/2, 2): no square under- or overflows and `r L` is never formed out of range.
-/// The closed form is rearranged so that no term cancels as `r -> 0`, `u_s -> 0` or where the
-/// sliding reverses at a track end, and where the moment is linear in `r` (small `r L`) `r` is
-/// factored out, so a subnormal yaw rate keeps its digits. Against a 40-digit reference the
-/// coefficients agree to about 2e-15; see the tests.
-pub fn continuous<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> ForceCoefficients<T> {
+/// The scaled kinematics of the continuous limit ([`continuous`]): the velocity unit `2^e`,
+/// `v`, `h = r L`, `A^2`, the end slidings `s1, s0` and their `S`, and the asinh difference
+/// `delta` with `p = delta / h` (the integral of `1 / S` over the track).
+pub(super) struct Scaled<T> {
+    pub e: i32,
+    pub l: f64,
+    pub v: T,
+    pub h: T,
+    pub a2: T,
+    pub s1: T,
+    pub s0: T,
+    pub big_s1: T,
+    pub big_s0: T,
+    pub same_sign: bool,
+    pub delta: T,
+    pub p: T,
+}
+
+/// [`Scaled`] for sliding `k` on a track of half-length `half_length`.
+pub(super) fn scaled<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> Scaled<T> {
     let l = half_length;
     let e = velocity_exponent(k, l, eps);
     // Scaled velocities (the unit is 2^e m/s) and the track's half-length as 1.
@@ -177,9 +186,6 @@ pub fn continuous<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> ForceCo
     // Both ends slide the same way (decided by signs: s1 s0 may underflow).
     let (s1r, s0r) = (s1.re(), s0.re());
     let same_sign = (s1r > 0.0 && s0r > 0.0) || (s1r < 0.0 && s0r < 0.0);
-
-    // Fy: (S1 - S0) / h = 4 v / (S1 + S0), exact.
-    let y = v * -2.0 / (big_s1 + big_s0);
 
     // Fx = -(u_s / 2) p with p = integral of 1 / S over the track = delta / h, delta the
     // asinh difference [asinh(s / A)]_{s0}^{s1} = asinh(D), D = (s1 S0 - s0 S1) / A^2.
@@ -215,6 +221,49 @@ pub fn continuous<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> ForceCo
         let delta = delta.copysign(h);
         (delta, delta / h)
     };
+    Scaled {
+        e,
+        l,
+        v,
+        h,
+        a2,
+        s1,
+        s0,
+        big_s1,
+        big_s0,
+        same_sign,
+        delta,
+        p,
+    }
+}
+
+/// The continuous limit `N -> infinity` in closed form (docs/model.md), for every finite
+/// `u_s, v, r` and `eps > 0`.
+///
+/// `x` and `y` and `m / L` are homogeneous of degree 0 in the velocities `(u_s, eps, v, r L)`,
+/// so they are evaluated on the velocities scaled by a power of two (exact) that brings the
+/// largest into [1/2, 2): no square under- or overflows and `r L` is never formed out of range.
+/// The closed form is rearranged so that no term cancels as `r -> 0`, `u_s -> 0` or where the
+/// sliding reverses at a track end, and where the moment is linear in `r` (small `r L`) `r` is
+/// factored out, so a subnormal yaw rate keeps its digits. Against a 40-digit reference the
+/// coefficients agree to about 2e-15; see the tests.
+pub fn continuous<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> ForceCoefficients<T> {
+    let Scaled {
+        e,
+        l,
+        v,
+        h,
+        a2,
+        s1,
+        s0,
+        big_s1,
+        big_s0,
+        same_sign,
+        delta,
+        p,
+    } = scaled(k, half_length, eps);
+    // Fy: (S1 - S0) / h = 4 v / (S1 + S0), exact.
+    let y = v * -2.0 / (big_s1 + big_s0);
     let x = -k.u_s * ldexp(p * 0.5, -e);
 
     // Mz = -(mu w) integral of x s / S over the track: m = -(L / 2) integral_{-1}^{1} t g dt,
