@@ -68,8 +68,12 @@ fn perturb<M: FmuModel>(m: &mut M, k: &Variable<M>) {
 /// `<ModelStructure>` is exact: every declared dependency of a Real output is a real one, and
 /// there is no other, found by perturbing each Known at generic points (inputs and states set
 /// to random values of each order in `scales`: the union over points where a limit is active
-/// and points where none is).
-fn declared_dependencies_are_the_actual_ones<M: FmuModel>(scales: &[f64]) {
+/// and points where none is), with the parameters at their defaults and, for each of `setups`,
+/// with those parameters set (an option's dependencies exist only where it is on).
+fn declared_dependencies_are_the_actual_ones<M: FmuModel>(
+    scales: &[f64],
+    setups: &[&[(&str, f64)]],
+) {
     let vars = M::variables();
     let knowns: Vec<&Variable<M>> = vars
         .iter()
@@ -79,8 +83,21 @@ fn declared_dependencies_are_the_actual_ones<M: FmuModel>(scales: &[f64]) {
         .collect();
     let mut rnd = xorshift(0x2545_f491_4f6c_dd1d);
     let mut found: Vec<BTreeSet<&str>> = vec![BTreeSet::new(); vars.len()];
-    for &scale in scales.iter().cycle().take(4 * scales.len()) {
+    let defaults: &[(&str, f64)] = &[];
+    for (&scale, setup) in scales.iter().cycle().take(4 * scales.len()).flat_map(|s| {
+        std::iter::once(defaults)
+            .chain(setups.iter().copied())
+            .map(move |o| (s, o))
+    }) {
         let mut m = M::instantiate(&Context::default());
+        for &(name, x) in setup {
+            let v = vars.iter().find(|v| v.name == name).expect(name);
+            match &v.access {
+                Access::Real { set: Some(set), .. } => set(&mut m, x).unwrap(),
+                Access::Boolean { set: Some(set), .. } => set(&mut m, x != 0.0).unwrap(),
+                _ => unreachable!("{name} is a parameter"),
+            }
+        }
         for v in vars {
             let generic = v.causality == Causality::Input || v.causality == Causality::Output;
             if let (true, Access::Real { set: Some(set), .. }) = (generic, &v.access) {
@@ -102,26 +119,38 @@ fn declared_dependencies_are_the_actual_ones<M: FmuModel>(scales: &[f64]) {
             }
         }
     }
+    let mut wrong = Vec::new();
     for (i, v) in vars.iter().enumerate() {
         if let Access::Real { set: None, .. } = &v.access {
             let declared: BTreeSet<&str> = v.depends_on.iter().copied().collect();
-            assert_eq!(
-                declared,
-                found[i],
-                "{}: dependencies of {}",
-                M::MODEL_IDENTIFIER,
-                v.name
-            );
+            if declared != found[i] {
+                let extra: Vec<_> = declared.difference(&found[i]).collect();
+                let missing: Vec<_> = found[i].difference(&declared).collect();
+                wrong.push(format!(
+                    "{}: declared but not found {extra:?}, found but not declared {missing:?}",
+                    v.name
+                ));
+            }
         }
     }
+    assert!(wrong.is_empty(), "{}: {wrong:#?}", M::MODEL_IDENTIFIER);
 }
 
 #[test]
 fn every_declared_dependency_is_the_actual_one() {
-    declared_dependencies_are_the_actual_ones::<TrackedVehicle>(&[1.0]);
-    declared_dependencies_are_the_actual_ones::<TrackedVehicleTorque>(&[1.0]);
-    declared_dependencies_are_the_actual_ones::<Drivetrain>(&[1e-3, 1.0, 10.0]);
-    declared_dependencies_are_the_actual_ones::<DrivetrainTorque>(&[1e-3, 1.0, 10.0]);
+    // Every option of SPEC section 8 on.
+    let options: &[(&str, f64)] = &[
+        ("slopeAngle", 0.1),
+        ("slopeHeading", 0.4),
+        ("rollingResistance", 0.03),
+        ("cgOffset", 0.1),
+        ("longitudinalWeightTransfer", 1.0),
+        ("muRightFactor", 0.8),
+    ];
+    declared_dependencies_are_the_actual_ones::<TrackedVehicle>(&[1.0], &[options]);
+    declared_dependencies_are_the_actual_ones::<TrackedVehicleTorque>(&[1.0], &[options]);
+    declared_dependencies_are_the_actual_ones::<Drivetrain>(&[1e-3, 1.0, 10.0], &[]);
+    declared_dependencies_are_the_actual_ones::<DrivetrainTorque>(&[1e-3, 1.0, 10.0], &[]);
 }
 
 #[test]

@@ -2,7 +2,7 @@
 
 use super::shell::{OdeFmu, Shell};
 use super::vehicle::{
-    body_states, lift_off_conditions, max_steps, vehicle_outputs, vehicle_parameters,
+    body_states, lift_off_conditions, max_steps, option_rows, vehicle_outputs, vehicle_parameters,
     VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
 };
 use crate::fmi::model::Variable;
@@ -56,7 +56,7 @@ impl OdeFmu<N_STATES> for Vehicle {
     }
 }
 
-static VARIABLES: LazyLock<[Variable<Fmu>; 48]> = LazyLock::new(|| {
+static VARIABLES: LazyLock<[Variable<Fmu>; 60]> = LazyLock::new(|| {
     let mut rows = vec![
         crate::input!(Fmu; "omegaLeft", "rad/s", SPROCKET_SPEED, "Left sprocket angular speed (positive drives forward)", |s| s.inputs.omega_left, |s, x| s.inputs.omega_left = x),
         crate::input!(Fmu; "omegaRight", "rad/s", SPROCKET_SPEED, "Right sprocket angular speed (positive drives forward)", |s| s.inputs.omega_right, |s, x| s.inputs.omega_right = x),
@@ -64,6 +64,7 @@ static VARIABLES: LazyLock<[Variable<Fmu>; 48]> = LazyLock::new(|| {
     rows.extend(body_states());
     rows.extend(vehicle_outputs());
     rows.extend(vehicle_parameters());
+    rows.extend(option_rows());
     super::table::numbered(rows)
 });
 

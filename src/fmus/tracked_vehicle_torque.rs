@@ -8,7 +8,7 @@
 use super::shell::{OdeFmu, Shell};
 use super::table::output;
 use super::vehicle::{
-    body_states, lift_off_conditions, max_steps, vehicle_outputs, vehicle_parameters,
+    body_states, lift_off_conditions, max_steps, option_rows, vehicle_outputs, vehicle_parameters,
     VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
 };
 use crate::fmi::model::Variable;
@@ -86,7 +86,7 @@ impl VehicleSystem<N_TORQUE_STATES> for TorqueVehicle {
     }
 }
 
-static VARIABLES: LazyLock<[Variable<Fmu>; 52]> = LazyLock::new(|| {
+static VARIABLES: LazyLock<[Variable<Fmu>; 64]> = LazyLock::new(|| {
     let mut rows = vec![
         crate::input!(Fmu; "driveTorqueLeft", "N.m", DRIVE_TORQUE, "Torque the left drive applies to the left sprocket (positive drives forward)", |s| s.drive_torque.0, |s, x| s.drive_torque.0 = x),
         crate::input!(Fmu; "driveTorqueRight", "N.m", DRIVE_TORQUE, "Torque the right drive applies to the right sprocket (positive drives forward)", |s| s.drive_torque.1, |s, x| s.drive_torque.1 = x),
@@ -102,5 +102,6 @@ static VARIABLES: LazyLock<[Variable<Fmu>; 52]> = LazyLock::new(|| {
         crate::parameter!(Fmu; "sprocketInertia", "kg.m2", SPROCKET_INERTIA, "Inertia of each side (track, sprocket, final drive, motor rotor) referred to the sprocket J", |s| s.sprocket_inertia, |s, x| s.sprocket_inertia = x),
     ]);
     rows.extend(vehicle_parameters());
+    rows.extend(option_rows());
     super::table::numbered(rows)
 });

@@ -27,7 +27,7 @@ const fn display(name: &'static str, factor: f64) -> DisplayUnit {
 }
 
 /// Name, SI base-unit exponents (kg, m, s, rad) and the display units people think in.
-pub static SI: [Unit; 17] = [
+pub static SI: [Unit; 18] = [
     unit("1", 0, 0, 0, 0),
     unit("1/s", 0, 0, -1, 0),
     unit("1/m", 0, -1, 0, 0),
@@ -41,6 +41,10 @@ pub static SI: [Unit; 17] = [
     Unit {
         display: &[display("deg/s", DEG), display("rpm", RPM)],
         ..unit("rad/s", 0, 0, -1, 1)
+    },
+    Unit {
+        display: &[display("deg/s2", DEG)],
+        ..unit("rad/s2", 0, 0, -2, 1)
     },
     Unit {
         display: &[display("km/h", 3.6)],

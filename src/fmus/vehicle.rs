@@ -73,17 +73,41 @@ fn lift_flags(f: &crate::physics::Forces) -> (bool, bool) {
 /// stay above `W (1/2 - mu k) / (1 + 2 mu k)` > 0 whenever `mu k < 1/2`, i.e. `mu H < C`
 /// (the CVR(T): 0.81 m < 0.858 m). The margin keeps rounding far from the boundary.
 pub fn can_lift_off(p: &Params) -> bool {
-    p.weight_transfer && p.mu * p.cg_height / p.track_gauge >= 0.5 * (1.0 - 1e-6)
+    // Split mu: the bound holds with the larger mu (|Fy_i| < mu_i Fz_i).
+    let mu = p.mu * p.mu_right_factor.max(1.0);
+    p.weight_transfer && mu * p.cg_height / p.track_gauge >= 0.5 * (1.0 - 1e-6)
 }
 
 /// Knowns that every track force depends on (besides mass, for the forces themselves).
 macro_rules! force_deps {
     ($($extra:literal),*) => {
         &["omegaLeft", "omegaRight", "u", "v", "r", "trackGauge", "contactLength", "cgHeight",
-          "mu", "sprocketRadius", "gravity", "nSections", "weightTransfer", "slipRegularization"
-          $(, $extra)*]
+          "mu", "sprocketRadius", "gravity", "nSections", "weightTransfer", "slipRegularization",
+          "rollingResistance", "cgOffset", "longitudinalWeightTransfer", "muRightFactor",
+          "slopeAngle" $(, $extra)*]
     };
 }
+
+/// What the centre of pressure depends on: the forces per unit load (not the weight's size).
+const PRESSURE_CENTRE_DEPS: &[&str] = &[
+    "omegaLeft",
+    "omegaRight",
+    "u",
+    "v",
+    "r",
+    "trackGauge",
+    "contactLength",
+    "cgHeight",
+    "mu",
+    "sprocketRadius",
+    "nSections",
+    "weightTransfer",
+    "slipRegularization",
+    "rollingResistance",
+    "cgOffset",
+    "longitudinalWeightTransfer",
+    "muRightFactor",
+];
 
 /// `X, Y, psi, u, v, r`: the first six states of every vehicle FMU.
 pub fn body_states<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
@@ -122,7 +146,10 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
                     concat!("Mz", $side),
                     "N.m",
                     None,
-                    concat!($side, " track: yaw moment about its contact-patch centre"),
+                    concat!(
+                        $side,
+                        " track: yaw moment of its ground forces about the point abreast of the centre of mass (the contact-patch centre when cgOffset = 0)"
+                    ),
                     force_deps!("mass"),
                     |_, o| o.forces.$f.mz,
                 ),
@@ -208,7 +235,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
             "m/s2",
             Some("g"),
             "Lateral acceleration of the centre of mass, dv/dt + u r",
-            force_deps!(),
+            force_deps!("psi", "slopeHeading"),
             |_, o| o.latac,
         ),
         output::<M>(
@@ -216,7 +243,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
             "m/s2",
             Some("g"),
             "Longitudinal acceleration of the centre of mass, du/dt - v r",
-            force_deps!(),
+            force_deps!("psi", "slopeHeading"),
             |_, o| o.longac,
         ),
         output::<M>(
@@ -379,5 +406,108 @@ pub fn vehicle_parameters<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable
             slip_regularization
         ),
         super::shell::relative_tolerance::<S, N>(),
+    ]
+}
+
+/// The rows of the options beyond the paper (SPEC section 8): their outputs and parameters, at
+/// the end of each vehicle table (the paper's rows keep their value references).
+pub fn option_rows<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
+    type Fmu<S, const N: usize> = Shell<S, N>;
+    macro_rules! param {
+        ($name:literal, $unit:literal, $range:expr, $desc:literal, $field:ident) => {
+            crate::param_field!(Fmu<S, N>; $name, $unit, $range, $desc, $field)
+        };
+    }
+    use ranges::*;
+    vec![
+        output::<Fmu<S, N>>(
+            "rollingPower",
+            "W",
+            None,
+            "Power dissipated by running resistance, both tracks",
+            force_deps!("mass"),
+            |_, o| o.forces.left.rolling_power + o.forces.right.rolling_power,
+        ),
+        output::<Fmu<S, N>>(
+            "rollingPowerLeft",
+            "W",
+            None,
+            "Left track: power dissipated by running resistance, f_r Fz u_t^2 / sqrt(u_t^2 + eps^2)",
+            force_deps!("mass"),
+            |_, o| o.forces.left.rolling_power,
+        ),
+        output::<Fmu<S, N>>(
+            "rollingPowerRight",
+            "W",
+            None,
+            "Right track: power dissipated by running resistance, f_r Fz u_t^2 / sqrt(u_t^2 + eps^2)",
+            force_deps!("mass"),
+            |_, o| o.forces.right.rolling_power,
+        ),
+        output::<Fmu<S, N>>(
+            "yawAcceleration",
+            "rad/s2",
+            Some("deg/s2"),
+            "Yaw acceleration dr/dt",
+            force_deps!("mass", "yawInertia"),
+            |_, o| o.derivatives[idx::R],
+        ),
+        output::<Fmu<S, N>>(
+            "pressureCentreLeft",
+            "m",
+            None,
+            "Left track: centre of pressure of its normal load, along x from the patch centre (0 when lifted off)",
+            PRESSURE_CENTRE_DEPS,
+            |_, o| o.forces.left.pressure_centre,
+        ),
+        output::<Fmu<S, N>>(
+            "pressureCentreRight",
+            "m",
+            None,
+            "Right track: centre of pressure of its normal load, along x from the patch centre (0 when lifted off)",
+            PRESSURE_CENTRE_DEPS,
+            |_, o| o.forces.right.pressure_centre,
+        ),
+        tunable(param!(
+            "slopeAngle",
+            "rad",
+            SLOPE_ANGLE,
+            "Inclination theta of the ground plane (tunable between steps)",
+            slope_angle
+        )),
+        tunable(param!(
+            "slopeHeading",
+            "rad",
+            SLOPE_HEADING,
+            "Heading chi of the uphill direction, from X toward Y like psi (tunable between steps)",
+            slope_heading
+        )),
+        tunable(param!(
+            "rollingResistance",
+            "1",
+            ROLLING_RESISTANCE,
+            "Running resistance f_r per unit normal load of each track (tunable between steps)",
+            rolling_resistance
+        )),
+        param!(
+            "cgOffset",
+            "m",
+            CG_OFFSET,
+            "Centre of mass ahead of the plan centre of the contact patches a (beyond the patch, the centre of pressure is held at its end)",
+            cg_offset
+        ),
+        boolean_parameter::<Fmu<S, N>>(
+            "longitudinalWeightTransfer",
+            "Pitch balance shifts the load along the tracks (linear load, triangular where a track end lifts)",
+            |m, _| m.system.params().longitudinal_weight_transfer,
+            |m, x| m.set_with(|s| s.params_mut().longitudinal_weight_transfer = x),
+        ),
+        tunable(param!(
+            "muRightFactor",
+            "1",
+            MU_RIGHT_FACTOR,
+            "The right track's friction is mu * muRightFactor (split mu; tunable between steps)",
+            mu_right_factor
+        )),
     ]
 }

@@ -14,7 +14,11 @@ use super::track::{
 };
 
 /// `a + b z`, field by field.
-pub fn affine<T: Real>(a: ForceCoefficients<T>, b: ForceCoefficients<T>, z: T) -> ForceCoefficients<T> {
+pub fn affine<T: Real>(
+    a: ForceCoefficients<T>,
+    b: ForceCoefficients<T>,
+    z: T,
+) -> ForceCoefficients<T> {
     ForceCoefficients {
         x: a.x + b.x * z,
         y: a.y + b.y * z,
@@ -192,7 +196,11 @@ pub fn coefficients<T: Real>(
                 if hi <= x0.re() {
                     T::cst(0.0)
                 } else {
-                    let lo = if lo > x0.re() { T::cst(lo) - x0 } else { T::cst(0.0) };
+                    let lo = if lo > x0.re() {
+                        T::cst(lo) - x0
+                    } else {
+                        T::cst(0.0)
+                    };
                     let hi = T::cst(hi) - x0;
                     (hi * hi - lo * lo) / (len * len)
                 }
@@ -299,7 +307,10 @@ mod tests {
             let c0 = continuous(k, L, EPS);
             let f = first_moments(k, L, EPS, &c0);
             for (got, want) in [(f.x, x1), (f.m, m1)] {
-                assert!(agrees(got, want, 1e-13), "{u_s:e} {v:e} {r:e}: {got:e} vs {want:e}");
+                assert!(
+                    agrees(got, want, 1e-13),
+                    "{u_s:e} {v:e} {r:e}: {got:e} vs {want:e}"
+                );
                 if want.abs() >= f64::MIN_POSITIVE {
                     worst = worst.max(((got - want) / want).abs());
                 }
@@ -320,14 +331,21 @@ mod tests {
                     (s.x - exact.x).abs() + (s.y - exact.y).abs() + (s.m - exact.m).abs()
                 };
                 let (e1, e2) = (err(400), err(800));
-                assert!(e2 < 1e-6 && (e1 / e2 > 3.5 || e2 < 1e-13), "{k:?} {x_p}: {e1:e} {e2:e}");
+                assert!(
+                    e2 < 1e-6 && (e1 / e2 > 3.5 || e2 < 1e-13),
+                    "{k:?} {x_p}: {e1:e} {e2:e}"
+                );
             }
         }
     }
 
     #[test]
     fn a_uniform_load_gives_the_papers_coefficients() {
-        let k = Sliding { u_s: 0.05, v: 0.1, r: 0.4 };
+        let k = Sliding {
+            u_s: 0.05,
+            v: 0.1,
+            r: 0.4,
+        };
         for n in [0, 7] {
             let c = coefficients(k, L, n, EPS, 0.0);
             let paper = crate::physics::track::coefficients(k, L, n, EPS);

@@ -1,8 +1,8 @@
 //! The physics of Purdy & Wormell (2003): pure functions of state, inputs and parameters.
 //! No FFI, no logging, no I/O.
 pub mod drive;
-pub mod load;
 pub mod dual;
+pub mod load;
 pub mod monolithic;
 pub mod params;
 pub mod torque_vehicle;

@@ -149,6 +149,13 @@ impl OdeSystem<N_TORQUE_STATES> for TorqueVehicle {
         floors[OMEGA_R] = floors[OMEGA_L];
         let vars = [U, V, R, OMEGA_L, OMEGA_R];
         let f = |y: &TorqueState| self.derivatives_and_forces(y).0;
+        if self.params.slope_angle != 0.0 {
+            // On a slope gravity's body components turn with psi.
+            let cols = [PSI, U, V, R, OMEGA_L, OMEGA_R];
+            return crate::integrator::jacobian::central_difference(
+                f, y, &cols, &vars, &floors, jac,
+            );
+        }
         crate::integrator::jacobian::central_difference(f, y, &vars, &vars, &floors, jac)
     }
 

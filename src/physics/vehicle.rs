@@ -5,6 +5,7 @@
 //! are the model, on a [`Dual`] they give its exact derivatives as well (the Jacobian, the
 //! directional derivatives of every output).
 use super::dual::{Dual, Real};
+use super::load;
 use super::params::Params;
 use super::track::{coefficients, ForceCoefficients, Sliding};
 use crate::integrator::{OdeSystem, Pose};
@@ -58,6 +59,12 @@ pub struct TrackForces<T = f64> {
     pub sprocket_power: T,
     /// Power dissipated by sliding, `-sum dF . V_s` (`= sum mu dFz |V_s|` as eps -> 0) [W].
     pub sliding_power: T,
+    /// Running resistance on the vehicle along body x, `-f_r Fz u_t / sqrt(u_t^2 + eps^2)` [N].
+    pub rolling: T,
+    /// Power the running resistance dissipates, `-rolling u_t` [W].
+    pub rolling_power: T,
+    /// Centre of pressure along x from the patch centre [m] (0 where the track carries none).
+    pub pressure_centre: T,
 }
 
 /// Both tracks' forces and whether a track has lifted off.
@@ -103,6 +110,9 @@ impl<const N: usize, T: Real> Default for Outputs<N, T> {
             sprocket_torque: z,
             sprocket_power: z,
             sliding_power: z,
+            rolling: z,
+            rolling_power: z,
+            pressure_centre: z,
         };
         Outputs {
             speed: z,
@@ -137,6 +147,9 @@ impl<T: Copy> TrackForces<T> {
             sprocket_torque: f(self.sprocket_torque),
             sprocket_power: f(self.sprocket_power),
             sliding_power: f(self.sliding_power),
+            rolling: f(self.rolling),
+            rolling_power: f(self.rolling_power),
+            pressure_centre: f(self.pressure_centre),
         }
     }
 }
@@ -241,6 +254,9 @@ impl Vehicle {
     /// Track forces for body velocities `(u, v, r)` and sprocket speeds `omega` (the inputs
     /// are not read).
     pub fn forces_at<T: Real>(&self, u: T, v: T, r: T, omega: [T; 2]) -> Forces<T> {
+        if !self.params.is_paper() {
+            return self.option_forces(u, v, r, omega).0;
+        }
         let p = &self.params;
         let l = p.half_length();
         let rs = p.sprocket_radius;
@@ -265,6 +281,9 @@ impl Vehicle {
                 sprocket_power: fx * rs * omega,
                 // -sum(dFx u_s + dFy (v + x r)) = -(Fx u_s + Fy v + Mz r), from eqs. 1-2.
                 sliding_power: -(fx * kin.u_s + fy * kin.v + mz * kin.r),
+                rolling: T::cst(0.0),
+                rolling_power: T::cst(0.0),
+                pressure_centre: T::cst(0.0),
             }
         };
         Forces {
@@ -274,10 +293,187 @@ impl Vehicle {
         }
     }
 
+    /// The forces with the options of SPEC section 8 (docs/model.md, "Options"), and the
+    /// normal loads before the lift-off clamp. The element at `x` along a track is at `x - a`
+    /// from the centre of mass: its lateral sliding is `v + (x - a) r` and `Mz` is about the
+    /// point abreast of the centre of mass. Each track's load has its centre of pressure at
+    /// `x_p` ([`super::load`]): `a`, or with longitudinal transfer the pitch balance's
+    /// `x_p = a - H (Fx + R) / (m g cos theta)` (the longitudinal specific force is that of the
+    /// track forces and running resistance; gravity's share acts at the centre of mass).
+    fn option_forces<T: Real>(&self, u: T, v: T, r: T, omega: [T; 2]) -> (Forces<T>, (T, T)) {
+        let p = &self.params;
+        let (l, rs, eps, a) = (
+            p.half_length(),
+            p.sprocket_radius,
+            p.slip_regularization,
+            p.cg_offset,
+        );
+        let (kin_l, kin_r) = self.sliding(u, v, r, omega);
+        let kin = [kin_l, kin_r];
+        let patch = kin.map(|k| Sliding {
+            v: k.v - k.r * a,
+            ..k
+        });
+        let (mu_l, mu_r) = p.track_mu();
+        let mu = [mu_l, mu_r];
+        let weight = p.mass * p.gravity * p.slope_angle.cos();
+        let k = self.transfer();
+        // Running resistance per unit load, at each track's forward speed u_t.
+        let u_t = [u + r * p.half_gauge(), u - r * p.half_gauge()];
+        let rho = u_t.map(|u_t| -(u_t * p.rolling_resistance) / u_t.hypot(T::cst(eps)));
+        let coeffs = |x_p: T| patch.map(|k| load::coefficients(k, l, p.n_sections, eps, x_p));
+        let (x_p, phi) = if p.longitudinal_weight_transfer {
+            self.pitch_balance(&patch, mu, rho, k, coeffs)
+        } else {
+            let x_p = T::cst(a);
+            (x_p, coeffs(x_p))
+        };
+        let (zl, zr) = unclamped_track_loads(weight, 1.0, k, phi[0].y * mu_l, phi[1].y * mu_r);
+        let (fz_l, fz_r, lift_off) = track_loads(weight, 1.0, k, phi[0].y * mu_l, phi[1].y * mu_r);
+        let track = |i: usize, fz: T| {
+            let load = fz * mu[i];
+            let (fx, fy) = (load * phi[i].x, load * phi[i].y);
+            let mz = load * phi[i].m - fy * a;
+            let rolling = fz * rho[i];
+            TrackForces {
+                fx,
+                fy,
+                mz,
+                fz,
+                slip: kin[i].u_s,
+                sprocket_torque: fx * rs,
+                sprocket_power: fx * rs * omega[i],
+                sliding_power: -(fx * kin[i].u_s + fy * kin[i].v + mz * kin[i].r),
+                rolling,
+                rolling_power: -(rolling * u_t[i]),
+                pressure_centre: if fz.re() > 0.0 { x_p } else { T::cst(0.0) },
+            }
+        };
+        let forces = Forces {
+            left: track(0, fz_l),
+            right: track(1, fz_r),
+            lift_off,
+        };
+        (forces, (zl, zr))
+    }
+
+    /// The centre of pressure of the pitch balance, solved (not lagged), and the coefficients
+    /// there. While `|x_p| <= L/3` and both tracks are loaded, every coefficient is affine in
+    /// `x_p` and the loads of eqs. 14-15 are `W n_i(x_p) / D(x_p)` with `n_i`, `D` affine, so
+    /// `(x_p - a) D + H sum n_i X_i = 0` (`X_i` the track's longitudinal force and running
+    /// resistance per unit load) is a quadratic: its root nearest `a` (the one that is `a` at
+    /// `H = 0`) in the stable form. Beyond (triangular load, a lifted track) the balance is
+    /// bracketed on the patch and solved by the Illinois method to round-off, and the tangent
+    /// of a dual `x_p` is then the implicit one, `-dR / (dR/dx_p)` with the bracket's slope.
+    fn pitch_balance<T: Real>(
+        &self,
+        patch: &[Sliding<T>; 2],
+        mu: [f64; 2],
+        rho: [T; 2],
+        k: f64,
+        coeffs: impl Fn(T) -> [ForceCoefficients<T>; 2],
+    ) -> (T, [ForceCoefficients<T>; 2]) {
+        let p = &self.params;
+        let (l, a, height) = (p.half_length(), p.cg_offset, p.cg_height);
+        let parts =
+            patch.map(|kin| load::linear_parts(kin, l, p.n_sections, p.slip_regularization));
+        let (fy0, fy1) = (
+            [parts[0].0.y * mu[0], parts[1].0.y * mu[1]],
+            [parts[0].1.y * mu[0], parts[1].1.y * mu[1]],
+        );
+        let (x0, x1) = (
+            [parts[0].0.x * mu[0] + rho[0], parts[1].0.x * mu[1] + rho[1]],
+            [parts[0].1.x * mu[0], parts[1].1.x * mu[1]],
+        );
+        let d0 = T::cst(1.0) - (fy0[0] - fy0[1]) * k;
+        let d1 = -(fy1[0] - fy1[1]) * k;
+        let n0 = [fy0[1] * k + 0.5, T::cst(0.5) - fy0[0] * k];
+        let n1 = [fy1[1] * k, -(fy1[0] * k)];
+        let q2 = d1 + (n1[0] * x1[0] + n1[1] * x1[1]) * height;
+        let q1 =
+            d0 - d1 * a + (n0[0] * x1[0] + n1[0] * x0[0] + n0[1] * x1[1] + n1[1] * x0[1]) * height;
+        let q0 = -(d0 * a) + (n0[0] * x0[0] + n0[1] * x0[1]) * height;
+        let disc = q1 * q1 - q2 * q0 * 4.0;
+        if disc.re() >= 0.0 {
+            let den = q1 + disc.sqrt().copysign(q1);
+            if den.re() != 0.0 {
+                let z = q0 * -2.0 / den;
+                let (zr, d) = (z.re(), (d0 + d1 * z).re());
+                let loaded = (n0[0] + n1[0] * z).re() > 0.0 && (n0[1] + n1[1] * z).re() > 0.0;
+                if zr.abs() <= l / 3.0 && d > 0.0 && loaded {
+                    let c = [0, 1].map(|i| load::affine(parts[i].0, parts[i].1, z));
+                    return (z, c);
+                }
+            }
+        }
+        // R(x_p) = x_p - a + H (Fx + R) / W with the loads clamped as the forces clamp them.
+        let residual = |z: T| {
+            let c = coeffs(z);
+            let (fz_l, fz_r, _) = track_loads(1.0, 1.0, k, c[0].y * mu[0], c[1].y * mu[1]);
+            let fx = fz_l * (c[0].x * mu[0] + rho[0]) + fz_r * (c[1].x * mu[1] + rho[1]);
+            (z - a + fx * height, c)
+        };
+        let lim = l * (1.0 - 1e-12);
+        let (mut lo, mut hi) = (-lim, lim);
+        let (mut r_lo, mut r_hi) = (residual(T::cst(lo)).0.re(), residual(T::cst(hi)).0.re());
+        if r_lo >= 0.0 || r_hi <= 0.0 {
+            let z = T::cst(if r_lo >= 0.0 { lo } else { hi });
+            return (z, coeffs(z));
+        }
+        let mut side = 0;
+        for _ in 0..200 {
+            if hi - lo <= 4.0 * f64::EPSILON * lo.abs().max(hi.abs()) {
+                break;
+            }
+            let mut z = (lo * r_hi - hi * r_lo) / (r_hi - r_lo);
+            if !(z > lo && z < hi) {
+                z = 0.5 * (lo + hi);
+            }
+            let r = residual(T::cst(z)).0.re();
+            if r == 0.0 {
+                (lo, hi) = (z, z);
+                break;
+            } else if r < 0.0 {
+                (lo, r_lo) = (z, r);
+                if side == -1 {
+                    r_hi *= 0.5;
+                }
+                side = -1;
+            } else {
+                (hi, r_hi) = (z, r);
+                if side == 1 {
+                    r_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        let z = 0.5 * (lo + hi);
+        let (r, c) = residual(T::cst(z));
+        let dr = r - T::cst(r.re());
+        if dr == T::cst(0.0) {
+            // f64, or nothing moves x_p.
+            return (T::cst(z), c);
+        }
+        // The implicit tangent -dR / (dR/dx_p), the slope by a central difference.
+        let dz = 1e-7 * l;
+        let slope =
+            (residual(T::cst(z + dz)).0.re() - residual(T::cst(z - dz)).0.re()) / (2.0 * dz);
+        let slope = if slope.is_finite() && slope != 0.0 {
+            slope
+        } else {
+            1.0
+        };
+        let z = T::cst(z) - dr / slope;
+        (z, coeffs(z))
+    }
+
     /// Both tracks' normal loads `(Fz_l, Fz_r)` at body velocities `(u, v, r)` before the
     /// lift-off clamp ([`unclamped_track_loads`]): the event indicators of lift-off, by the
     /// same arithmetic as [`Vehicle::forces`]. Without weight transfer both are `W / 2`.
     pub fn unclamped_loads(&self, u: f64, v: f64, r: f64) -> (f64, f64) {
+        if !self.params.is_paper() {
+            return self.option_forces(u, v, r, omegas(&self.inputs)).1;
+        }
         let p = &self.params;
         let (kin_l, kin_r) = self.sliding(u, v, r, omegas(&self.inputs));
         let phi_l = coefficients(kin_l, p.half_length(), p.n_sections, p.slip_regularization);
@@ -315,9 +511,22 @@ impl Vehicle {
         }
     }
 
-    /// `(du/dt, dv/dt, dr/dt)` from the forces (eqs. 11-13).
-    fn accelerations<T: Real>(&self, u: T, v: T, r: T, f: &Forces<T>) -> (T, T, T) {
+    /// `(du/dt, dv/dt, dr/dt)` from the forces (eqs. 11-13), at heading `psi` (on a slope
+    /// gravity's components in body axes depend on it).
+    fn accelerations<T: Real>(&self, u: T, v: T, r: T, psi: T, f: &Forces<T>) -> (T, T, T) {
         let p = &self.params;
+        if !p.is_paper() {
+            // Running resistance at each track's centre line, gravity at the centre of mass.
+            let (sin_t, cos_t) = (psi - p.slope_heading).sin_cos();
+            let mgs = p.mass * p.gravity * p.slope_angle.sin();
+            let (fgx, fgy) = (-(cos_t * mgs), sin_t * mgs);
+            let (l, r_) = (&f.left, &f.right);
+            let fx = l.fx + r_.fx + l.rolling + r_.rolling + fgx;
+            let du = fx / p.mass + v * r;
+            let dv = (l.fy + r_.fy + fgy) / p.mass - u * r;
+            let yaw = l.mz + r_.mz + (l.fx - r_.fx + l.rolling - r_.rolling) * p.half_gauge();
+            return (du, dv, yaw / p.yaw_inertia);
+        }
         let du = (f.left.fx + f.right.fx) / p.mass + v * r;
         let dv = (f.left.fy + f.right.fy) / p.mass - u * r;
         let dr =
@@ -339,7 +548,7 @@ impl Vehicle {
     ) -> ([T; N_STATES], Forces<T>) {
         let (psi, u, v, r) = (y[idx::PSI], y[idx::U], y[idx::V], y[idx::R]);
         let f = self.forces_at(u, v, r, omega);
-        let (du, dv, dr) = self.accelerations(u, v, r, &f);
+        let (du, dv, dr) = self.accelerations(u, v, r, psi, &f);
         let (sin, cos) = psi.sin_cos();
         // Eq. 21 with Y to the right of X.
         let dy = [u * cos - v * sin, u * sin + v * cos, r, du, dv, dr];
@@ -484,6 +693,17 @@ impl OdeSystem<N_STATES> for Vehicle {
         // Perturbation below the regularisation scale eps, where the forces bend.
         let floor = [1e-1 * self.params.slip_regularization; N_STATES];
         let f = |y: &State| self.derivatives_and_forces(y).0;
+        if self.params.slope_angle != 0.0 {
+            // On a slope gravity's body components turn with psi.
+            return crate::integrator::jacobian::central_difference(
+                f,
+                y,
+                &[PSI, U, V, R],
+                &[U, V, R],
+                &floor,
+                jac,
+            );
+        }
         crate::integrator::jacobian::central_difference(f, y, &[U, V, R], &[U, V, R], &floor, jac)
     }
 
