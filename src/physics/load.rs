@@ -9,7 +9,7 @@
 //! longitudinal load-transfer loop be solved as a quadratic (vehicle.rs).
 use super::dual::Real;
 use super::track::{
-    continuous, ldexp, scaled, velocity_exponent, ForceCoefficients, Scaled, Sliding, GL12,
+    continuous_scaled, ldexp, velocity_exponent, ForceCoefficients, Scaled, Sliding, GL12,
     MOMENT_QUADRATURE_LIMIT,
 };
 
@@ -35,11 +35,13 @@ pub fn affine<T: Real>(
 /// 12-point Gauss-Legendre on the parts odd and even in `t`, formed so that `v` and `r` factor
 /// out (exact at `r = 0`, a subnormal `v` or `r` keeps its digits); beyond, closed forms in which
 /// `v` factors out and no term is larger than the result by more than the track's own ratios.
-pub fn first_moments<T: Real>(
+/// `c0` and `sc` are [`super::track::continuous`]'s result and kinematics
+/// ([`continuous_scaled`]).
+pub(super) fn first_moments<T: Real>(
     k: Sliding<T>,
     half_length: f64,
-    eps: f64,
     c0: &ForceCoefficients<T>,
+    sc: &Scaled<T>,
 ) -> ForceCoefficients<T> {
     let Scaled {
         e,
@@ -51,7 +53,7 @@ pub fn first_moments<T: Real>(
         big_s0,
         delta,
         ..
-    } = scaled(k, half_length, eps);
+    } = *sc;
     let big_sv = (a2 + v * v).sqrt();
     let (x, m) = if h.abs().re() <= MOMENT_QUADRATURE_LIMIT * big_sv.re() {
         // With a = v + t h, b = v - t h: 1/S(a) - 1/S(b) = -4 v t h / (Sa Sb (Sa + Sb)) and
@@ -142,8 +144,8 @@ pub fn linear_parts<T: Real>(
 ) -> (ForceCoefficients<T>, ForceCoefficients<T>) {
     let l = half_length;
     if n == 0 {
-        let c0 = continuous(k, l, eps);
-        let f1 = first_moments(k, l, eps, &c0);
+        let (c0, sc) = continuous_scaled(k, l, eps);
+        let f1 = first_moments(k, l, &c0, &sc);
         let s = 3.0 / l;
         (
             c0,
@@ -163,6 +165,22 @@ pub fn linear_parts<T: Real>(
     }
 }
 
+/// The uniform load's coefficients (`linear_parts(..).0` alone).
+fn linear_parts_uniform<T: Real>(
+    k: Sliding<T>,
+    half_length: f64,
+    n: u32,
+    eps: f64,
+) -> ForceCoefficients<T> {
+    if n == 0 {
+        continuous_scaled(k, half_length, eps).0
+    } else {
+        let w = 1.0 / n as f64;
+        let [c0] = weighted_sections(k, half_length, n, eps, |_, _| [T::cst(w)]);
+        c0
+    }
+}
+
 /// The coefficients with the centre of pressure at `x_p` (held within the patch): linear load
 /// while `|x_p| <= L / 3`, triangular beyond.
 pub fn coefficients<T: Real>(
@@ -173,6 +191,10 @@ pub fn coefficients<T: Real>(
     x_p: T,
 ) -> ForceCoefficients<T> {
     let l = half_length;
+    if x_p == T::cst(0.0) {
+        // The uniform load (no offset, no transfer): no first moments needed.
+        return linear_parts_uniform(k, l, n, eps);
+    }
     if x_p.abs().re() <= l / 3.0 {
         let (c0, c1) = linear_parts(k, l, n, eps);
         return affine(c0, c1, x_p);
@@ -223,8 +245,8 @@ pub fn coefficients<T: Real>(
         v: k.v + k.r * c,
         r: k.r * half,
     };
-    let c0 = continuous(sub, 1.0, eps);
-    let f1 = first_moments(sub, 1.0, eps, &c0);
+    let (c0, sc) = continuous_scaled(sub, 1.0, eps);
+    let f1 = first_moments(sub, 1.0, &c0, &sc);
     let side = if front { 1.0 } else { -1.0 };
     let f = affine(c0, f1, T::cst(side));
     ForceCoefficients {
@@ -304,8 +326,8 @@ mod tests {
         let mut worst = 0.0f64;
         for &(u_s, v, r, [x1, m1]) in REFERENCE {
             let k = Sliding { u_s, v, r };
-            let c0 = continuous(k, L, EPS);
-            let f = first_moments(k, L, EPS, &c0);
+            let (c0, sc) = continuous_scaled(k, L, EPS);
+            let f = first_moments(k, L, &c0, &sc);
             for (got, want) in [(f.x, x1), (f.m, m1)] {
                 assert!(
                     agrees(got, want, 1e-13),

@@ -149,6 +149,7 @@ pub(super) fn velocity_exponent<T: Real>(k: Sliding<T>, half_length: f64, eps: f
 /// The scaled kinematics of the continuous limit ([`continuous`]): the velocity unit `2^e`,
 /// `v`, `h = r L`, `A^2`, the end slidings `s1, s0` and their `S`, and the asinh difference
 /// `delta` with `p = delta / h` (the integral of `1 / S` over the track).
+#[derive(Clone, Copy)]
 pub(super) struct Scaled<T> {
     pub e: i32,
     pub l: f64,
@@ -248,6 +249,16 @@ pub(super) fn scaled<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> Scal
 /// factored out, so a subnormal yaw rate keeps its digits. Against a 40-digit reference the
 /// coefficients agree to about 2e-15; see the tests.
 pub fn continuous<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> ForceCoefficients<T> {
+    continuous_scaled(k, half_length, eps).0
+}
+
+/// [`continuous`] and the [`Scaled`] kinematics it was evaluated on.
+pub(super) fn continuous_scaled<T: Real>(
+    k: Sliding<T>,
+    half_length: f64,
+    eps: f64,
+) -> (ForceCoefficients<T>, Scaled<T>) {
+    let sc = scaled(k, half_length, eps);
     let Scaled {
         e,
         l,
@@ -261,7 +272,7 @@ pub fn continuous<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> ForceCo
         same_sign,
         delta,
         p,
-    } = scaled(k, half_length, eps);
+    } = sc;
     // Fy: (S1 - S0) / h = 4 v / (S1 + S0), exact.
     let y = v * -2.0 / (big_s1 + big_s0);
     let x = -k.u_s * ldexp(p * 0.5, -e);
@@ -303,7 +314,7 @@ pub fn continuous<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> ForceCo
             m_for_positive_h
         }
     };
-    ForceCoefficients { x, y, m }
+    (ForceCoefficients { x, y, m }, sc)
 }
 
 /// `asinh(s1 / A) + asinh(s0 / A)` for `s1, s0 >= 0` (scaled velocities, `A^2 = a2`), given the
