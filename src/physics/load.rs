@@ -223,14 +223,20 @@ pub fn coefficients<T: Real>(
                     } else {
                         T::cst(0.0)
                     };
-                    let hi = T::cst(hi) - x0;
+                    // The last section ends at L itself: its rounded edge against a short
+                    // contact would not carry the whole load.
+                    let hi = if hi < l - 0.25 * dx {
+                        T::cst(hi) - x0
+                    } else {
+                        len
+                    };
                     (hi * hi - lo * lo) / (len * len)
                 }
             } else if lo >= x1.re() {
                 T::cst(0.0)
             } else {
                 let hi = if hi < x1.re() { x1 - hi } else { T::cst(0.0) };
-                let lo = x1 - lo;
+                let lo = if lo > 0.25 * dx - l { x1 - lo } else { len };
                 (lo * lo - hi * hi) / (len * len)
             };
             [w]
