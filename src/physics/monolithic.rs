@@ -99,6 +99,22 @@ impl OdeSystem<N_MONOLITHIC> for Monolithic {
             N_TORQUE_STATES,
             N_TORQUE_STATES + 1,
         ];
+        if self.vehicle.slope_angle != 0.0 {
+            // On a slope gravity's body components turn with psi.
+            let vars = [
+                PSI,
+                U,
+                V,
+                R,
+                OMEGA_L,
+                OMEGA_R,
+                N_TORQUE_STATES,
+                N_TORQUE_STATES + 1,
+            ];
+            let (dy, _, _) = self.evaluate_at(&seeded(y, vars));
+            tangent_columns(&dy, U..N_MONOLITHIC, vars, jac);
+            return 0;
+        }
         let (dy, _, _) = self.evaluate_at(&seeded(y, vars));
         tangent_columns(&dy, U..N_MONOLITHIC, vars, jac);
         0
