@@ -8,8 +8,8 @@
 use super::shell::{OdeFmu, Shell};
 use super::table::output;
 use super::vehicle::{
-    body_derivatives, body_states, force_deps, lift_off_conditions, max_steps, vehicle_outputs,
-    vehicle_parameters, VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
+    body_derivatives, body_states, force_deps, lift_off_conditions, max_steps, option_rows,
+    vehicle_outputs, vehicle_parameters, VehicleSystem, LIFT_OFF, SPROCKET_SPEED,
 };
 use crate::fmi::model::Variable;
 use crate::physics::dual::{along, along_inputs};
@@ -86,7 +86,7 @@ impl VehicleSystem<N_TORQUE_STATES> for TorqueVehicle {
     }
 }
 
-static VARIABLES: LazyLock<[Variable<Fmu>; 60]> = LazyLock::new(|| {
+static VARIABLES: LazyLock<[Variable<Fmu>; 72]> = LazyLock::new(|| {
     let mut rows = vec![
         crate::input!(Fmu; "driveTorqueLeft", "N.m", DRIVE_TORQUE, "Torque the left drive applies to the left sprocket (positive drives forward)", |s| s.drive_torque.0, |s, x| s.drive_torque.0 = x),
         crate::input!(Fmu; "driveTorqueRight", "N.m", DRIVE_TORQUE, "Torque the right drive applies to the right sprocket (positive drives forward)", |s| s.drive_torque.1, |s, x| s.drive_torque.1 = x),
@@ -109,5 +109,6 @@ static VARIABLES: LazyLock<[Variable<Fmu>; 60]> = LazyLock::new(|| {
         crate::derivative!(Fmu; "omegaLeft", "rad/s2", OMEGA_L, force_deps!("driveTorqueLeft", "mass", "sprocketInertia")),
         crate::derivative!(Fmu; "omegaRight", "rad/s2", OMEGA_R, force_deps!("driveTorqueRight", "mass", "sprocketInertia")),
     ]);
+    rows.extend(option_rows());
     super::table::numbered(rows)
 });

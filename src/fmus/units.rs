@@ -42,7 +42,10 @@ pub static SI: [Unit; 18] = [
         display: &[display("deg/s", DEG), display("rpm", RPM)],
         ..unit("rad/s", 0, 0, -1, 1)
     },
-    unit("rad/s2", 0, 0, -2, 1),
+    Unit {
+        display: &[display("deg/s2", DEG)],
+        ..unit("rad/s2", 0, 0, -2, 1)
+    },
     Unit {
         display: &[display("km/h", 3.6)],
         ..unit("m/s", 0, 1, -1, 0)

@@ -146,7 +146,22 @@ pub(crate) fn param_sets() -> Vec<(Params, &'static str)> {
             },
             "high centre of mass",
         ),
+        (every_option(p, 0.25), "every option of SPEC 8"),
+        (every_option(p, -0.6), "every option, triangular load"),
     ]
+}
+
+/// Slope, running resistance, cg offset `a`, longitudinal transfer, split mu (SPEC 8).
+fn every_option(p: Params, a: f64) -> Params {
+    Params {
+        slope_angle: 0.12,
+        slope_heading: 0.7,
+        rolling_resistance: 0.04,
+        cg_offset: a,
+        longitudinal_weight_transfer: true,
+        mu_right_factor: 0.8,
+        ..p
+    }
 }
 
 /// `(u, r)` near `(Rs omega_l - C r0, r0)` for which the left track's `u_s = u + C r - Rs

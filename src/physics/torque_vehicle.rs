@@ -147,6 +147,13 @@ impl OdeSystem<N_TORQUE_STATES> for TorqueVehicle {
         jac.fill(0.0);
         kinematic_jacobian(y[PSI], y[U], y[V], jac);
         let vars = [U, V, R, OMEGA_L, OMEGA_R];
+        if self.params.slope_angle != 0.0 {
+            // On a slope gravity's body components turn with psi.
+            let vars = [PSI, U, V, R, OMEGA_L, OMEGA_R];
+            let (dy, _) = self.derivatives_at(&seeded(y, vars), self.torques());
+            tangent_columns(&dy, U..N_TORQUE_STATES, vars, jac);
+            return 0;
+        }
         let (dy, _) = self.derivatives_at(&seeded(y, vars), self.torques());
         tangent_columns(&dy, U..N_TORQUE_STATES, vars, jac);
         0
