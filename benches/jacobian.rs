@@ -65,6 +65,10 @@ fn measure<S: OdeSystem<N>, const N: usize>(
 }
 
 fn main() {
+    // cargo nextest lists every target (--list): a bench has no tests to list.
+    if std::env::args().any(|a| a == "--list") {
+        return;
+    }
     let eps = Params::default().slip_regularization;
     let v = 0.1 * eps;
     let (ol, or) = sprocket_speeds(1.69, 5.6, 0.3);

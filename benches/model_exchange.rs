@@ -146,6 +146,10 @@ fn bench<S: OdeFmu<N>, const N: usize>() {
 }
 
 fn main() {
+    // cargo nextest lists every target (--list): a bench has no tests to list.
+    if std::env::args().any(|a| a == "--list") {
+        return;
+    }
     println!("one call, median of medians (ratio to the bare right-hand side in the same run)");
     bench::<Vehicle, 6>();
     bench::<TorqueVehicle, 8>();
