@@ -165,7 +165,8 @@ pub fn build_fmu(entry: &PackEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, 
                     .replace("@MODEL_IDENTIFIER@", entry.model_identifier)
                     .replace("@STANDARD@", inputs.standard.name())
                     .replace("@TOKEN_NAME@", inputs.standard.token_name())
-                    .replace("@STANDARD_NOTE@", inputs.standard.note());
+                    .replace("@STANDARD_NOTE@", inputs.standard.note())
+                    .replace("@IMPORTERS@", &importers_html());
                 (stem.to_string(), text.into_bytes())
             }
             None => (name, data),
@@ -181,4 +182,46 @@ pub fn build_fmu(entry: &PackEntry, inputs: &FmuInputs) -> io::Result<(Vec<u8>, 
     }
     let archive = zip(entries, inputs.time).map_err(io::Error::other)?;
     Ok((archive, xml))
+}
+
+/// The README's table of interfaces and importers, as HTML (one table for both documents).
+fn importers_html() -> String {
+    const README: &str = include_str!("../../../README.md");
+    const BEGIN: &str = "<!-- BEGIN interfaces table";
+    let body = README
+        .split_once(BEGIN)
+        .and_then(|(_, rest)| rest.split_once("-->"))
+        .and_then(|(_, rest)| rest.split_once("<!-- END interfaces table -->"))
+        .map(|(table, _)| table)
+        .expect("README.md has the interfaces table between its markers");
+    let mut html = String::from("<table>\n");
+    for (i, line) in body.lines().filter(|l| l.starts_with('|')).enumerate() {
+        if i == 1 {
+            continue; // the |---| separator
+        }
+        let tag = if i == 0 { "th" } else { "td" };
+        html.push_str("<tr>");
+        for cell in line.trim().trim_matches('|').split('|') {
+            html.push_str(&format!("<{tag}>{}</{tag}>", inline_markdown(cell.trim())));
+        }
+        html.push_str("</tr>\n");
+    }
+    html + "</table>"
+}
+
+/// Escapes HTML and turns `code` spans into `<code>`.
+fn inline_markdown(text: &str) -> String {
+    let escaped = text
+        .replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;");
+    let mut out = String::new();
+    for (i, part) in escaped.split('`').enumerate() {
+        if i % 2 == 1 {
+            out.push_str(&format!("<code>{part}</code>"));
+        } else {
+            out.push_str(part);
+        }
+    }
+    out
 }
