@@ -31,7 +31,7 @@ use std::time::Instant;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
-use tracked_vehicle::fmus::shell::STEP_OVER;
+use tracked_vehicle::fmus::shell::STEP_CAP;
 use tracked_vehicle::fmus::vehicle::max_steps;
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock, Stats};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
@@ -191,7 +191,7 @@ impl HostLoop {
 // The integrator driven directly: the FMU's exact sequence of advance() calls
 
 /// Repeats what `TrackedVehicle::do_step` does for each fmi2DoStep: one
-/// `advance_dense(t, t + h, STEP_OVER h)` with the FMU's tolerances and work bound. (A host that sets the inputs before every step
+/// `advance_dense(t, t + h, STEP_CAP)` with the FMU's tolerances and work bound. (A host that sets the inputs before every step
 /// sets them to the values they have: the FMU then keeps its Jacobian, so the sequence is the
 /// same for every host loop here; the final-state check would show otherwise.)
 #[inline(never)] // callgrind counts the instructions inside it
@@ -204,7 +204,7 @@ fn run_direct(case: &Case) -> (State, Stats) {
     for i in 0..case.steps() {
         let t = i as f64 * case.h;
         solver
-            .advance_dense(&vehicle, t, &mut y, t + case.h, STEP_OVER * case.h)
+            .advance_dense(&vehicle, t, &mut y, t + case.h, STEP_CAP)
             .expect("advance");
     }
     (y, solver.stats().clone())

@@ -16,8 +16,11 @@ use nalgebra::SVector;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::fmt::Debug;
 
-/// An integrator step may cover at most this many communication steps.
-pub const STEP_OVER: f64 = 100.0;
+/// The longest integrator step over communication points [s]: none. The step is what the
+/// accuracy needs, whatever the host's communication step (a cap of 100 communication steps
+/// made straight running at 1 ms take 600 steps where 50 suffice); a set of an input, state or
+/// parameter drops the step in flight.
+pub const STEP_CAP: f64 = f64::INFINITY;
 
 /// The relative tolerance a `relativeTolerance` parameter accepts, and the range
 /// fmi2SetupExperiment's tolerance is clamped to.
@@ -235,11 +238,10 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepFailure> {
         let mut y = self.state;
-        // Steps run over communication points (up to STEP_OVER of them) and y(t + h) is
-        // interpolated: with unchanged inputs the cost is what the accuracy needs, not one
-        // step per point. A set of an input, state or parameter drops the step in flight.
+        // Steps run over communication points and y(t + h) is interpolated: with unchanged
+        // inputs the cost is what the accuracy needs, not one step per point.
         self.integrator
-            .advance_dense(&self.system, t, &mut y, t + h, STEP_OVER * h)
+            .advance_dense(&self.system, t, &mut y, t + h, STEP_CAP)
             .map_err(|e| StepFailure {
                 message: e.to_string(),
             })?;

@@ -310,3 +310,48 @@ macro_rules! param_field {
             |s, x| $crate::fmus::table::WithParams::params_mut(s).$field = x)
     };
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::fmi::model::{Access, Context, FmuModel};
+    use crate::fmus::drivetrain::{Drivetrain, DrivetrainTorque};
+    use crate::fmus::tracked_vehicle::TrackedVehicle;
+    use crate::fmus::tracked_vehicle_torque::TrackedVehicleTorque;
+
+    /// fmi2GetXXX computes the outputs only for a variable without a setter
+    /// (src/fmi/instance/values.rs): every settable row must read its stored value alone.
+    fn settable_rows_ignore_the_outputs<M: FmuModel>() {
+        let mut m = M::instantiate(&Context::default());
+        // Move every settable Real off its start value (inside its bounds), so outputs are not
+        // trivially zero.
+        for v in M::variables() {
+            if let Access::Real { set: Some(set), .. } = v.access {
+                let (lo, hi) = (v.min.unwrap_or(-1e3), v.max.unwrap_or(1e3));
+                let _ = set(&mut m, lo + 0.37 * (hi.min(lo + 1e3) - lo));
+            }
+        }
+        let (stale, fresh) = (M::Outputs::default(), m.calculate());
+        for v in M::variables().iter().filter(|v| v.access.has_setter()) {
+            let same = match &v.access {
+                Access::Real { get, .. } => get(&m, &stale).to_bits() == get(&m, &fresh).to_bits(),
+                Access::Integer { get, .. } => get(&m, &stale) == get(&m, &fresh),
+                Access::Boolean { get, .. } => get(&m, &stale) == get(&m, &fresh),
+                Access::String { get, .. } => get(&m, &stale) == get(&m, &fresh),
+            };
+            assert!(
+                same,
+                "{}: settable {} reads the outputs",
+                M::MODEL_IDENTIFIER,
+                v.name
+            );
+        }
+    }
+
+    #[test]
+    fn every_settable_row_reads_its_stored_value() {
+        settable_rows_ignore_the_outputs::<TrackedVehicle>();
+        settable_rows_ignore_the_outputs::<TrackedVehicleTorque>();
+        settable_rows_ignore_the_outputs::<Drivetrain>();
+        settable_rows_ignore_the_outputs::<DrivetrainTorque>();
+    }
+}

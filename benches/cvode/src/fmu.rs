@@ -6,7 +6,7 @@ use std::time::Instant;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
-use tracked_vehicle::fmus::shell::STEP_OVER;
+use tracked_vehicle::fmus::shell::STEP_CAP;
 use tracked_vehicle::fmus::vehicle::max_steps;
 use tracked_vehicle::integrator::{Rosenbrock, Stats};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
@@ -74,7 +74,7 @@ impl Fmu {
     }
 }
 
-/// The FMU's sequence of integrator calls (one `advance_dense(t, t + h, STEP_OVER h)` per
+/// The FMU's sequence of integrator calls (one `advance_dense(t, t + h, STEP_CAP)` per
 /// fmi2DoStep, the FMU's tolerances and work bound), for its counters; valid where its final
 /// state equals the FMU's to the last bit.
 pub fn direct(case: &Case, rtol: f64, h: f64) -> (State, Stats) {
@@ -85,7 +85,7 @@ pub fn direct(case: &Case, rtol: f64, h: f64) -> (State, Stats) {
     for i in 0..case.steps(h) {
         let t = i as f64 * h;
         solver
-            .advance_dense(&veh, t, &mut y, t + h, STEP_OVER * h)
+            .advance_dense(&veh, t, &mut y, t + h, STEP_CAP)
             .expect("advance_dense");
     }
     (y, solver.stats().clone())

@@ -30,19 +30,39 @@ impl<M: FmuModel> Instance<M> {
     /// callers look each one up again, which is an index).
     fn resolve(&mut self, f: Func, vrs: &[u32], ty: VarType) -> Result<(), Status> {
         for &vr in vrs {
-            let message = match self.variable(vr) {
-                Some(v) if v.var_type() == ty => continue,
-                Some(v) => format!(
-                    "value reference {vr} is the {} variable {}, not a {} variable",
-                    v.var_type().as_str(),
-                    v.name,
-                    ty.as_str()
-                ),
-                None => format!("unknown {} value reference {vr}", ty.as_str()),
-            };
-            return Err(self.error(f, &message));
+            self.resolve_one(f, vr, ty)?;
         }
         Ok(())
+    }
+
+    /// The variable of value reference `vr` if it is of type `ty`, else the logged error.
+    #[inline]
+    fn resolve_one(
+        &mut self,
+        f: Func,
+        vr: u32,
+        ty: VarType,
+    ) -> Result<&'static Variable<M>, Status> {
+        match self.variable(vr) {
+            Some(v) if v.var_type() == ty => Ok(v),
+            _ => Err(self.bad_vr(f, vr, ty)),
+        }
+    }
+
+    /// Logs why `vr` is not a variable of type `ty` (off the hot path of every get).
+    #[cold]
+    #[inline(never)]
+    fn bad_vr(&mut self, f: Func, vr: u32, ty: VarType) -> Status {
+        let message = match self.variable(vr) {
+            Some(v) => format!(
+                "value reference {vr} is the {} variable {}, not a {} variable",
+                v.var_type().as_str(),
+                v.name,
+                ty.as_str()
+            ),
+            None => format!("unknown {} value reference {vr}", ty.as_str()),
+        };
+        self.error(f, &message)
     }
 
     /// The variable of a value reference that [`Self::resolve`] accepted.
@@ -112,18 +132,19 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    /// The outputs, recomputed if stale, for a get of `vrs`.
-    fn refresh_for(&mut self, vrs: &[u32]) {
-        if !vrs.is_empty() {
+    /// The outputs, recomputed if stale, if reading `v` needs them. A settable variable
+    /// (state, input, parameter) holds its value, so a get of those alone computes nothing;
+    /// only calculated variables read the outputs (tested on every table: src/fmus/table.rs).
+    fn refresh_for(&mut self, v: &Variable<M>) {
+        if !v.access.has_setter() {
             self.refresh();
         }
     }
 
-    /// The common entry of every get and set: calling sequence, NULL arrays, trace, types.
-    fn enter_values<'a, T>(
+    /// The common entry of every get and set: calling sequence, NULL arrays, trace.
+    fn enter_arrays<'a, T>(
         &mut self,
         f: Func,
-        ty: VarType,
         vrs: Option<&'a [u32]>,
         values: Option<T>,
     ) -> Result<(&'a [u32], T), Status> {
@@ -132,6 +153,18 @@ impl<M: FmuModel> Instance<M> {
             return Err(self.error(f, NULL_ARRAYS));
         };
         self.trace(f, || format!("nvr={}", vrs.len()));
+        Ok((vrs, values))
+    }
+
+    /// [`Self::enter_arrays`], then every value reference checked against type `ty`.
+    fn enter_values<'a, T>(
+        &mut self,
+        f: Func,
+        ty: VarType,
+        vrs: Option<&'a [u32]>,
+        values: Option<T>,
+    ) -> Result<(&'a [u32], T), Status> {
+        let (vrs, values) = self.enter_arrays(f, vrs, values)?;
         self.resolve(f, vrs, ty)?;
         Ok((vrs, values))
     }
@@ -144,13 +177,18 @@ impl<M: FmuModel> Instance<M> {
         out: Option<&mut [T]>,
         read: impl Fn(&Access<M>, &M, &M::Outputs) -> T,
     ) -> Status {
-        let (vrs, out) = match self.enter_values(f, ty, vrs, out) {
+        let (vrs, out) = match self.enter_arrays(f, vrs, out) {
             Ok(x) => x,
             Err(s) => return s,
         };
-        self.refresh_for(vrs);
+        // One pass: a bad value reference is an error whatever was written before it.
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            *slot = read(&self.var(vr).access, &self.sim.model, &self.outputs);
+            let v = match self.resolve_one(f, vr, ty) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            self.refresh_for(v);
+            *slot = read(&v.access, &self.sim.model, &self.outputs);
         }
         Status::Ok
     }
@@ -244,10 +282,11 @@ impl<M: FmuModel> Values for Instance<M> {
             Ok(x) => x,
             Err(s) => return s,
         };
-        self.refresh_for(vrs);
         self.strings.clear();
         for &vr in vrs {
-            let text = match &self.var(vr).access {
+            let v = self.var(vr);
+            self.refresh_for(v);
+            let text = match &v.access {
                 Access::String { get, .. } => get(&self.sim.model, &self.outputs),
                 _ => unreachable!("type checked by resolve"),
             };
