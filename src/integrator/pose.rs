@@ -257,6 +257,7 @@ mod tests {
     };
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // k names a column of LAGRANGE
     fn lagrange_basis_is_one_at_its_node_and_zero_at_the_others() {
         for k in 0..M {
             for (i, &s) in NODES.iter().enumerate() {
