@@ -41,7 +41,7 @@ use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehi
 mod callgrind;
 #[path = "fmu_capi/calls.rs"]
 mod calls;
-use callgrind::{callgrind, callgrind_child};
+use callgrind::{callgrind, callgrind_child, Collect};
 use calls::per_call_costs;
 #[path = "fmu_capi/rhs.rs"]
 mod rhs;
@@ -175,6 +175,8 @@ enum HostLoop {
     DoStepGet,
     /// fmi2SetReal of both inputs (same values), fmi2DoStep, fmi2GetReal of the 9 channels.
     SetDoStepGet,
+    /// fmi2DoStep, then fmi2GetReal of the 6 states (the CVODE peer's loop; callgrind only).
+    DoStepGetStates,
 }
 
 impl HostLoop {
@@ -183,6 +185,7 @@ impl HostLoop {
             HostLoop::DoStep => "dostep",
             HostLoop::DoStepGet => "dostep+get9",
             HostLoop::SetDoStepGet => "set2+dostep+get9",
+            HostLoop::DoStepGetStates => "dostep+get6states",
         }
     }
 }
@@ -335,6 +338,14 @@ fn capi_run(fmu: &Fmu, refs: &Refs, case: &Case, host: HostLoop) -> (f64, State)
                 black_box(&out);
             }
         }
+        HostLoop::DoStepGetStates => {
+            let mut y = [0.0; 6];
+            for i in 0..n {
+                inst.do_step(i as f64 * h, h, true).unwrap();
+                inst.get_real(&refs.states, &mut y).unwrap();
+                black_box(&y);
+            }
+        }
     }
     let secs = start.elapsed().as_secs_f64();
     let mut y = [0.0; 6];
@@ -482,13 +493,13 @@ fn args() -> Option<Args> {
             "--callgrind-child" => {
                 let case = it.next().expect("case").clone();
                 let h: f64 = it.next().expect("h").parse().expect("h");
-                let direct = it.next().is_some_and(|m| m == "direct");
+                let mode = it.next().cloned().unwrap_or_default();
                 while let Some(x) = it.next() {
                     if x == "--fmu" {
                         a.fmu = PathBuf::from(it.next().expect("--fmu FILE"));
                     }
                 }
-                callgrind_child(&a.fmu, &case, h, direct);
+                callgrind_child(&a.fmu, &case, h, &mode);
                 return None;
             }
             other => eprintln!("fmu_capi: ignoring argument {other}"),
@@ -651,24 +662,34 @@ fn main() {
         println!("\ncallgrind: valgrind not found, skipped");
     } else {
         println!("\ncallgrind: instructions executed inside fmi2DoStep (and what it calls), 60 s;");
-        println!("  direct = inside the integrator driven with the same advance() calls");
-        for (case, h) in [("fig11", 0.01), ("fig11", 0.001), ("straight", 0.01)] {
+        println!("  direct = inside the integrator driven with the same advance() calls;");
+        println!("  get = inside fmi2GetReal of the 6 states after each fmi2DoStep");
+        for (case, h) in [
+            ("fig11", 0.01),
+            ("fig11", 0.001),
+            ("straight", 0.01),
+            ("straight", 0.001),
+        ] {
             match (
-                callgrind(&a.fmu, case, h, false),
-                callgrind(&a.fmu, case, h, true),
+                callgrind(&a.fmu, case, h, Collect::DoStep),
+                callgrind(&a.fmu, case, h, Collect::Direct),
+                callgrind(&a.fmu, case, h, Collect::GetStates),
             ) {
-                (Ok((ir, steps)), Ok((ir_direct, _))) => {
+                (Ok((ir, steps)), Ok((ir_direct, _)), Ok((ir_get, _))) => {
                     println!(
-                        "  {case:8} h = {:2} ms: {ir:12} Ir  ({:.0} per fmi2DoStep; direct {:.0})",
+                        "  {case:8} h = {:2} ms: {ir:12} Ir  ({:.0} per fmi2DoStep; direct {:.0}; get {:.0})",
                         h * 1e3,
                         ir as f64 / steps as f64,
-                        ir_direct as f64 / steps as f64
+                        ir_direct as f64 / steps as f64,
+                        ir_get as f64 / steps as f64
                     );
                     cg.push(format!(
-                        "{{\"case\": \"{case}\", \"h\": {h:?}, \"ir\": {ir}, \"ir_direct\": {ir_direct}, \"dosteps\": {steps}}}"
+                        "{{\"case\": \"{case}\", \"h\": {h:?}, \"ir\": {ir}, \"ir_direct\": {ir_direct}, \"ir_get\": {ir_get}, \"dosteps\": {steps}}}"
                     ));
                 }
-                (Err(e), _) | (_, Err(e)) => println!("  {case} h = {h}: {e}"),
+                (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => {
+                    println!("  {case} h = {h}: {e}")
+                }
             }
         }
     }

@@ -4,38 +4,69 @@ use std::process::Command;
 
 use super::*;
 
+/// What one callgrind run counts.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum Collect {
+    /// fmi2DoStep in the DoStep host loop.
+    DoStep,
+    /// The integrator driven with the FMU's advance() calls (`run_direct`).
+    Direct,
+    /// fmi2GetReal of the 6 states, each after an fmi2DoStep.
+    GetStates,
+}
+
+impl Collect {
+    fn arg(self) -> &'static str {
+        match self {
+            Collect::DoStep => "capi",
+            Collect::Direct => "direct",
+            Collect::GetStates => "get",
+        }
+    }
+}
+
 /// Child mode: one run through the C API, or the integrator driven directly, nothing else
 /// (under valgrind).
-pub(super) fn callgrind_child(fmu_path: &PathBuf, case: &str, h: f64, direct: bool) {
+pub(super) fn callgrind_child(fmu_path: &PathBuf, case: &str, h: f64, mode: &str) {
     let case = match case {
         "fig11" => Case::fig11(h),
         _ => Case::straight(h),
     };
-    let y = if direct {
+    let y = if mode == Collect::Direct.arg() {
         run_direct(&case).0
     } else {
         let fmu = Fmu::load(fmu_path);
         let refs = Refs::new(&fmu);
-        capi_run(&fmu, &refs, &case, HostLoop::DoStep).1
+        let host = if mode == Collect::GetStates.arg() {
+            HostLoop::DoStepGetStates
+        } else {
+            HostLoop::DoStep
+        };
+        capi_run(&fmu, &refs, &case, host).1
     };
     println!("final {}", json_vec(y.as_slice()));
 }
 
-/// Instructions executed inside fmi2DoStep (and what it calls) for one run, or inside
-/// `run_direct` (`direct`), or why not.
+/// Instructions executed inside fmi2DoStep (and what it calls) for one run, inside
+/// `run_direct`, or inside fmi2GetReal, as `what` says; or why not.
 pub(super) fn callgrind(
     fmu_path: &PathBuf,
     case: &str,
     h: f64,
-    direct: bool,
+    what: Collect,
 ) -> Result<(u64, u64), String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let out = std::env::temp_dir().join(format!(
-        "tvfmu-callgrind-{}-{case}-{}-{direct}.out",
+        "tvfmu-callgrind-{}-{case}-{}-{}.out",
         std::process::id(),
-        (h * 1e3) as u32
+        (h * 1e3) as u32,
+        what.arg()
     ));
-    let toggle = if direct { "*run_direct*" } else { "fmi2DoStep" };
+    let toggle = match what {
+        Collect::DoStep => "fmi2DoStep",
+        Collect::Direct => "*run_direct*",
+        Collect::GetStates => "fmi2GetReal",
+    };
     let status = Command::new("valgrind")
         .arg("--tool=callgrind")
         .arg(format!("--callgrind-out-file={}", out.display()))
@@ -45,7 +76,7 @@ pub(super) fn callgrind(
         .arg("--callgrind-child")
         .arg(case)
         .arg(format!("{h:?}"))
-        .arg(if direct { "direct" } else { "capi" })
+        .arg(what.arg())
         .arg("--fmu")
         .arg(fmu_path)
         .output()

@@ -533,7 +533,9 @@ def print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=sys
             if c.get("ir_direct"):
                 extra = (f"   direct integrator {c['ir_direct'] / c['dosteps']:6.0f}: the FMI layer "
                          f"adds {(c['ir'] - c['ir_direct']) / c['dosteps']:4.0f} "
-                         f"({(c['ir'] / c['ir_direct'] - 1) * 100:4.1f} %)")
+                         f"({(c['ir'] / c['ir_direct'] - 1) * 100:5.1f} %)")
+            if c.get("ir_get"):
+                extra += f"   fmi2GetReal(6 states) {c['ir_get'] / c['dosteps']:4.0f}"
             w(f"  {c['case']:8} {c['h'] * 1e3:2.0f} ms, 60 s: {c['ir']:12,d} Ir   "
               f"{c['ir'] / c['dosteps']:6.0f} Ir per fmi2DoStep{extra}\n")
     else:
