@@ -16,11 +16,11 @@ use nalgebra::SVector;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::fmt::Debug;
 
-/// The longest integrator step over communication points [s]: none. The step is what the
-/// accuracy needs, whatever the host's communication step (a cap of 100 communication steps
-/// made straight running at 1 ms take 600 steps where 50 suffice); a set of an input, state or
-/// parameter drops the step in flight.
-pub const STEP_CAP: f64 = f64::INFINITY;
+/// The longest integrator step over communication points [s]: what 100 communication steps of
+/// the default 10 ms were. In seconds, so that a host's shorter communication step does not
+/// multiply the steps (straight running at 1 ms took 623 steps under a cap of 100 of them, now
+/// 46-84 as at 10 ms). A set of an input, state or parameter drops the step in flight.
+pub const STEP_CAP: f64 = 1.0;
 
 /// The relative tolerance a `relativeTolerance` parameter accepts, and the range
 /// fmi2SetupExperiment's tolerance is clamped to.
