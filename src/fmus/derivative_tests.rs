@@ -5,11 +5,26 @@
 //! limit and with sections, with weight transfer on and off.
 use super::shell::{OdeFmu, Shell};
 use crate::fmi::model::{Access, Causality, Context, FmuModel, Initial};
-use crate::physics::derivative_tests::xorshift;
-use crate::physics::drive::{Command, DriveParams, SpeedDrive, TorqueDrive};
+use crate::physics::derivative_tests::{drive_cases, drive_params, param_sets, xorshift, COMMAND};
+use crate::physics::drive::{SpeedDrive, TorqueDrive};
 use crate::physics::torque_vehicle::TorqueVehicle;
 use crate::physics::{Inputs, Params, Vehicle};
 use nalgebra::SVector;
+
+/// The unit of each reading: where its terms cancel (a track's moment at r = 0 is rounding
+/// of sums of `x Fy` terms), its rounding is that of the largest reading of the same unit.
+fn units<S: OdeFmu<N>, const N: usize>() -> Vec<&'static str> {
+    let mut u: Vec<&str> = S::variables()
+        .iter()
+        .filter(|v| {
+            v.causality == Causality::Output && v.effective_initial() == Some(Initial::Calculated)
+        })
+        .filter(|v| matches!(v.access, Access::Real { .. }))
+        .map(|v| v.unit.unwrap_or(""))
+        .collect();
+    u.extend(["d/dt"; N]);
+    u
+}
 
 /// What the table reads from an `Outputs` (every calculated Real output), then `dy/dt`.
 fn readings<S: OdeFmu<N>, const N: usize>(m: &Shell<S, N>, o: &S::Outputs) -> Vec<f64> {
@@ -48,7 +63,7 @@ type Setter<S, const N: usize> = fn(&mut Shell<S, N>, f64) -> crate::fmi::model:
 /// The tangent of `sys` at `y` along `(dy, du)` against the reference with step `h` (in the
 /// seed's parameter), each reading within 1e-6 of itself or of 1e-3 of its gradient's size
 /// along the seed (the sum of the magnitudes of its parts along each seed component), plus
-/// the reference's rounding (10 eps |value| / h).
+/// the reference's rounding (10 eps / h times the largest reading of the same unit).
 fn check_tangent<S: OdeFmu<N>, const N: usize>(
     sys: S,
     y: SVector<f64, N>,
@@ -123,12 +138,20 @@ fn worst_error<S: OdeFmu<N>, const N: usize>(
         p.iter().zip(&q).map(|(a, b)| (a - b) / (2.0 * h)).collect()
     };
     let (a, b) = (d(h), d(0.5 * h));
+    let units = units::<S, N>();
+    let terms = |i: usize| {
+        (0..units.len())
+            .filter(|&k| units[k] == units[i])
+            .map(|k| exact_o[k].abs())
+            .fold(0.0, f64::max)
+    };
     let mut worst = (0.0, String::new());
     for i in 0..exact_t.len() {
         let reference = (4.0 * b[i] - a[i]) / 3.0;
-        let rounding = 10.0 * f64::EPSILON * exact_o[i].abs() / h;
+        let rounding = 10.0 * f64::EPSILON * terms(i) / h;
         let tol = 1e-6 * exact_t[i].abs().max(1e-3 * size[i]) + rounding;
-        let ratio = (exact_t[i] - reference).abs() / tol;
+        let err = (exact_t[i] - reference).abs();
+        let ratio = if err == 0.0 { 0.0 } else { err / tol };
         if ratio.is_nan() || ratio > worst.0 {
             worst = (
                 ratio,
@@ -145,34 +168,6 @@ fn worst_error<S: OdeFmu<N>, const N: usize>(
 /// Random numbers in `[-1, 1)`.
 fn signed(rnd: &mut impl FnMut() -> f64) -> f64 {
     2.0 * rnd() - 1.0
-}
-
-fn vehicle_params() -> Vec<(Params, &'static str)> {
-    let p = Params::default();
-    vec![
-        (p, "continuous"),
-        (
-            Params {
-                n_sections: 10,
-                ..p
-            },
-            "10 sections",
-        ),
-        (
-            Params {
-                weight_transfer: false,
-                ..p
-            },
-            "no weight transfer",
-        ),
-        (
-            Params {
-                cg_height: 3.0,
-                ..p
-            },
-            "high centre of mass",
-        ),
-    ]
 }
 
 /// `(u, v, r)`: random, r = 0, v = 0, u_s = 0 on the left track (to rounding), slip within
@@ -209,7 +204,7 @@ fn body_seed(r: f64, rnd: &mut impl FnMut() -> f64) -> [f64; 6] {
 #[test]
 fn the_tracked_vehicle_tangent_is_exact() {
     let mut rnd = xorshift(0x5851_f42d_4c95_7f2d);
-    for (p, what) in vehicle_params() {
+    for (p, what) in param_sets() {
         for (ol, or) in [(20.0, 11.0), (-4.0, 9.0)] {
             for (u, v, r) in body_states(&p, ol, &mut rnd) {
                 let sys = Vehicle::new(
@@ -266,7 +261,7 @@ fn the_tracked_vehicle_tangent_is_exact_next_to_and_past_lift_off() {
 #[test]
 fn the_torque_vehicle_tangent_is_exact() {
     let mut rnd = xorshift(0x2545_f491_4f6c_dd1d);
-    for (p, what) in vehicle_params() {
+    for (p, what) in param_sets() {
         for (ol, or) in [(20.0, 11.0), (-4.0, 9.0)] {
             for (u, v, r) in body_states(&p, ol, &mut rnd) {
                 let sys = TorqueVehicle {
@@ -293,28 +288,12 @@ fn the_torque_vehicle_tangent_is_exact() {
     }
 }
 
-/// `(omega, integral)` per side: unsaturated, torque-limited, power-limited.
-const DRIVE_STATES: [([f64; 2], [f64; 2]); 3] = [
-    ([20.5, 12.2], [0.05, 0.02]),
-    ([2.0, 1.0], [3.0, -3.0]),
-    ([30.0, -25.0], [5.0, -5.0]),
-];
-
 #[test]
 fn the_drivetrain_tangents_are_exact_in_every_regime() {
     let mut rnd = xorshift(0x9e37_79b9_7f4a_7c15);
-    let command = Command {
-        speed: 5.0,
-        steer_ratio: 1.69,
-    };
-    for params in [
-        DriveParams::default(),
-        DriveParams {
-            ki: 0.0,
-            ..DriveParams::default()
-        },
-    ] {
-        for (omega, integral) in DRIVE_STATES {
+    let command = COMMAND;
+    for params in drive_params() {
+        for (omega, integral, _) in drive_cases() {
             let mut du = [0.0; 4];
             du.iter_mut().for_each(|d| *d = signed(&mut rnd));
             let sd = SpeedDrive {
