@@ -31,7 +31,7 @@ use std::time::Instant;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
-use tracked_vehicle::fmus::shell::STEP_OVER;
+use tracked_vehicle::fmus::shell::STEP_CAP;
 use tracked_vehicle::fmus::vehicle::max_steps;
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock, Stats};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
@@ -41,7 +41,7 @@ use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehi
 mod callgrind;
 #[path = "fmu_capi/calls.rs"]
 mod calls;
-use callgrind::{callgrind, callgrind_child};
+use callgrind::{callgrind, callgrind_child, Collect};
 use calls::per_call_costs;
 #[path = "fmu_capi/rhs.rs"]
 mod rhs;
@@ -175,6 +175,8 @@ enum HostLoop {
     DoStepGet,
     /// fmi2SetReal of both inputs (same values), fmi2DoStep, fmi2GetReal of the 9 channels.
     SetDoStepGet,
+    /// fmi2DoStep, then fmi2GetReal of the 6 states (the CVODE peer's loop; callgrind only).
+    DoStepGetStates,
 }
 
 impl HostLoop {
@@ -183,6 +185,7 @@ impl HostLoop {
             HostLoop::DoStep => "dostep",
             HostLoop::DoStepGet => "dostep+get9",
             HostLoop::SetDoStepGet => "set2+dostep+get9",
+            HostLoop::DoStepGetStates => "dostep+get6states",
         }
     }
 }
@@ -191,7 +194,7 @@ impl HostLoop {
 // The integrator driven directly: the FMU's exact sequence of advance() calls
 
 /// Repeats what `TrackedVehicle::do_step` does for each fmi2DoStep: one
-/// `advance_dense(t, t + h, STEP_OVER h)` with the FMU's tolerances and work bound. (A host that sets the inputs before every step
+/// `advance_dense(t, t + h, STEP_CAP)` with the FMU's tolerances and work bound. (A host that sets the inputs before every step
 /// sets them to the values they have: the FMU then keeps its Jacobian, so the sequence is the
 /// same for every host loop here; the final-state check would show otherwise.)
 #[inline(never)] // callgrind counts the instructions inside it
@@ -204,7 +207,7 @@ fn run_direct(case: &Case) -> (State, Stats) {
     for i in 0..case.steps() {
         let t = i as f64 * case.h;
         solver
-            .advance_dense(&vehicle, t, &mut y, t + case.h, STEP_OVER * case.h)
+            .advance_dense(&vehicle, t, &mut y, t + case.h, STEP_CAP)
             .expect("advance");
     }
     (y, solver.stats().clone())
@@ -333,6 +336,14 @@ fn capi_run(fmu: &Fmu, refs: &Refs, case: &Case, host: HostLoop) -> (f64, State)
                 inst.do_step(i as f64 * h, h, true).unwrap();
                 inst.get_real(&refs.channels, &mut out).unwrap();
                 black_box(&out);
+            }
+        }
+        HostLoop::DoStepGetStates => {
+            let mut y = [0.0; 6];
+            for i in 0..n {
+                inst.do_step(i as f64 * h, h, true).unwrap();
+                inst.get_real(&refs.states, &mut y).unwrap();
+                black_box(&y);
             }
         }
     }
@@ -482,13 +493,13 @@ fn args() -> Option<Args> {
             "--callgrind-child" => {
                 let case = it.next().expect("case").clone();
                 let h: f64 = it.next().expect("h").parse().expect("h");
-                let direct = it.next().is_some_and(|m| m == "direct");
+                let mode = it.next().cloned().unwrap_or_default();
                 while let Some(x) = it.next() {
                     if x == "--fmu" {
                         a.fmu = PathBuf::from(it.next().expect("--fmu FILE"));
                     }
                 }
-                callgrind_child(&a.fmu, &case, h, direct);
+                callgrind_child(&a.fmu, &case, h, &mode);
                 return None;
             }
             other => eprintln!("fmu_capi: ignoring argument {other}"),
@@ -651,24 +662,34 @@ fn main() {
         println!("\ncallgrind: valgrind not found, skipped");
     } else {
         println!("\ncallgrind: instructions executed inside fmi2DoStep (and what it calls), 60 s;");
-        println!("  direct = inside the integrator driven with the same advance() calls");
-        for (case, h) in [("fig11", 0.01), ("fig11", 0.001), ("straight", 0.01)] {
+        println!("  direct = inside the integrator driven with the same advance() calls;");
+        println!("  get = inside fmi2GetReal of the 6 states after each fmi2DoStep");
+        for (case, h) in [
+            ("fig11", 0.01),
+            ("fig11", 0.001),
+            ("straight", 0.01),
+            ("straight", 0.001),
+        ] {
             match (
-                callgrind(&a.fmu, case, h, false),
-                callgrind(&a.fmu, case, h, true),
+                callgrind(&a.fmu, case, h, Collect::DoStep),
+                callgrind(&a.fmu, case, h, Collect::Direct),
+                callgrind(&a.fmu, case, h, Collect::GetStates),
             ) {
-                (Ok((ir, steps)), Ok((ir_direct, _))) => {
+                (Ok((ir, steps)), Ok((ir_direct, _)), Ok((ir_get, _))) => {
                     println!(
-                        "  {case:8} h = {:2} ms: {ir:12} Ir  ({:.0} per fmi2DoStep; direct {:.0})",
+                        "  {case:8} h = {:2} ms: {ir:12} Ir  ({:.0} per fmi2DoStep; direct {:.0}; get {:.0})",
                         h * 1e3,
                         ir as f64 / steps as f64,
-                        ir_direct as f64 / steps as f64
+                        ir_direct as f64 / steps as f64,
+                        ir_get as f64 / steps as f64
                     );
                     cg.push(format!(
-                        "{{\"case\": \"{case}\", \"h\": {h:?}, \"ir\": {ir}, \"ir_direct\": {ir_direct}, \"dosteps\": {steps}}}"
+                        "{{\"case\": \"{case}\", \"h\": {h:?}, \"ir\": {ir}, \"ir_direct\": {ir_direct}, \"ir_get\": {ir_get}, \"dosteps\": {steps}}}"
                     ));
                 }
-                (Err(e), _) | (_, Err(e)) => println!("  {case} h = {h}: {e}"),
+                (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => {
+                    println!("  {case} h = {h}: {e}")
+                }
             }
         }
     }

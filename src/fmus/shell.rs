@@ -16,8 +16,11 @@ use nalgebra::SVector;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::fmt::Debug;
 
-/// An integrator step may cover at most this many communication steps.
-pub const STEP_OVER: f64 = 100.0;
+/// The longest integrator step over communication points [s]: what 100 communication steps of
+/// the default 10 ms were. In seconds, so that a host's shorter communication step does not
+/// multiply the steps (straight running at 1 ms took 623 steps under a cap of 100 of them, now
+/// 46-84 as at 10 ms). A set of an input, state or parameter drops the step in flight.
+pub const STEP_CAP: f64 = 1.0;
 
 /// The relative tolerance a `relativeTolerance` parameter accepts, and the range
 /// fmi2SetupExperiment's tolerance is clamped to.
@@ -264,11 +267,10 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepFailure> {
         let mut y = self.state;
-        // Steps run over communication points (up to STEP_OVER of them) and y(t + h) is
-        // interpolated: with unchanged inputs the cost is what the accuracy needs, not one
-        // step per point. A set of an input, state or parameter drops the step in flight.
+        // Steps run over communication points and y(t + h) is interpolated: with unchanged
+        // inputs the cost is what the accuracy needs, not one step per point.
         self.integrator
-            .advance_dense(&self.system, t, &mut y, t + h, STEP_OVER * h)
+            .advance_dense(&self.system, t, &mut y, t + h, STEP_CAP)
             .map_err(|e| StepFailure {
                 message: e.to_string(),
             })?;
