@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import bench_doc
+from . import bench_doc, me_bench
 from . import reference as ref
 from .kinematics import sprocket_speeds
 from .fmu import read_model_description
@@ -369,7 +369,7 @@ def fmt_ms(x):
     return "-" if x is None else (f"{x:.3f} ms" if x < 10 else f"{x:.1f} ms")
 
 
-def print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=sys.stdout):
+def print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=sys.stdout, me=None):
     w = out.write
     line = "-" * 118 + "\n"
     w(line)
@@ -449,6 +449,9 @@ def print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=sys
     same = all(np.array_equal(r["FMU2Slave_final"], r["tvfmu.FMUSlave_final"]) for r in fmpy_rows)
     w(f"  final states: FMU2Slave loop and tvfmu loop identical: {same}; simulate_fmu's time grid "
       "(t = k h) differs in the last bits\n")
+    if me:
+        w("  Model Exchange beside Co-Simulation, both by fmpy.simulate_fmu (tvfmu.me_bench): "
+          + me_bench.report(me).replace("\n", "\n  ") + "\n")
 
     # 4. sweep
     if sweep:
@@ -569,6 +572,8 @@ def main(argv=None):
     ap.add_argument("--no-sweep", action="store_true", help="skip the dask sweep")
     ap.add_argument("--peer", default=None,
                     help="text and JSON stem written by the CVODE peer (target/bench/cvode_peer)")
+    ap.add_argument("--model-exchange", default=None,
+                    help="text written by cargo bench --bench model_exchange, shown as section 9")
     ap.add_argument("--doc", default=None,
                     help="write the table into this Markdown file between its generated markers")
     a = ap.parse_args(argv)
@@ -589,13 +594,19 @@ def main(argv=None):
     if not a.no_sweep:
         stage("Fig. 9 sweep, serial and on a dask LocalCluster")
     sweep = None if a.no_sweep else sweep_section(a.fmu, a.quick)
+    stage("fmpy Model Exchange (CVode) beside Co-Simulation")
+    me = me_bench.run(a.fmu, reps=1 if a.quick else 3)
     stage("SciPy peer (LSODA scan and reference)")
     scipy_rows, cosim = scipy_section(capi, a.fmu, a.quick, sections)
     meta["load_end"] = "%.1f" % os.getloadavg()[0]
     stage("table")
     buf = io.StringIO()
-    verdicts = print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=buf)
+    verdicts = print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=buf, me=me)
     table = buf.getvalue()
+    if a.model_exchange:
+        table += ("-" * 118 + "\n9. Model Exchange through the C API (cargo bench --bench model_exchange): "
+                  "one call against the bare right-hand side\n"
+                  + Path(a.model_exchange).read_text())
     peer = bench_doc.read_peer(a.peer) if a.peer else None
     if peer:
         table += bench_doc.peer_section(peer)
@@ -606,7 +617,8 @@ def main(argv=None):
     if a.json:
         Path(a.json).write_text(json.dumps({"meta": meta, "capi": capi, "fmpy": fmpy_rows,
                                             "sweep": sweep, "scipy": scipy_rows, "cosim": cosim,
-                                            "rhs_scipy_us": rhs_py, "targets": verdicts},
+                                            "rhs_scipy_us": rhs_py, "targets": verdicts,
+                                            "model_exchange_fmpy": me},
                                            indent=1, default=float))
 
 
