@@ -3,8 +3,9 @@ docs/validation/options/ with a README.md listing what each shows and the number
 
     python -m tvfmu.options_figures [--out docs/validation/options]
 
-1. turning resistance against turn radius (Coulomb, the only track model built) beside Wong's
-   empirical coefficient of lateral resistance mu_t = mu_max / (0.925 + 0.15 R/B);
+1. turning resistance against turn radius for each track model the FMU has (Coulomb, and the
+   shear-displacement law where `trackModel` exists) beside Wong's empirical coefficient of
+   lateral resistance mu_t = mu_max / (0.925 + 0.15 R/B);
 2. Fig. 9 (radius against latac at n = 1.69) on level ground, with rollingResistance 0.04, and
    on a 10 % slope (there the heading turns through the slope, so radius and latac are the
    means over the last full revolution);
@@ -32,13 +33,26 @@ from .slave import FMUSlave  # noqa: E402
 OUT = ROOT / "docs" / "validation" / "options"
 
 
-def turning_resistance(slave):
+TRACK_MODELS = {0: "Coulomb (trackModel 0)", 1: "shear displacement (trackModel 1)"}
+
+
+def track_models(slave):
+    """The track models this FMU offers."""
+    try:
+        slave.start_value("trackModel")
+    except Exception:  # an FMU without the parameter has the paper's law only
+        return [0]
+    return [0, 1]
+
+
+def turning_resistance(slave, track_model=0):
     """Low-speed steady turns (0.5 m/s): mu_t = resisting moment / (W 2L / 4) against R / B."""
     p = {k: slave.start_value(k) for k in ("mass", "gravity", "contactLength", "trackGauge", "mu")}
     W = p["mass"] * p["gravity"]
+    params = {"trackModel": track_model} if track_model else {}
     rows = []
     for n in (1.02, 1.05, 1.1, 1.2, 1.35, 1.5, 1.69, 2.0, 2.5, 3.0, 4.0, 6.0, 10.0):
-        res = run_fixed_steer(slave, n, 0.5, tol=1e-6, window=2.0, t_max=120.0)
+        res = run_fixed_steer(slave, n, 0.5, params=params, tol=1e-6, window=2.0, t_max=120.0)
         f = slave.get(["MzLeft", "MzRight"])
         mu_t = -(f["MzLeft"] + f["MzRight"]) / (W * p["contactLength"] / 4.0)
         rows.append((n, res.radius, res.radius / p["trackGauge"], mu_t))
@@ -46,10 +60,12 @@ def turning_resistance(slave):
 
 
 def fig_turning_resistance(slave, out):
-    p, rows = turning_resistance(slave)
-    rb = np.linspace(0.0, rows[:, 2].max(), 200)
+    curves = {m: turning_resistance(slave, m) for m in track_models(slave)}
+    p, rows = curves[0]
+    rb = np.linspace(0.0, max(r[:, 2].max() for _, r in curves.values()), 200)
     fig, ax = plt.subplots(figsize=(7.5, 5))
-    ax.plot(rows[:, 2], rows[:, 3], "o-", label="FMU, Coulomb (trackModel 0), steady turns at 0.5 m/s")
+    for m, (_, r) in curves.items():
+        ax.plot(r[:, 2], r[:, 3], "o-", label=f"FMU, {TRACK_MODELS[m]}, steady turns at 0.5 m/s")
     ax.plot(rb, p["mu"] / (0.925 + 0.15 * rb), "k--",
             label=f"Wong: mu_max / (0.925 + 0.15 R/B), mu_max = mu = {p['mu']}")
     ax.set_xlabel("R / B (turn radius over track gauge)")
@@ -60,9 +76,10 @@ def fig_turning_resistance(slave, out):
     fig.tight_layout()
     fig.savefig(out / "turning_resistance.png", dpi=110)
     plt.close(fig)
-    np.savetxt(out / "turning_resistance.csv", rows, delimiter=",", fmt="%.9g",
-               header="n,radius_m,R_over_B,mu_t", comments="")
-    return rows
+    table = np.vstack([np.column_stack([np.full(len(r), m), r]) for m, (_, r) in curves.items()])
+    np.savetxt(out / "turning_resistance.csv", table, delimiter=",", fmt="%.9g",
+               header="trackModel,n,radius_m,R_over_B,mu_t", comments="")
+    return curves
 
 
 def fig9_point(slave, Vn, params, slope):
@@ -156,21 +173,23 @@ def main(argv=None):
     args.out.mkdir(parents=True, exist_ok=True)
     slave = FMUSlave(str(fmu_path("TrackedVehicle")), instance_name="options_figures")
     try:
-        rows = fig_turning_resistance(slave, args.out)
+        curves = fig_turning_resistance(slave, args.out)
         fig_fig9(slave, args.out)
         fig_brake_and_turn(slave, args.out)
     finally:
         slave.close()
-    pivotish = rows[-1]
+    tightest = "; ".join(f"{TRACK_MODELS[m]}: R/B = {r[-1, 2]:.3f}, mu_t = {r[-1, 3]:.3f}"
+                         for m, (_, r) in curves.items())
+    only = "" if len(curves) > 1 else " Only the Coulomb law is in this FMU."
     (args.out / "README.md").write_text(f"""# Beyond the paper: figures (generated)
 
 Made by `python -m tvfmu.options_figures` from the TrackedVehicle FMU (docs/model.md section 10).
 
 * `turning_resistance.png`, `.csv`: the coefficient of lateral resistance
-  `mu_t = -(MzLeft + MzRight) / (W 2L / 4)` of steady turns at 0.5 m/s against `R / B`, beside
+  `mu_t = -(MzLeft + MzRight) / (W 2L / 4)` of steady turns at 0.5 m/s against `R / B`, for
+  each track model, beside
   Wong's empirical `mu_max / (0.925 + 0.15 R/B)` with `mu_max = mu` (a comparison, not a band).
-  Tightest turn: R/B = {pivotish[2]:.3f}, mu_t = {pivotish[3]:.3f}. Only the Coulomb law is
-  built (no shear-displacement curve).
+  Tightest turn: {tightest}.{only}
 * `fig9_options.png`, `.csv`: Fig. 9 (n = 1.69) on level ground, with `rollingResistance` 0.04
   and on a 10 % slope (means over the last revolution: the steady state does not exist there).
 * `brake_and_turn.png`: sprocket torques and the centre of pressure of a brake-and-turn with and
