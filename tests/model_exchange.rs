@@ -357,6 +357,10 @@ struct Fd {
     d: Vec<f64>,
     f: Vec<f64>,
     s: f64,
+    /// `|d(s) - d(s/2)|`: the reference's own error where rounding dominates it. That rounding
+    /// is of the terms an output is summed from, not of the output: yawAcceleration in a
+    /// steady state is a near-zero sum of moments of some 1e4 N.m.
+    noise: Vec<f64>,
     /// The two step sizes' differences disagree by more than their rounding and 1 %: a jump
     /// or kink within the step (turnRadius saturates at r = 0), no derivative to compare with.
     rough: Vec<bool>,
@@ -382,6 +386,7 @@ fn richardson(at: impl Fn(f64) -> Vec<f64>, s: f64) -> Fd {
                 (d1[i] - d2[i]).abs() > 1e-2 * d1[i].abs().max(d2[i].abs()) + rounding
             })
             .collect(),
+        noise: d1.iter().zip(&d2).map(|(a, b)| (a - b).abs()).collect(),
         f,
         s,
     }
@@ -389,7 +394,8 @@ fn richardson(at: impl Fn(f64) -> Vec<f64>, s: f64) -> Fd {
 
 /// `dd[j][i]` (unknown i along known j) against the differences `fd[j] = (values, steps)`:
 /// relative 1e-6, an entry far below its unknown's largest sensitivity to within 1e-9 of that,
-/// and no closer than the differences' own rounding (`|f| eps / s`) allows.
+/// and no closer than the differences' own rounding (`|f| eps / s`, and the two steps'
+/// disagreement) allows.
 /// Returns the number of entries compared.
 fn agree(
     m: &Model,
@@ -410,7 +416,7 @@ fn agree(
             compared += 1;
             let (got, want) = (dd[j][i], fd[j].d[i]);
             let rounding = 100.0 * f64::EPSILON * fd[j].f[i].abs() / fd[j].s;
-            let tol = 1e-6 * want.abs() + 1e-9 * largest + rounding + 1e-12;
+            let tol = 1e-6 * want.abs() + 1e-9 * largest + rounding + fd[j].noise[i] + 1e-12;
             assert!(
                 (got - want).abs() <= tol,
                 "{}: d {} / d {} = {got}, central differences {want} at {at}",
