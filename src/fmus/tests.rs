@@ -50,8 +50,10 @@ fn perturb<M: FmuModel>(m: &mut M, k: &Variable<M>) {
             get,
             set: Some(set),
         } => {
+            // Within the range (trackModel is 0 or 1).
             let x = get(m, &base);
-            set(m, x + 3)
+            let y = (x + 3).min(k.max.map_or(i32::MAX, |m| m as i32));
+            set(m, if y == x { x - 1 } else { y })
         }
         Access::Boolean {
             get,
@@ -90,6 +92,7 @@ fn declared_dependencies_are_the_actual_ones<M: FmuModel>(
             match &v.access {
                 Access::Real { set: Some(set), .. } => set(&mut m, x).unwrap(),
                 Access::Boolean { set: Some(set), .. } => set(&mut m, x != 0.0).unwrap(),
+                Access::Integer { set: Some(set), .. } => set(&mut m, x as i32).unwrap(),
                 _ => unreachable!("{name} is a parameter"),
             }
         }
@@ -142,8 +145,12 @@ fn every_declared_dependency_is_the_actual_one() {
         ("longitudinalWeightTransfer", 1.0),
         ("muRightFactor", 0.8),
     ];
-    declared_dependencies_are_the_actual_ones::<TrackedVehicle>(&[1.0], &[options]);
-    declared_dependencies_are_the_actual_ones::<TrackedVehicleTorque>(&[1.0], &[options]);
+    // And the shear-displacement law, with every option and alone.
+    let shear = &[options, &[("trackModel", 1.0), ("shearModulus", 0.03)]].concat();
+    let alone: &[(&str, f64)] = &[("trackModel", 1.0)];
+    let setups = [options, shear, alone];
+    declared_dependencies_are_the_actual_ones::<TrackedVehicle>(&[1.0], &setups);
+    declared_dependencies_are_the_actual_ones::<TrackedVehicleTorque>(&[1.0], &setups);
     declared_dependencies_are_the_actual_ones::<Drivetrain>(&[1e-3, 1.0, 10.0], &[]);
     declared_dependencies_are_the_actual_ones::<DrivetrainTorque>(&[1e-3, 1.0, 10.0], &[]);
 }

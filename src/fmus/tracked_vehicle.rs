@@ -56,7 +56,7 @@ impl OdeFmu<N_STATES> for Vehicle {
     }
 }
 
-static VARIABLES: LazyLock<[Variable<Fmu>; 66]> = LazyLock::new(|| {
+static VARIABLES: LazyLock<[Variable<Fmu>; 68]> = LazyLock::new(|| {
     let mut rows = vec![
         crate::input!(Fmu; "omegaLeft", "rad/s", SPROCKET_SPEED, "Left sprocket angular speed (positive drives forward)", |s| s.inputs.omega_left, |s, x| s.inputs.omega_left = x),
         crate::input!(Fmu; "omegaRight", "rad/s", SPROCKET_SPEED, "Right sprocket angular speed (positive drives forward)", |s| s.inputs.omega_right, |s, x| s.inputs.omega_right = x),

@@ -86,7 +86,7 @@ impl VehicleSystem<N_TORQUE_STATES> for TorqueVehicle {
     }
 }
 
-static VARIABLES: LazyLock<[Variable<Fmu>; 72]> = LazyLock::new(|| {
+static VARIABLES: LazyLock<[Variable<Fmu>; 74]> = LazyLock::new(|| {
     let mut rows = vec![
         crate::input!(Fmu; "driveTorqueLeft", "N.m", DRIVE_TORQUE, "Torque the left drive applies to the left sprocket (positive drives forward)", |s| s.drive_torque.0, |s, x| s.drive_torque.0 = x),
         crate::input!(Fmu; "driveTorqueRight", "N.m", DRIVE_TORQUE, "Torque the right drive applies to the right sprocket (positive drives forward)", |s| s.drive_torque.1, |s, x| s.drive_torque.1 = x),

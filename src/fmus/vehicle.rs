@@ -84,7 +84,7 @@ macro_rules! force_deps {
         &["omegaLeft", "omegaRight", "u", "v", "r", "trackGauge", "contactLength", "cgHeight",
           "mu", "sprocketRadius", "gravity", "nSections", "weightTransfer", "slipRegularization",
           "rollingResistance", "cgOffset", "longitudinalWeightTransfer", "muRightFactor",
-          "slopeAngle" $(, $extra)*]
+          "slopeAngle", "trackModel", "shearModulus" $(, $extra)*]
     };
 }
 pub(super) use force_deps;
@@ -108,6 +108,8 @@ const PRESSURE_CENTRE_DEPS: &[&str] = &[
     "cgOffset",
     "longitudinalWeightTransfer",
     "muRightFactor",
+    "trackModel",
+    "shearModulus",
 ];
 
 /// `X, Y, psi, u, v, r`: the first six states of every vehicle FMU.
@@ -523,6 +525,23 @@ pub fn option_rows<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<
             MU_RIGHT_FACTOR,
             "The right track's friction is mu * muRightFactor (split mu; tunable between steps)",
             mu_right_factor
+        )),
+        integer_parameter::<Fmu<S, N>>(
+            "trackModel",
+            TRACK_MODEL,
+            "Track model: 0 Coulomb friction (the paper), 1 shear displacement (Wong and Chiang 2001)",
+            |m, _| m.system.params().track_model as i32,
+            |m, x| {
+                TRACK_MODEL.check(x as f64)?;
+                m.set_with(|s| s.params_mut().track_model = x as u32)
+            },
+        ),
+        tunable(param!(
+            "shearModulus",
+            "m",
+            SHEAR_MODULUS,
+            "Shear modulus K of the shear-displacement law, force mu dFz (1 - exp(-j/K)) (trackModel 1; tunable between steps)",
+            shear_modulus
         )),
     ]
 }

@@ -211,35 +211,8 @@ pub fn coefficients<T: Real>(
     };
     if n > 0 {
         // Each section carries the exact integral of the triangular density over it.
-        let len = x1 - x0;
         let [c] = weighted_sections(k, l, n, eps, |x, dx| {
-            let (lo, hi) = (x - 0.5 * dx, x + 0.5 * dx);
-            let w = if front {
-                if hi <= x0.re() {
-                    T::cst(0.0)
-                } else {
-                    let lo = if lo > x0.re() {
-                        T::cst(lo) - x0
-                    } else {
-                        T::cst(0.0)
-                    };
-                    // The last section ends at L itself: its rounded edge against a short
-                    // contact would not carry the whole load.
-                    let hi = if hi < l - 0.25 * dx {
-                        T::cst(hi) - x0
-                    } else {
-                        len
-                    };
-                    (hi * hi - lo * lo) / (len * len)
-                }
-            } else if lo >= x1.re() {
-                T::cst(0.0)
-            } else {
-                let hi = if hi < x1.re() { x1 - hi } else { T::cst(0.0) };
-                let lo = if lo > 0.25 * dx - l { x1 - lo } else { len };
-                (lo * lo - hi * hi) / (len * len)
-            };
-            [w]
+            [triangular_section_weight(x, dx, x0, x1, front, l)]
         });
         return c;
     }
@@ -260,6 +233,45 @@ pub fn coefficients<T: Real>(
         y: f.y,
         // About the contact's centre, then about the patch centre.
         m: f.m * half + c * f.y,
+    }
+}
+
+/// The integral of the triangular load density (contact `[x0, x1]`, zero at the light end,
+/// heavy end at `+L` when `front`) over the section of width `dx` centred at `x`.
+pub(super) fn triangular_section_weight<T: Real>(
+    x: f64,
+    dx: f64,
+    x0: T,
+    x1: T,
+    front: bool,
+    l: f64,
+) -> T {
+    let len = x1 - x0;
+    let (lo, hi) = (x - 0.5 * dx, x + 0.5 * dx);
+    if front {
+        if hi <= x0.re() {
+            T::cst(0.0)
+        } else {
+            let lo = if lo > x0.re() {
+                T::cst(lo) - x0
+            } else {
+                T::cst(0.0)
+            };
+            // The last section ends at L itself: its rounded edge against a short
+            // contact would not carry the whole load.
+            let hi = if hi < l - 0.25 * dx {
+                T::cst(hi) - x0
+            } else {
+                len
+            };
+            (hi * hi - lo * lo) / (len * len)
+        }
+    } else if lo >= x1.re() {
+        T::cst(0.0)
+    } else {
+        let hi = if hi < x1.re() { x1 - hi } else { T::cst(0.0) };
+        let lo = if lo > 0.25 * dx - l { x1 - lo } else { len };
+        (lo * lo - hi * hi) / (len * len)
     }
 }
 

@@ -5,6 +5,7 @@ pub mod dual;
 pub mod load;
 pub mod monolithic;
 pub mod params;
+pub mod shear;
 pub mod torque_vehicle;
 pub mod track;
 pub mod vehicle;

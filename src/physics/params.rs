@@ -39,6 +39,10 @@ pub struct Params {
     pub longitudinal_weight_transfer: bool,
     /// The right track's friction is `mu * mu_right_factor` (split mu) [1].
     pub mu_right_factor: f64,
+    /// Track model: 0 Coulomb (the paper), 1 shear displacement (Wong and Chiang 2001).
+    pub track_model: u32,
+    /// `K` of the shear-displacement law `1 - exp(-j / K)` [m].
+    pub shear_modulus: f64,
 }
 
 /// Most sections a track may have; beyond this the cost grows with no gain in accuracy.
@@ -66,6 +70,8 @@ impl Default for Params {
             cg_offset: 0.0,
             longitudinal_weight_transfer: false,
             mu_right_factor: 1.0,
+            track_model: 0,
+            shear_modulus: 0.025,
         }
     }
 }
@@ -167,6 +173,9 @@ pub mod ranges {
     pub const CG_OFFSET: Range = Range::symmetric(50.0);
     /// `mu * muRightFactor` within 1e-6 and 1e4: every product stays finite.
     pub const MU_RIGHT_FACTOR: Range = Range::new(1e-3, 1e3);
+    pub const TRACK_MODEL: Range = Range::new(0.0, 1.0);
+    /// Positive: `K -> 0` is Coulomb (trackModel 0), and `j / K` stays finite.
+    pub const SHEAR_MODULUS: Range = Range::new(1e-6, 100.0);
 }
 
 impl Params {
@@ -197,7 +206,9 @@ impl Params {
         SLOPE_HEADING.check_field("slope_heading", self.slope_heading)?;
         ROLLING_RESISTANCE.check_field("rolling_resistance", self.rolling_resistance)?;
         CG_OFFSET.check_field("cg_offset", self.cg_offset)?;
-        MU_RIGHT_FACTOR.check_field("mu_right_factor", self.mu_right_factor)
+        MU_RIGHT_FACTOR.check_field("mu_right_factor", self.mu_right_factor)?;
+        TRACK_MODEL.check_field("track_model", self.track_model as f64)?;
+        SHEAR_MODULUS.check_field("shear_modulus", self.shear_modulus)
     }
 
     /// True where every option of SPEC section 8 is at its default: the paper's model, whose
@@ -208,6 +219,12 @@ impl Params {
             && self.cg_offset == 0.0
             && !self.longitudinal_weight_transfer
             && self.mu_right_factor == 1.0
+            && self.track_model == 0
+    }
+
+    /// True with the shear-displacement law (trackModel 1).
+    pub fn is_shear(&self) -> bool {
+        self.track_model == 1
     }
 
     /// `mu` of the left and the right track.

@@ -7,6 +7,7 @@
 use super::dual::{Dual, Real};
 use super::load;
 use super::params::Params;
+use super::shear;
 use super::track::{coefficients, ForceCoefficients, Sliding};
 use crate::integrator::{OdeSystem, Pose};
 use nalgebra::{SMatrix, SVector};
@@ -321,9 +322,19 @@ impl Vehicle {
         // Running resistance per unit load, at each track's forward speed u_t.
         let u_t = [u + r * p.half_gauge(), u - r * p.half_gauge()];
         let rho = u_t.map(|u_t| -(u_t * p.rolling_resistance) / u_t.hypot(T::cst(eps)));
-        let coeffs = |x_p: T| patch.map(|k| load::coefficients(k, l, p.n_sections, eps, x_p));
+        let belt = omega.map(|w| shear::Belt::new(w * rs, eps, p.shear_modulus));
+        let coeffs = |x_p: T| {
+            [0, 1].map(|i| match p.is_shear() {
+                true => shear::coefficients(patch[i], &belt[i], l, p.n_sections, eps, x_p),
+                false => load::coefficients(patch[i], l, p.n_sections, eps, x_p),
+            })
+        };
         let (x_p, phi) = if p.longitudinal_weight_transfer {
-            self.pitch_balance(&patch, mu, rho, k, coeffs)
+            let parts = [0, 1].map(|i| match p.is_shear() {
+                true => shear::linear_parts(patch[i], &belt[i], l, p.n_sections, eps),
+                false => load::linear_parts(patch[i], l, p.n_sections, eps),
+            });
+            self.pitch_balance(parts, mu, rho, k, coeffs)
         } else {
             let x_p = T::cst(a);
             (x_p, coeffs(x_p))
@@ -367,7 +378,7 @@ impl Vehicle {
     /// of a dual `x_p` is then the implicit one, `-dR / (dR/dx_p)` with the bracket's slope.
     fn pitch_balance<T: Real>(
         &self,
-        patch: &[Sliding<T>; 2],
+        parts: [(ForceCoefficients<T>, ForceCoefficients<T>); 2],
         mu: [f64; 2],
         rho: [T; 2],
         k: f64,
@@ -375,8 +386,6 @@ impl Vehicle {
     ) -> (T, [ForceCoefficients<T>; 2]) {
         let p = &self.params;
         let (l, a, height) = (p.half_length(), p.cg_offset, p.cg_height);
-        let parts =
-            patch.map(|kin| load::linear_parts(kin, l, p.n_sections, p.slip_regularization));
         let (fy0, fy1) = (
             [parts[0].0.y * mu[0], parts[1].0.y * mu[1]],
             [parts[0].1.y * mu[0], parts[1].1.y * mu[1]],
