@@ -81,5 +81,25 @@ fn every_option_costs_at_most_what_is_stated() {
         // Measured on a shared 2-core machine: 1.5x to 2.3x (continuous), 1.6x to 1.8x (10
         // sections); the bound leaves room for the machine's noise.
         assert!(b / a < 3.0, "every option costs {:.2}x the paper", b / a);
+        // The shear-displacement law: quadrature along the track in the continuous limit (no
+        // closed form), a closed-form integral per section. What it costs is reported, and
+        // bounded by what was measured (docs/model.md section 10): continuous 185x (the
+        // graded rule's ~700 nodes a track), 10 sections 16x (an exp and two asinh a section),
+        // with every option, on the shared machine.
+        let shear = |p: Params| Params {
+            track_model: 1,
+            ..p
+        };
+        let (s, s_alone) = (
+            ns_per_rhs(shear(every_option(paper))),
+            ns_per_rhs(shear(paper)),
+        );
+        println!(
+            "nSections {n}: shear displacement with every option {s:.0} ns ({:.1}x the paper), alone {s_alone:.0} ns ({:.1}x)",
+            s / a,
+            s_alone / a
+        );
+        let bound = if n == 0 { 400.0 } else { 40.0 };
+        assert!(s / a < bound, "the shear law costs {:.1}x the paper", s / a);
     }
 }
