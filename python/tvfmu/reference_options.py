@@ -119,14 +119,22 @@ def _integral_of_speed(us, s_a, s_b, r, dx):
 
 
 def shear_factor(p, x, us, v, r, omega):
-    """``1 - exp(-j / K)`` at the nodes ``x`` (trackModel 1), 1 for Coulomb."""
+    """``1 - exp(-j / K)`` at the nodes ``x`` (trackModel 1), 1 for Coulomb.
+
+    ``j`` counts from the entry end, plus the share ``minor = (1 - |Rs omega| / |Rs omega|_reg)
+    / 2`` of the integral from the other end: ``(eps / 2 Rs omega)^2`` in running, 1/2 at a
+    standing belt, so the law stays smooth where a sprocket stops and reverses."""
     if p.trackModel == 0:
         return np.ones_like(x)
     L, a = p.L, p.cgOffset
-    belt = np.hypot(p.sprocketRadius * omega, p.slipRegularization)
+    rs_omega, eps = p.sprocketRadius * omega, p.slipRegularization
+    belt = np.hypot(rs_omega, eps)
+    minor = 0.5 * eps * eps / (belt * (belt + abs(rs_omega)))
     entry = L if omega >= 0.0 else -L
     lo, hi = np.minimum(x, entry), np.maximum(x, entry)
-    j = _integral_of_speed(us, v + (lo - a) * r, v + (hi - a) * r, r, hi - lo) / belt
+    from_entry = _integral_of_speed(us, v + (lo - a) * r, v + (hi - a) * r, r, hi - lo)
+    total = _integral_of_speed(us, v - (L + a) * r, v + (L - a) * r, r, 2.0 * L)
+    j = (from_entry * (1.0 - 2.0 * minor) + minor * total) / belt
     return -np.expm1(-j / p.shearModulus)
 
 

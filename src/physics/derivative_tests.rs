@@ -148,6 +148,21 @@ pub(crate) fn param_sets() -> Vec<(Params, &'static str)> {
         ),
         (every_option(p, 0.25), "every option of SPEC 8"),
         (every_option(p, -0.6), "every option, triangular load"),
+        (
+            Params {
+                track_model: 1,
+                ..every_option(p, 0.25)
+            },
+            "every option, shear displacement",
+        ),
+        (
+            Params {
+                track_model: 1,
+                n_sections: 10,
+                ..p
+            },
+            "shear displacement, 10 sections",
+        ),
     ]
 }
 
@@ -200,6 +215,11 @@ fn vehicle_states(p: &Params, rnd: &mut impl FnMut() -> f64, omega_l: f64) -> Ve
         (omega_l * p.sprocket_radius + 2e-4, 1e-4, 5e-5), // slip within eps: straight running
         (0.0, 0.0, 0.0),                                  // at rest
     ]);
+    if p.track_model == 1 {
+        // Without sliding anywhere the shear law's force is ~ u_s |u_s| (C1, not C2: central
+        // differences are off by the second derivative's jump there).
+        s.retain(|&x| x != (u1, 0.0, r1));
+    }
     s
 }
 

@@ -7,7 +7,7 @@
 //! Sections take `j` at each centre from the closed-form integral of `|V_s|`. The continuous
 //! limit is composite 12-point Gauss-Legendre on panels cut at the contact's ends, at the point
 //! where the lateral sliding reverses and geometrically towards it (scale `A / |r|`), and
-//! towards the entry end (scale `K |Rs omega| / |V_s|`): the reference's graded rule
+//! towards both ends (scale `K |Rs omega| / |V_s|`: the shear builds up from the entry): the reference's graded rule
 //! (python/tvfmu/reference_options.py), with its 24-point rule halved.
 use super::dual::Real;
 use super::load::{affine, triangular_section_weight, weighted_sections};
@@ -15,40 +15,58 @@ use super::track::{ForceCoefficients, Sliding, GL12};
 
 /// Panel cuts towards a boundary layer, at these multiples of its width.
 const GRADING: [f64; 9] = [1e-4, 1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3, 1e4];
-/// The contact's two ends, the reversal and its grading both ways, the entry's grading.
-const MAX_CUTS: usize = 3 + 3 * GRADING.len();
+/// The contact's two ends, the reversal and its grading both ways, the grading of both ends.
+const MAX_CUTS: usize = 3 + 4 * GRADING.len();
 
 /// What one track's law needs beyond its sliding.
+///
+/// An element enters at the end the belt comes from; `j` counts from there. So that the law
+/// stays smooth where a sprocket stops and reverses, `j` also takes the share `minor` of the
+/// integral from the other end: `minor = (1 - |Rs omega| / |Rs omega|_reg) / 2`, which is
+/// `(eps / 2 Rs omega)^2` in running (the order of the regularisation of `|Rs omega|` itself)
+/// and 1/2 at a standing belt (both ends alike: every element fully sheared, Coulomb).
 #[derive(Clone, Copy, Debug)]
 pub struct Belt<T> {
     /// `hypot(Rs omega, eps)`: the speed at which an element crosses the patch.
     pub speed: T,
     /// `+1.0` when the element enters at `x = +L` (the belt runs forward or stands), else `-1.0`.
     pub entry: f64,
+    /// The other end's share of `j`.
+    pub minor: T,
     /// `K` [m].
     pub modulus: f64,
 }
 
 impl<T: Real> Belt<T> {
     pub fn new(rs_omega: T, eps: f64, modulus: f64) -> Self {
+        let speed = rs_omega.hypot(T::cst(eps));
         Self {
-            speed: rs_omega.hypot(T::cst(eps)),
+            speed,
             entry: if rs_omega.re() >= 0.0 { 1.0 } else { -1.0 },
+            // 1 - |Rs omega| / speed without the cancellation.
+            minor: T::cst(0.5 * eps * eps) / (speed * (speed + rs_omega.abs())),
             modulus,
         }
     }
 
-    /// `1 - exp(-j(x) / K)` for the track with patch sliding `k`, half-length `l`.
-    fn factor(&self, k: Sliding<T>, l: f64, x: T) -> T {
+    /// `1 - exp(-j(x) / K)` for the track with patch sliding `k`, half-length `l`, and
+    /// `total` the integral of `|V_s|` over the whole patch ([`Belt::total`]).
+    fn factor(&self, k: Sliding<T>, l: f64, total: T, x: T) -> T {
         let end = T::cst(self.entry * l);
         let (lo, hi) = if self.entry > 0.0 { (x, end) } else { (end, x) };
-        let j = speed_integral(k.u_s.abs(), k.v + k.r * lo, k.r, hi - lo) / self.speed;
+        let from_entry = speed_integral(k.u_s.abs(), k.v + k.r * lo, k.r, hi - lo);
+        let j = (from_entry * (T::cst(1.0) - self.minor * 2.0) + self.minor * total) / self.speed;
         let z = -(j / self.modulus);
         if !z.re().is_finite() {
             // j beyond every bound (or 0 * inf at an extreme state): fully sheared.
             return T::cst(1.0);
         }
         -z.chain(z.re().exp_m1(), || z.re().exp())
+    }
+
+    /// The integral of `|V_s|` over the whole patch.
+    fn total(k: Sliding<T>, l: f64) -> T {
+        speed_integral(k.u_s.abs(), k.v - k.r * l, k.r, T::cst(2.0 * l))
     }
 }
 
@@ -106,6 +124,7 @@ fn continuous<T: Real, const K: usize>(
     (x0, x1): (T, T),
     dens: impl Fn(T) -> [T; K],
 ) -> [ForceCoefficients<T>; K] {
+    let total = Belt::total(k, l);
     let mut cuts = [T::cst(0.0); MAX_CUTS];
     let mut n = 0;
     let mut cut = |c: T| {
@@ -127,14 +146,16 @@ fn continuous<T: Real, const K: usize>(
             }
         }
     }
-    // The shear builds up from the entry end over about K |Rs omega| / |V_s(entry)|.
-    let end = belt.entry * l;
-    let speed = k.u_s.hypot(k.v + k.r * end);
-    if speed.re() > 0.0 {
-        let width = belt.speed * belt.modulus / speed;
-        if width.re().is_finite() {
-            for g in GRADING {
-                cut(T::cst(end) - width * (belt.entry * g));
+    // The shear builds up from the entry end over about K |Rs omega| / |V_s(entry)|. Both
+    // ends are graded, so the rule does not change where the belt reverses.
+    for end in [-l, l] {
+        let speed = k.u_s.hypot(k.v + k.r * end);
+        if speed.re() > 0.0 {
+            let width = belt.speed * belt.modulus / speed;
+            if width.re().is_finite() {
+                for g in GRADING {
+                    cut(T::cst(end) - width * end.signum() * g);
+                }
             }
         }
     }
@@ -147,7 +168,7 @@ fn continuous<T: Real, const K: usize>(
         if half.re() > 0.0 {
             for &(t, w) in &GL12 {
                 for x in [mid - half * t, mid + half * t] {
-                    let f = belt.factor(k, l, x);
+                    let f = belt.factor(k, l, total, x);
                     let d = dens(x).map(|d| d * half * w);
                     sums.add(k, a_eps, x, f, d);
                 }
@@ -167,6 +188,7 @@ pub fn linear_parts<T: Real>(
     n: u32,
     eps: f64,
 ) -> (ForceCoefficients<T>, ForceCoefficients<T>) {
+    let total = Belt::total(k, l);
     let [c0, c1] = if n == 0 {
         let contact = (T::cst(-l), T::cst(l));
         continuous(k, belt, l, eps, contact, |x| {
@@ -174,7 +196,7 @@ pub fn linear_parts<T: Real>(
         })
     } else {
         weighted_sections(k, l, n, eps, |x, dx| {
-            let f = belt.factor(k, l, T::cst(x));
+            let f = belt.factor(k, l, total, T::cst(x));
             let w = dx / (2.0 * l);
             [f * w, f * (w * 3.0 * x / (l * l))]
         })
@@ -203,9 +225,10 @@ pub fn coefficients<T: Real>(
     } else {
         (T::cst(-l), x_p * 3.0 + 2.0 * l)
     };
+    let total = Belt::total(k, l);
     let [c] = if n > 0 {
         weighted_sections(k, l, n, eps, |x, dx| {
-            let f = belt.factor(k, l, T::cst(x));
+            let f = belt.factor(k, l, total, T::cst(x));
             [f * triangular_section_weight(x, dx, x0, x1, front, l)]
         })
     } else {
@@ -283,9 +306,10 @@ mod tests {
                             coulomb,
                         )
                     });
-                    // Down with K (the sheared fraction near the entry is ~ K |Rs omega| / |V_s|).
+                    // Down with K (the sheared fraction near the entry is ~ K |Rs omega| / |V_s|)
+                    // to the quadrature's own error against the closed form (< 1e-8).
                     assert!(
-                        errs[1] < 1e-6 && errs[1] <= errs[0],
+                        errs[1] < 1e-8 && errs[1] <= errs[0] + 1e-10,
                         "{k:?} {n} {x_p}: {errs:?}"
                     );
                 }
@@ -304,9 +328,9 @@ mod tests {
                     assert!(c.x.is_finite() && c.y.is_finite() && c.m.is_finite());
                     assert!(c.x.abs() <= 1.0 && c.y.abs() <= 1.0 && c.m.abs() <= L);
                 }
-                // Stopped, every element has slid far against eps: the jump across the
-                // reversal of the belt is the load within ~ K eps / |V_s| of the ends.
-                assert!(err(ahead, back) < 1e-3, "{k:?} {n}: {ahead:?} {back:?}");
+                // Stopped, both ends count alike (Belt::minor = 1/2): no jump where the belt
+                // reverses.
+                assert!(err(ahead, back) < 1e-13, "{k:?} {n}: {ahead:?} {back:?}");
                 assert!(err(stop, ahead) < 1e-12);
             }
         }
@@ -317,46 +341,46 @@ mod tests {
     #[rustfmt::skip]
     #[allow(clippy::excessive_precision)]
     const REFERENCE: &[(f64, f64, f64, f64, f64, [f64; 3])] = &[
-        (0.05, 0.1, 0.4, 3.0, 0.0, [-0.2839858276637832, -0.1397670267300048, -0.5578712080156183]),
-        (0.05, 0.1, 0.4, 3.0, 0.3, [-0.2559146076199479, -0.43233977145004243, -0.5269309714452052]),
-        (0.05, 0.1, 0.4, 3.0, -0.4366666666666667, [-0.32484504794980995, 0.2860888572513832, -0.6029064412458865]),
-        (0.05, 0.1, 0.4, 3.0, 0.8, [-0.1300736417793445, -0.8292675318643883, -0.6117444732050713]),
-        (0.05, 0.1, 0.4, 3.0, -1.1, [-0.15044698563312636, 0.9879404583470143, -1.0874934955818083]),
-        (-0.3, 0.02, -0.9, -2.0, 0.0, [0.5246236823687431, -0.001023232193761825, 0.568060144053981]),
-        (-0.3, 0.02, -0.9, -2.0, 0.3, [0.5305589448763164, 0.29689304870396127, 0.5799566686390736]),
-        (-0.3, 0.02, -0.9, -2.0, -0.4366666666666667, [0.5159845780521644, -0.43465692994489236, 0.5507440916023464]),
-        (-0.3, 0.02, -0.9, -2.0, 0.8, [0.4501809936550467, 0.8345942981164345, 0.7379324536471157]),
-        (-0.3, 0.02, -0.9, -2.0, -1.1, [0.25829795790012017, -0.836972649379291, 0.9021436871855711]),
-        (0.2, 0.5, 1e-09, 1.0, 0.0, [-0.36480936498523064, -0.9120234124215009, 0.020787947228488007]),
-        (0.2, 0.5, 1e-09, 1.0, 0.3, [-0.36044851109226217, -0.9011212782185759, -0.2439603081702968]),
-        (0.2, 0.5, 1e-09, 1.0, -0.4366666666666667, [-0.37115683009610706, -0.9278920744279802, 0.4061437411978303]),
-        (0.2, 0.5, 1e-09, 1.0, 0.8, [-0.3495361608662299, -0.8738404035129061, -0.673665618315846]),
+        (0.05, 0.1, 0.4, 3.0, 0.0, [-0.283985828545627, -0.13976703728144602, -0.5578712207340875]),
+        (0.05, 0.1, 0.4, 3.0, 0.3, [-0.2559146090778784, -0.4323397886716207, -0.5269309922908798]),
+        (0.05, 0.1, 0.4, 3.0, -0.4366666666666667, [-0.3248450479931278, 0.28608885640869713, -0.6029064421347565]),
+        (0.05, 0.1, 0.4, 3.0, 0.8, [-0.13007364466435484, -0.8292675655572025, -0.6117445141351038]),
+        (0.05, 0.1, 0.4, 3.0, -1.1, [-0.15044698562697217, 0.987940458310286, -1.087493495544028]),
+        (-0.3, 0.02, -0.9, -2.0, 0.0, [0.5246236908249493, -0.0010232649299205532, 0.5680601856173283]),
+        (-0.3, 0.02, -0.9, -2.0, 0.3, [0.5305589477083028, 0.2968930377654907, 0.5799566824973964]),
+        (-0.3, 0.02, -0.9, -2.0, -0.4366666666666667, [0.5159845946947349, -0.4346569944087971, 0.5507441734918955]),
+        (-0.3, 0.02, -0.9, -2.0, 0.8, [0.45018099365504666, 0.8345942981164345, 0.7379324536471156]),
+        (-0.3, 0.02, -0.9, -2.0, -1.1, [0.25829802356739534, -0.8369729042205287, 0.9021440114906286]),
+        (0.2, 0.5, 1e-09, 1.0, 0.0, [-0.36480945454172636, -0.9120236363127405, 0.020787663942989015]),
+        (0.2, 0.5, 1e-09, 1.0, 0.3, [-0.36044866007581877, -0.9011216506774686, -0.2439607796698565]),
+        (0.2, 0.5, 1e-09, 1.0, -0.4366666666666667, [-0.37115683315321396, -0.9278920820707474, 0.4061437318683532]),
+        (0.2, 0.5, 1e-09, 1.0, 0.8, [-0.34953645861800603, -0.8738411478923481, -0.6736665611648527]),
         (0.2, 0.5, 1e-09, 1.0, -1.1, [-0.3713900367313654, -0.9284750897857683, 1.0213225987586978]),
-        (0.01, -0.2, 0.8, 0.0, 0.0, [-0.05077946346223555, 0.19084183996057452, -0.6308421459436393]),
-        (0.01, -0.2, 0.8, 0.0, 0.3, [-0.056186146394143106, -0.140000145558495, -0.628678955929998]),
-        (0.01, -0.2, 0.8, 0.0, -0.4366666666666667, [-0.042909736083570134, 0.6724007299938869, -0.6339907891857173]),
-        (0.01, -0.2, 0.8, 0.0, 0.8, [-0.05370238966528289, -0.8106238725153008, -0.7818756407445763]),
+        (0.01, -0.2, 0.8, 0.0, 0.0, [-0.05077959614376705, 0.19083058887963655, -0.6308568845279781]),
+        (0.01, -0.2, 0.8, 0.0, 0.3, [-0.056186370228873794, -0.14001912621574258, -0.628703820031434]),
+        (0.01, -0.2, 0.8, 0.0, -0.4366666666666667, [-0.04290973608655613, 0.6724007297406884, -0.6339907895173924]),
+        (0.01, -0.2, 0.8, 0.0, 0.8, [-0.05370284406909219, -0.8106624048866282, -0.7819261170150751]),
         (0.01, -0.2, 0.8, 0.0, -1.1, [-0.009381741220157554, 0.9999549098371355, -1.0999520516746277]),
-        (0.0, 0.0, 1.2, -0.5, 0.0, [-0.0, -0.003053756284413345, -0.6510221638627771]),
-        (0.0, 0.0, 1.2, -0.5, 0.3, [-0.0, -0.34447905054261463, -0.6537369703381588]),
-        (0.0, 0.0, 1.2, -0.5, -0.4366666666666667, [-0.0, 0.49390972758030205, -0.6470706122152771]),
+        (0.0, 0.0, 1.2, -0.5, 0.0, [-0.0, -0.0030532593802012897, -0.6510228108563768]),
+        (0.0, 0.0, 1.2, -0.5, 0.3, [-0.0, -0.34447889295093664, -0.6537371755135566]),
+        (0.0, 0.0, 1.2, -0.5, -0.4366666666666667, [-0.0, 0.493910718372758, -0.6470719022998151]),
         (0.0, 0.0, 1.2, -0.5, 0.8, [-0.0, -0.9586441840951283, -0.8030312590730527]),
-        (0.0, 0.0, 1.2, -0.5, -1.1, [-0.0, 0.974924797908545, -1.0673508014615536]),
-        (0.4, 0.0, 0.0, 0.4, 0.0, [-0.990454890281824, -0.0, -0.0]),
-        (0.4, 0.0, 0.0, 0.4, 0.3, [-0.9840244347882096, -0.0, -0.0]),
-        (0.4, 0.0, 0.0, 0.4, -0.4366666666666667, [-0.9998147755003071, -0.0, -0.0]),
-        (0.4, 0.0, 0.0, 0.4, 0.8, [-0.967851120777493, -0.0, -0.0]),
+        (0.0, 0.0, 1.2, -0.5, -1.1, [-0.0, 0.9749288787283336, -1.0673561153084759]),
+        (0.4, 0.0, 0.0, 0.4, 0.0, [-0.9904564228279228, -0.0, -0.0]),
+        (0.4, 0.0, 0.0, 0.4, 0.3, [-0.9840270005260048, -0.0, -0.0]),
+        (0.4, 0.0, 0.0, 0.4, -0.4366666666666667, [-0.9998148041784928, -0.0, -0.0]),
+        (0.4, 0.0, 0.0, 0.4, 0.8, [-0.9678562854022302, -0.0, -0.0]),
         (0.4, 0.0, 0.0, 0.4, -1.1, [-0.9999968750146484, -0.0, -0.0]),
-        (0.0001, 0.3, -2.0, 0.05, 0.0, [-0.00032642252795048903, -0.11470959127607011, 0.6461419742150172]),
-        (0.0001, 0.3, -2.0, 0.05, 0.3, [-0.000349093182146569, 0.22415631210573472, 0.6455064254139824]),
-        (0.0001, 0.3, -2.0, 0.05, -0.4366666666666667, [-0.000293424131287306, -0.6079477395318083, 0.6470670508031899]),
-        (0.0001, 0.3, -2.0, 0.05, 0.8, [-0.0002823805342096829, 0.8823302516797865, 0.7959575016200607]),
+        (0.0001, 0.3, -2.0, 0.05, 0.0, [-0.0003264246806227482, -0.11465967249910042, 0.6462073409033514]),
+        (0.0001, 0.3, -2.0, 0.05, 0.3, [-0.00034909681314510205, 0.22424051211311102, 0.6456166820419317]),
+        (0.0001, 0.3, -2.0, 0.05, -0.4366666666666667, [-0.0002934241321735442, -0.6079477189902083, 0.647067077690529]),
+        (0.0001, 0.3, -2.0, 0.05, 0.8, [-0.0002823879041616424, 0.882501155098541, 0.7961812930029746]),
         (0.0001, 0.3, -2.0, 0.05, -1.1, [-4.062589929254314e-05, -0.9999999152231431, 1.0999999101361375]),
-        (0.5, -0.01, 0.02, -4.0, 0.0, [-0.9233264626325544, 0.015072450914052876, -0.017291518407690137]),
-        (0.5, -0.01, 0.02, -4.0, 0.3, [-0.9678266448005283, 0.006004001192637386, -0.014691059082993495]),
-        (0.5, -0.01, 0.02, -4.0, -0.4366666666666667, [-0.8585539752547259, 0.02827208328633542, -0.02107663142474858]),
-        (0.5, -0.01, 0.02, -4.0, 0.8, [-0.9996769789646098, -0.011998107026523368, -0.014797214880966832]),
-        (0.5, -0.01, 0.02, -4.0, -1.1, [-0.5575859125486649, 0.03418467431526519, -0.03574106008344405]),
+        (0.5, -0.01, 0.02, -4.0, 0.0, [-0.9233264758246189, 0.015072451782746696, -0.017291519416223863]),
+        (0.5, -0.01, 0.02, -4.0, 0.3, [-0.9678266500622964, 0.0060040015324107805, -0.014691059468099139]),
+        (0.5, -0.01, 0.02, -4.0, -0.4366666666666667, [-0.8585539999897778, 0.028272084924902317, -0.021076633340716515]),
+        (0.5, -0.01, 0.02, -4.0, 0.8, [-0.999676978960641, -0.011998107026509301, -0.014797214880954153]),
+        (0.5, -0.01, 0.02, -4.0, -1.1, [-0.5575859941277272, 0.03418467984740623, -0.03574106673073642]),
     ];
 
     #[test]
