@@ -7,7 +7,10 @@ Stated tolerances:
 * instantaneous outputs for the same state and inputs: within 1e-10 of the force scale m g
   (moments m g L, accelerations g, powers m g times 1 m/s): the reference integrates the load
   by graded Gauss-Legendre quadrature and solves the pitch balance by Brent's method, the FMU
-  by closed forms and a quadratic;
+  by closed forms and a quadratic; with the shear-displacement law in the continuous limit
+  (trackModel 1, nSections 0) within 5e-8: both integrate by graded Gauss-Legendre, the FMU
+  with 12 points a panel, the reference with 24 (src/physics/shear.rs: 5e-9 of mu Fz in the
+  forces, times the sliding speed in the powers);
 * the energy balance: within 1e-6 of the sprocket power (plus 1e-6 W);
 * the climb: sprocket torques within 1e-6 (relative) of Rs m g (sin theta + f_r cos theta);
 * mirror symmetry: within 1e-9 of each output's scale.
@@ -22,9 +25,10 @@ from tvfmu.kinematics import sprocket_speeds
 
 P = R.Params()
 MG = P.mass * P.gravity
-# Every option of the FMU at once (the shear-displacement law aside: trackModel is not built).
+# Every option of the FMU at once but the track model; SHEAR with the shear-displacement law.
 EVERY = dict(slopeAngle=0.12, slopeHeading=0.7, rollingResistance=0.04, cgOffset=0.25,
              longitudinalWeightTransfer=True, muRightFactor=0.8)
+SHEAR = dict(EVERY, trackModel=1, shearModulus=0.04)
 SIDES = ("Left", "Right")
 TRACK = ["Fx", "Fy", "Mz", "Fz", "sprocketTorque", "sprocketPower", "slidingPower",
          "rollingPower", "pressureCentre"]
@@ -48,7 +52,7 @@ def states(rng, k):
 
 
 def fmu_params(params):
-    return {k: (int(v) if k == "nSections" else v) for k, v in params.items()}
+    return {k: (int(v) if k in ("nSections", "trackModel") else v) for k, v in params.items()}
 
 
 @pytest.mark.parametrize("params", [
@@ -64,10 +68,18 @@ def fmu_params(params):
     dict(EVERY, nSections=1),
     dict(EVERY, weightTransfer=False),
     dict(EVERY, cgHeight=2.0),  # lateral lift-off possible
+    dict(trackModel=1),
+    dict(trackModel=1, nSections=10),
+    SHEAR,
+    dict(SHEAR, nSections=10),
+    dict(SHEAR, nSections=1),
+    dict(SHEAR, cgOffset=-0.6),  # triangular load
+    dict(SHEAR, shearModulus=1e-6),  # K -> 0: Coulomb
 ])
 def test_instantaneous_outputs_match_the_reference(slave, params):
     rng = np.random.default_rng(23)
     p = P.replace(**params)
+    tol = 5e-8 if p.trackModel == 1 and p.nSections == 0 else 1e-10
     for psi, u, v, r, n, Vn in states(rng, 25):
         wl, wr = sprocket_speeds(n, Vn, p.sprocketRadius)
         slave.reset(params=fmu_params(params), start={"psi": psi, "u": u, "v": v, "r": r},
@@ -78,10 +90,10 @@ def test_instantaneous_outputs_match_the_reference(slave, params):
         y = np.array([0.0, 0.0, psi, u, v, r])
         dy, want = O.rhs(y, wl, wr, p)
         for k in names + ["rollingPower", "slidingPower"]:
-            assert got[k] == pytest.approx(want[k], abs=1e-10 * scale(k, p)), (k, y, n, Vn)
-        assert got["latac"] == pytest.approx(dy[4] + u * r, abs=1e-10 * p.gravity)
-        assert got["longac"] == pytest.approx(dy[3] - v * r, abs=1e-10 * p.gravity)
-        assert got["yawAcceleration"] == pytest.approx(dy[5], abs=1e-10 * p.gravity / p.L)
+            assert got[k] == pytest.approx(want[k], abs=tol * scale(k, p)), (k, y, n, Vn)
+        assert got["latac"] == pytest.approx(dy[4] + u * r, abs=tol * p.gravity)
+        assert got["longac"] == pytest.approx(dy[3] - v * r, abs=tol * p.gravity)
+        assert got["yawAcceleration"] == pytest.approx(dy[5], abs=tol * p.gravity / p.L)
 
 
 def brake_and_turn(slave, params, channels, t_end=8.0, dt=0.02):
@@ -111,6 +123,7 @@ ENERGY = ["u", "v", "r", "VX", "VY", "latac", "longac", "yawAcceleration",
 
 @pytest.mark.parametrize("params", [EVERY, dict(EVERY, nSections=10),
                                     dict(EVERY, cgOffset=-0.6),
+                                    SHEAR, dict(SHEAR, nSections=10),
                                     # A track lifts off in the turn (mu H > C). With H this
                                     # high the pitch balance folds (docs/model.md): without it.
                                     dict(EVERY, cgHeight=2.0, longitudinalWeightTransfer=False)])

@@ -26,12 +26,7 @@ def test_the_reference_model_starts_from_the_fmus_defaults(md):
     from tvfmu.reference import Params
 
     v = by_name(md)
-    # The shear-displacement law (issue 15 item 3) is in the reference only, so far.
-    reference_only = {"trackModel", "shearModulus"}
-    assert reference_only.isdisjoint(v), "the FMU has them now: drop them from this set"
     for f in dataclasses.fields(Params):
-        if f.name in reference_only:
-            continue
         start = v[f.name].start
         expected = (start in ("true", True)) if v[f.name].type == "Boolean" else float(start)
         assert getattr(Params(), f.name) == expected, f.name
