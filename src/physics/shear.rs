@@ -336,11 +336,14 @@ mod tests {
         }
     }
 
-    /// `(u_s, v, r, Rs omega, x_p, [x, y, m])`: the reference's graded continuous limit
+    /// `(u_s, v, r, Rs omega, x_p, [x, y, m])`.
+    type Case = (f64, f64, f64, f64, f64, [f64; 3]);
+
+    /// The reference's graded continuous limit
     /// (24-point Gauss-Legendre), printed by tests/reference/shear_coefficients.py.
     #[rustfmt::skip]
     #[allow(clippy::excessive_precision)]
-    const REFERENCE: &[(f64, f64, f64, f64, f64, [f64; 3])] = &[
+    const REFERENCE: &[Case] = &[
         (0.05, 0.1, 0.4, 3.0, 0.0, [-0.283985828545627, -0.13976703728144602, -0.5578712207340875]),
         (0.05, 0.1, 0.4, 3.0, 0.3, [-0.2559146090778784, -0.4323397886716207, -0.5269309922908798]),
         (0.05, 0.1, 0.4, 3.0, -0.4366666666666667, [-0.3248450479931278, 0.28608885640869713, -0.6029064421347565]),
