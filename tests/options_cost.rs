@@ -83,8 +83,8 @@ fn every_option_costs_at_most_what_is_stated() {
         assert!(b / a < 3.0, "every option costs {:.2}x the paper", b / a);
         // The shear-displacement law: quadrature along the track in the continuous limit (no
         // closed form), a closed-form integral per section. What it costs is reported, and
-        // bounded by what was measured (docs/model.md section 10): continuous 300x (the
-        // graded rule's up to 456 nodes a track), 10 sections 18x (an exp and two asinh a section),
+        // bounded by what was measured (docs/model.md section 10): continuous 211x (the
+        // graded rule's up to 456 nodes a track), 10 sections 14x (an exp and an asinh a section),
         // with every option, on the shared machine.
         let shear = |p: Params| Params {
             track_model: 1,
@@ -99,7 +99,7 @@ fn every_option_costs_at_most_what_is_stated() {
             s / a,
             s_alone / a
         );
-        let bound = if n == 0 { 600.0 } else { 40.0 };
+        let bound = if n == 0 { 500.0 } else { 40.0 };
         assert!(s / a < bound, "the shear law costs {:.1}x the paper", s / a);
     }
 }

@@ -49,13 +49,21 @@ impl<T: Real> Belt<T> {
         }
     }
 
-    /// `1 - exp(-j(x) / K)` for the track with patch sliding `k`, half-length `l`, and
-    /// `total` the integral of `|V_s|` over the whole patch ([`Belt::total`]).
-    fn factor(&self, k: Sliding<T>, l: f64, total: T, x: T) -> T {
-        let end = T::cst(self.entry * l);
-        let (lo, hi) = if self.entry > 0.0 { (x, end) } else { (end, x) };
-        let from_entry = speed_integral(k.u_s.abs(), k.v + k.r * lo, k.r, hi - lo);
-        let j = (from_entry * (T::cst(1.0) - self.minor * 2.0) + self.minor * total) / self.speed;
+    /// `1 - exp(-j(x) / K)` for the track with patch sliding `k`, half-length `l`; `ends` from
+    /// [`Belt::ends`].
+    fn factor(&self, k: Sliding<T>, l: f64, ends: &Ends<T>, x: T) -> T {
+        // int |V_s| from x to the entry end, as speed_integral with the entry's terms kept.
+        let a = k.u_s.abs();
+        let s = k.v + k.r * x;
+        let h = a.hypot(s);
+        let dx = (T::cst(self.entry * l) - x) * self.entry;
+        let from_entry = if (k.r * dx).abs().re() <= 1e-4 * (h + ends.h).re() {
+            dx * (h + a.hypot((s + ends.s) * 0.5) * 4.0 + ends.h) / 6.0
+        } else {
+            (ends.f - antiderivative(a, s, h)) * self.entry / k.r
+        };
+        let j =
+            (from_entry * (T::cst(1.0) - self.minor * 2.0) + self.minor * ends.total) / self.speed;
         let z = -(j / self.modulus);
         if !z.re().is_finite() {
             // j beyond every bound (or 0 * inf at an extreme state): fully sheared.
@@ -64,10 +72,38 @@ impl<T: Real> Belt<T> {
         -z.chain(z.re().exp_m1(), || z.re().exp())
     }
 
-    /// The integral of `|V_s|` over the whole patch.
-    fn total(k: Sliding<T>, l: f64) -> T {
-        speed_integral(k.u_s.abs(), k.v - k.r * l, k.r, T::cst(2.0 * l))
+    /// What [`Belt::factor`] needs of the whole track, once.
+    fn ends(&self, k: Sliding<T>, l: f64) -> Ends<T> {
+        let a = k.u_s.abs();
+        let s = k.v + k.r * (self.entry * l);
+        let h = a.hypot(s);
+        Ends {
+            total: speed_integral(a, k.v - k.r * l, k.r, T::cst(2.0 * l)),
+            s,
+            h,
+            f: antiderivative(a, s, h),
+        }
     }
+}
+
+/// The integral of `|V_s|` over the patch, and at the entry end the sliding `s`, `h = |V_s|`
+/// and the antiderivative `f`.
+struct Ends<T> {
+    total: T,
+    s: T,
+    h: T,
+    f: T,
+}
+
+/// The antiderivative of `hypot(a, s)` in `s`, `h = hypot(a, s)`.
+fn antiderivative<T: Real>(a: T, s: T, h: T) -> T {
+    let asinh = if a.re() > 0.0 {
+        let z = s / a;
+        a * a * z.chain(z.re().asinh(), || 1.0 / z.re().hypot(1.0))
+    } else {
+        T::cst(0.0)
+    };
+    (s * h + asinh) * 0.5
 }
 
 /// `integral of hypot(a, s) dxi` over a stretch of length `dx >= 0` along which the lateral
@@ -80,17 +116,7 @@ fn speed_integral<T: Real>(a: T, s_a: T, r: T, dx: T) -> T {
     if (r * dx).abs().re() <= 1e-4 * (ha + hb).re() {
         return dx * (ha + a.hypot((s_a + s_b) * 0.5) * 4.0 + hb) / 6.0;
     }
-    // Antiderivative of hypot(a, s) in s.
-    let big_f = |s: T, h: T| {
-        let asinh = if a.re() > 0.0 {
-            let z = s / a;
-            a * a * z.chain(z.re().asinh(), || 1.0 / z.re().hypot(1.0))
-        } else {
-            T::cst(0.0)
-        };
-        (s * h + asinh) * 0.5
-    };
-    (big_f(s_b, hb) - big_f(s_a, ha)) / r
+    (antiderivative(a, s_b, hb) - antiderivative(a, s_a, ha)) / r
 }
 
 /// Sums over nodes `x` with per-node weights `w(x)` (each already the quadrature's or the
@@ -124,7 +150,7 @@ fn continuous<T: Real, const K: usize>(
     (x0, x1): (T, T),
     dens: impl Fn(T) -> [T; K],
 ) -> [ForceCoefficients<T>; K] {
-    let total = Belt::total(k, l);
+    let ends = belt.ends(k, l);
     let mut cuts = [T::cst(0.0); MAX_CUTS];
     let mut n = 0;
     let mut cut = |c: T| {
@@ -168,7 +194,7 @@ fn continuous<T: Real, const K: usize>(
         if half.re() > 0.0 {
             for &(t, w) in &GL12 {
                 for x in [mid - half * t, mid + half * t] {
-                    let f = belt.factor(k, l, total, x);
+                    let f = belt.factor(k, l, &ends, x);
                     let d = dens(x).map(|d| d * half * w);
                     sums.add(k, a_eps, x, f, d);
                 }
@@ -188,7 +214,7 @@ pub fn linear_parts<T: Real>(
     n: u32,
     eps: f64,
 ) -> (ForceCoefficients<T>, ForceCoefficients<T>) {
-    let total = Belt::total(k, l);
+    let ends = belt.ends(k, l);
     let [c0, c1] = if n == 0 {
         let contact = (T::cst(-l), T::cst(l));
         continuous(k, belt, l, eps, contact, |x| {
@@ -196,7 +222,7 @@ pub fn linear_parts<T: Real>(
         })
     } else {
         weighted_sections(k, l, n, eps, |x, dx| {
-            let f = belt.factor(k, l, total, T::cst(x));
+            let f = belt.factor(k, l, &ends, T::cst(x));
             let w = dx / (2.0 * l);
             [f * w, f * (w * 3.0 * x / (l * l))]
         })
@@ -225,10 +251,10 @@ pub fn coefficients<T: Real>(
     } else {
         (T::cst(-l), x_p * 3.0 + 2.0 * l)
     };
-    let total = Belt::total(k, l);
+    let ends = belt.ends(k, l);
     let [c] = if n > 0 {
         weighted_sections(k, l, n, eps, |x, dx| {
-            let f = belt.factor(k, l, total, T::cst(x));
+            let f = belt.factor(k, l, &ends, T::cst(x));
             [f * triangular_section_weight(x, dx, x0, x1, front, l)]
         })
     } else {
