@@ -87,11 +87,23 @@ impl Fmu {
 
     /// As [`Fmu::new`], with further Real parameters set before initialisation.
     fn with(vn: f64, omega: (f64, f64), n_sections: i32, reals: &[(&str, f64)]) -> Fmu {
+        Fmu::with_model(vn, omega, n_sections, 0, reals)
+    }
+
+    /// As [`Fmu::with`], with the track model.
+    fn with_model(
+        vn: f64,
+        omega: (f64, f64),
+        n_sections: i32,
+        track_model: i32,
+        reals: &[(&str, f64)],
+    ) -> Fmu {
         let reals: Vec<(&str, f64)> = [("u", vn)]
             .into_iter()
             .chain(reals.iter().copied())
             .collect();
-        let fmu = Fmu::of(tracked_vehicle(), &reals, &[("nSections", n_sections)]);
+        let ints = [("nSections", n_sections), ("trackModel", track_model)];
+        let fmu = Fmu::of(tracked_vehicle(), &reals, &ints);
         // SAFETY: live component.
         unsafe { assert_eq!(fmi2EnterInitializationMode(fmu.0), c::fmi2Status_fmi2OK) };
         fmu.set_inputs(omega);
@@ -183,6 +195,28 @@ fn do_step_allocates_nothing_through_the_fig_11_transient() {
             n, 0,
             "{n} allocations in 1999 fmi2DoStep (nSections {n_sections})"
         );
+    }
+}
+
+#[test]
+fn do_step_allocates_nothing_with_the_shear_law_and_every_option() {
+    // The shear quadrature's panels live on the stack (src/physics/shear.rs).
+    let options = [
+        ("slopeAngle", 0.1),
+        ("rollingResistance", 0.04),
+        ("cgOffset", 0.25),
+        ("muRightFactor", 0.8),
+    ];
+    for n_sections in [0, 10] {
+        let fmu = Fmu::with_model(5.6, sprockets(1.69, 5.6), n_sections, 1, &options);
+        let h = 0.01;
+        fmu.step(0.0, h);
+        let n = allocations(|| {
+            for i in 1..200 {
+                fmu.step(i as f64 * h, h);
+            }
+        });
+        assert_eq!(n, 0, "{n} allocations (nSections {n_sections})");
     }
 }
 
