@@ -199,16 +199,7 @@ pub fn coefficients<T: Real>(
         let (c0, c1) = linear_parts(k, l, n, eps);
         return affine(c0, c1, x_p);
     }
-    // A point load at the very end has no extent to integrate over: keep a sliver.
-    let lim = l * (1.0 - 1e-12);
-    let x_p = x_p.clamp(T::cst(-lim), T::cst(lim));
-    let front = x_p.re() > 0.0;
-    // The contact [x0, x1]: zero load at the light end, 3 x_p -+ 2L.
-    let (x0, x1) = if front {
-        (x_p * 3.0 - 2.0 * l, T::cst(l))
-    } else {
-        (T::cst(-l), x_p * 3.0 + 2.0 * l)
-    };
+    let (front, x0, x1) = triangular_contact(x_p, l);
     if n > 0 {
         // Each section carries the exact integral of the triangular density over it.
         let [c] = weighted_sections(k, l, n, eps, |x, dx| {
@@ -234,6 +225,21 @@ pub fn coefficients<T: Real>(
         // About the contact's centre, then about the patch centre.
         m: f.m * half + c * f.y,
     }
+}
+
+/// Beyond `|x_p| = L / 3`: whether the heavy end is the front, and the contact `[x0, x1]`
+/// (zero load at the light end, `3 x_p -+ 2L`).
+pub(super) fn triangular_contact<T: Real>(x_p: T, l: f64) -> (bool, T, T) {
+    // A point load at the very end has no extent to integrate over: keep a sliver.
+    let lim = l * (1.0 - 1e-12);
+    let x_p = x_p.clamp(T::cst(-lim), T::cst(lim));
+    let front = x_p.re() > 0.0;
+    let (x0, x1) = if front {
+        (x_p * 3.0 - 2.0 * l, T::cst(l))
+    } else {
+        (T::cst(-l), x_p * 3.0 + 2.0 * l)
+    };
+    (front, x0, x1)
 }
 
 /// The integral of the triangular load density (contact `[x0, x1]`, zero at the light end,

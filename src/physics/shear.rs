@@ -10,7 +10,7 @@
 //! towards both ends (scale `K |Rs omega| / |V_s|`: the shear builds up from the entry): the reference's graded rule
 //! (python/tvfmu/reference_options.py), with its 24-point rule halved.
 use super::dual::Real;
-use super::load::{affine, triangular_section_weight, weighted_sections};
+use super::load::{affine, triangular_contact, triangular_section_weight, weighted_sections};
 use super::track::{ForceCoefficients, Sliding, GL12};
 
 /// Panel cuts towards a boundary layer, at these multiples of its width.
@@ -243,14 +243,7 @@ pub fn coefficients<T: Real>(
         let (c0, c1) = linear_parts(k, belt, l, n, eps);
         return affine(c0, c1, x_p);
     }
-    let lim = l * (1.0 - 1e-12);
-    let x_p = x_p.clamp(T::cst(-lim), T::cst(lim));
-    let front = x_p.re() > 0.0;
-    let (x0, x1) = if front {
-        (x_p * 3.0 - 2.0 * l, T::cst(l))
-    } else {
-        (T::cst(-l), x_p * 3.0 + 2.0 * l)
-    };
+    let (front, x0, x1) = triangular_contact(x_p, l);
     let ends = belt.ends(k, l);
     let [c] = if n > 0 {
         weighted_sections(k, l, n, eps, |x, dx| {
