@@ -199,47 +199,11 @@ pub fn coefficients<T: Real>(
         let (c0, c1) = linear_parts(k, l, n, eps);
         return affine(c0, c1, x_p);
     }
-    // A point load at the very end has no extent to integrate over: keep a sliver.
-    let lim = l * (1.0 - 1e-12);
-    let x_p = x_p.clamp(T::cst(-lim), T::cst(lim));
-    let front = x_p.re() > 0.0;
-    // The contact [x0, x1]: zero load at the light end, 3 x_p -+ 2L.
-    let (x0, x1) = if front {
-        (x_p * 3.0 - 2.0 * l, T::cst(l))
-    } else {
-        (T::cst(-l), x_p * 3.0 + 2.0 * l)
-    };
+    let (front, x0, x1) = triangular_contact(x_p, l);
     if n > 0 {
         // Each section carries the exact integral of the triangular density over it.
-        let len = x1 - x0;
         let [c] = weighted_sections(k, l, n, eps, |x, dx| {
-            let (lo, hi) = (x - 0.5 * dx, x + 0.5 * dx);
-            let w = if front {
-                if hi <= x0.re() {
-                    T::cst(0.0)
-                } else {
-                    let lo = if lo > x0.re() {
-                        T::cst(lo) - x0
-                    } else {
-                        T::cst(0.0)
-                    };
-                    // The last section ends at L itself: its rounded edge against a short
-                    // contact would not carry the whole load.
-                    let hi = if hi < l - 0.25 * dx {
-                        T::cst(hi) - x0
-                    } else {
-                        len
-                    };
-                    (hi * hi - lo * lo) / (len * len)
-                }
-            } else if lo >= x1.re() {
-                T::cst(0.0)
-            } else {
-                let hi = if hi < x1.re() { x1 - hi } else { T::cst(0.0) };
-                let lo = if lo > 0.25 * dx - l { x1 - lo } else { len };
-                (lo * lo - hi * hi) / (len * len)
-            };
-            [w]
+            [triangular_section_weight(x, dx, x0, x1, front, l)]
         });
         return c;
     }
@@ -260,6 +224,60 @@ pub fn coefficients<T: Real>(
         y: f.y,
         // About the contact's centre, then about the patch centre.
         m: f.m * half + c * f.y,
+    }
+}
+
+/// Beyond `|x_p| = L / 3`: whether the heavy end is the front, and the contact `[x0, x1]`
+/// (zero load at the light end, `3 x_p -+ 2L`).
+pub(super) fn triangular_contact<T: Real>(x_p: T, l: f64) -> (bool, T, T) {
+    // A point load at the very end has no extent to integrate over: keep a sliver.
+    let lim = l * (1.0 - 1e-12);
+    let x_p = x_p.clamp(T::cst(-lim), T::cst(lim));
+    let front = x_p.re() > 0.0;
+    let (x0, x1) = if front {
+        (x_p * 3.0 - 2.0 * l, T::cst(l))
+    } else {
+        (T::cst(-l), x_p * 3.0 + 2.0 * l)
+    };
+    (front, x0, x1)
+}
+
+/// The integral of the triangular load density (contact `[x0, x1]`, zero at the light end,
+/// heavy end at `+L` when `front`) over the section of width `dx` centred at `x`.
+pub(super) fn triangular_section_weight<T: Real>(
+    x: f64,
+    dx: f64,
+    x0: T,
+    x1: T,
+    front: bool,
+    l: f64,
+) -> T {
+    let len = x1 - x0;
+    let (lo, hi) = (x - 0.5 * dx, x + 0.5 * dx);
+    if front {
+        if hi <= x0.re() {
+            T::cst(0.0)
+        } else {
+            let lo = if lo > x0.re() {
+                T::cst(lo) - x0
+            } else {
+                T::cst(0.0)
+            };
+            // The last section ends at L itself: its rounded edge against a short
+            // contact would not carry the whole load.
+            let hi = if hi < l - 0.25 * dx {
+                T::cst(hi) - x0
+            } else {
+                len
+            };
+            (hi * hi - lo * lo) / (len * len)
+        }
+    } else if lo >= x1.re() {
+        T::cst(0.0)
+    } else {
+        let hi = if hi < x1.re() { x1 - hi } else { T::cst(0.0) };
+        let lo = if lo > 0.25 * dx - l { x1 - lo } else { len };
+        (lo * lo - hi * hi) / (len * len)
     }
 }
 

@@ -1,0 +1,429 @@
+//! Wong and Chiang's shear-displacement law (SPEC section 8, trackModel 1): the element at `x`
+//! carries `mu dFz (1 - exp(-j / K))` against its sliding, `j(x)` the shear displacement since
+//! it entered the patch, `j = (1 / |Rs omega|_reg) integral from x to the entry end of |V_s|`.
+//! Coefficients as in [`super::load`]: per unit of `mu Fz`, about the patch centre, `Sliding::v`
+//! the patch centre's; the load (linear or triangular) is the same.
+//!
+//! Sections take `j` at each centre from the closed-form integral of `|V_s|`. The continuous
+//! limit is composite 12-point Gauss-Legendre on panels cut at the contact's ends, at the point
+//! where the lateral sliding reverses and geometrically towards it (scale `A / |r|`), and
+//! towards both ends (scale `K |Rs omega| / |V_s|`: the shear builds up from the entry): the reference's graded rule
+//! (python/tvfmu/reference_options.py), with its 24-point rule halved.
+use super::dual::Real;
+use super::load::{affine, triangular_contact, triangular_section_weight, weighted_sections};
+use super::track::{ForceCoefficients, Sliding, GL12};
+
+/// Panel cuts towards a boundary layer, at these multiples of its width.
+const GRADING: [f64; 9] = [1e-4, 1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3, 1e4];
+/// The contact's two ends, the reversal and its grading both ways, the grading of both ends.
+const MAX_CUTS: usize = 3 + 4 * GRADING.len();
+
+/// What one track's law needs beyond its sliding.
+///
+/// An element enters at the end the belt comes from; `j` counts from there. So that the law
+/// stays smooth where a sprocket stops and reverses, `j` also takes the share `minor` of the
+/// integral from the other end: `minor = (1 - |Rs omega| / |Rs omega|_reg) / 2`, which is
+/// `(eps / 2 Rs omega)^2` in running (the order of the regularisation of `|Rs omega|` itself)
+/// and 1/2 at a standing belt (both ends alike: every element fully sheared, Coulomb).
+#[derive(Clone, Copy, Debug)]
+pub struct Belt<T> {
+    /// `hypot(Rs omega, eps)`: the speed at which an element crosses the patch.
+    pub speed: T,
+    /// `+1.0` when the element enters at `x = +L` (the belt runs forward or stands), else `-1.0`.
+    pub entry: f64,
+    /// The other end's share of `j`.
+    pub minor: T,
+    /// `K` [m].
+    pub modulus: f64,
+}
+
+impl<T: Real> Belt<T> {
+    pub fn new(rs_omega: T, eps: f64, modulus: f64) -> Self {
+        let speed = rs_omega.hypot(T::cst(eps));
+        Self {
+            speed,
+            entry: if rs_omega.re() >= 0.0 { 1.0 } else { -1.0 },
+            // 1 - |Rs omega| / speed without the cancellation.
+            minor: T::cst(0.5 * eps * eps) / (speed * (speed + rs_omega.abs())),
+            modulus,
+        }
+    }
+
+    /// `1 - exp(-j(x) / K)` for the track with patch sliding `k`, half-length `l`; `ends` from
+    /// [`Belt::ends`].
+    fn factor(&self, k: Sliding<T>, l: f64, ends: &Ends<T>, x: T) -> T {
+        // int |V_s| from x to the entry end, as speed_integral with the entry's terms kept.
+        let a = k.u_s.abs();
+        let s = k.v + k.r * x;
+        let h = a.hypot(s);
+        let dx = (T::cst(self.entry * l) - x) * self.entry;
+        let from_entry = if (k.r * dx).abs().re() <= 1e-4 * (h + ends.h).re() {
+            dx * (h + a.hypot((s + ends.s) * 0.5) * 4.0 + ends.h) / 6.0
+        } else {
+            (ends.f - antiderivative(a, s, h)) * self.entry / k.r
+        };
+        let j =
+            (from_entry * (T::cst(1.0) - self.minor * 2.0) + self.minor * ends.total) / self.speed;
+        let z = -(j / self.modulus);
+        if !z.re().is_finite() {
+            // j beyond every bound (or 0 * inf at an extreme state): fully sheared.
+            return T::cst(1.0);
+        }
+        -z.chain(z.re().exp_m1(), || z.re().exp())
+    }
+
+    /// What [`Belt::factor`] needs of the whole track, once.
+    fn ends(&self, k: Sliding<T>, l: f64) -> Ends<T> {
+        let a = k.u_s.abs();
+        let s = k.v + k.r * (self.entry * l);
+        let h = a.hypot(s);
+        Ends {
+            total: speed_integral(a, k.v - k.r * l, k.r, T::cst(2.0 * l)),
+            s,
+            h,
+            f: antiderivative(a, s, h),
+        }
+    }
+}
+
+/// The integral of `|V_s|` over the patch, and at the entry end the sliding `s`, `h = |V_s|`
+/// and the antiderivative `f`.
+struct Ends<T> {
+    total: T,
+    s: T,
+    h: T,
+    f: T,
+}
+
+/// The antiderivative of `hypot(a, s)` in `s`, `h = hypot(a, s)`.
+fn antiderivative<T: Real>(a: T, s: T, h: T) -> T {
+    let asinh = if a.re() > 0.0 {
+        let z = s / a;
+        a * a * z.chain(z.re().asinh(), || 1.0 / z.re().hypot(1.0))
+    } else {
+        T::cst(0.0)
+    };
+    (s * h + asinh) * 0.5
+}
+
+/// `integral of hypot(a, s) dxi` over a stretch of length `dx >= 0` along which the lateral
+/// sliding goes from `s_a` to `s_a + r dx`.
+fn speed_integral<T: Real>(a: T, s_a: T, r: T, dx: T) -> T {
+    let s_b = s_a + r * dx;
+    let (ha, hb) = (a.hypot(s_a), a.hypot(s_b));
+    // Simpson where the integrand is smooth on the stretch's scale (error ~ (r dx / S)^4),
+    // else the antiderivative (its difference loses at most a factor 1e4 there).
+    if (r * dx).abs().re() <= 1e-4 * (ha + hb).re() {
+        return dx * (ha + a.hypot((s_a + s_b) * 0.5) * 4.0 + hb) / 6.0;
+    }
+    (antiderivative(a, s_b, hb) - antiderivative(a, s_a, ha)) / r
+}
+
+/// Sums over nodes `x` with per-node weights `w(x)` (each already the quadrature's or the
+/// section's share of the load) of the element forces per unit of `mu`, sheared.
+struct Sums<T, const K: usize>([ForceCoefficients<T>; K]);
+
+impl<T: Real, const K: usize> Sums<T, K> {
+    fn new() -> Self {
+        let z = T::cst(0.0);
+        Self([ForceCoefficients { x: z, y: z, m: z }; K])
+    }
+
+    fn add(&mut self, k: Sliding<T>, a: T, x: T, f: T, w: [T; K]) {
+        let s = k.v + k.r * x;
+        let inv = f / a.hypot(s);
+        for (c, w) in self.0.iter_mut().zip(w) {
+            let wi = w * inv;
+            c.x += -(k.u_s * wi);
+            c.y += -(s * wi);
+            c.m += -(s * wi * x);
+        }
+    }
+}
+
+/// The continuous limit over the contact `[x0, x1]` with `K` load densities `dens(x)`.
+fn continuous<T: Real, const K: usize>(
+    k: Sliding<T>,
+    belt: &Belt<T>,
+    l: f64,
+    eps: f64,
+    (x0, x1): (T, T),
+    dens: impl Fn(T) -> [T; K],
+) -> [ForceCoefficients<T>; K] {
+    let ends = belt.ends(k, l);
+    let mut cuts = [T::cst(0.0); MAX_CUTS];
+    let mut n = 0;
+    let mut cut = |c: T| {
+        if c.re() > x0.re() && c.re() < x1.re() {
+            cuts[n] = c;
+            n += 1;
+        }
+    };
+    let a_eps = k.u_s.hypot(T::cst(eps));
+    if k.r.re() != 0.0 {
+        // Where v + r x = 0, and the integrand's bend on the scale A / |r| about it.
+        let xs = -(k.v / k.r);
+        let width = a_eps / k.r.abs();
+        if width.re().is_finite() {
+            cut(xs);
+            for g in GRADING {
+                cut(xs - width * g);
+                cut(xs + width * g);
+            }
+        }
+    }
+    // The shear builds up from the entry end over about K |Rs omega| / |V_s(entry)|. Both
+    // ends are graded, so the rule does not change where the belt reverses.
+    for end in [-l, l] {
+        let speed = k.u_s.hypot(k.v + k.r * end);
+        if speed.re() > 0.0 {
+            let width = belt.speed * belt.modulus / speed;
+            if width.re().is_finite() {
+                for g in GRADING {
+                    cut(T::cst(end) - width * end.signum() * g);
+                }
+            }
+        }
+    }
+    let inner = &mut cuts[..n];
+    inner.sort_unstable_by(|p, q| p.re().total_cmp(&q.re()));
+    let mut sums = Sums::<T, K>::new();
+    let mut lo = x0;
+    for hi in inner.iter().copied().chain(std::iter::once(x1)) {
+        let (mid, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
+        if half.re() > 0.0 {
+            for &(t, w) in &GL12 {
+                for x in [mid - half * t, mid + half * t] {
+                    let f = belt.factor(k, l, &ends, x);
+                    let d = dens(x).map(|d| d * half * w);
+                    sums.add(k, a_eps, x, f, d);
+                }
+            }
+        }
+        lo = hi;
+    }
+    sums.0
+}
+
+/// `(c0, c1)`: the coefficients are `c0 + x_p c1` while `|x_p| <= L / 3` (as
+/// [`super::load::linear_parts`]).
+pub fn linear_parts<T: Real>(
+    k: Sliding<T>,
+    belt: &Belt<T>,
+    l: f64,
+    n: u32,
+    eps: f64,
+) -> (ForceCoefficients<T>, ForceCoefficients<T>) {
+    let ends = belt.ends(k, l);
+    let [c0, c1] = if n == 0 {
+        let contact = (T::cst(-l), T::cst(l));
+        continuous(k, belt, l, eps, contact, |x| {
+            [T::cst(0.5 / l), x * (1.5 / (l * l * l))]
+        })
+    } else {
+        weighted_sections(k, l, n, eps, |x, dx| {
+            let f = belt.factor(k, l, &ends, T::cst(x));
+            let w = dx / (2.0 * l);
+            [f * w, f * (w * 3.0 * x / (l * l))]
+        })
+    };
+    (c0, c1)
+}
+
+/// The coefficients with the centre of pressure at `x_p` (as [`super::load::coefficients`]).
+pub fn coefficients<T: Real>(
+    k: Sliding<T>,
+    belt: &Belt<T>,
+    l: f64,
+    n: u32,
+    eps: f64,
+    x_p: T,
+) -> ForceCoefficients<T> {
+    if x_p.abs().re() <= l / 3.0 {
+        let (c0, c1) = linear_parts(k, belt, l, n, eps);
+        return affine(c0, c1, x_p);
+    }
+    let (front, x0, x1) = triangular_contact(x_p, l);
+    let ends = belt.ends(k, l);
+    let [c] = if n > 0 {
+        weighted_sections(k, l, n, eps, |x, dx| {
+            let f = belt.factor(k, l, &ends, T::cst(x));
+            [f * triangular_section_weight(x, dx, x0, x1, front, l)]
+        })
+    } else {
+        let len2 = (x1 - x0) * (x1 - x0);
+        continuous(k, belt, l, eps, (x0, x1), |x| {
+            let d = if front { x - x0 } else { x1 - x };
+            [d * 2.0 / len2]
+        })
+    };
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::load;
+
+    const L: f64 = 1.31;
+    const EPS: f64 = 1e-3;
+
+    fn err(a: ForceCoefficients, b: ForceCoefficients) -> f64 {
+        (a.x - b.x).abs() + (a.y - b.y).abs() + (a.m - b.m).abs() / L
+    }
+
+    /// Turning, straight, reversing, a stopped sprocket, a pivot.
+    const CASES: [(f64, f64, f64, f64); 6] = [
+        (0.05, 0.1, 0.4, 3.0),
+        (-0.3, 0.02, -0.9, -2.0),
+        (0.2, 0.5, 1e-9, 1.0),
+        (0.01, -0.2, 0.8, 0.0),
+        (0.0, 0.0, 1.2, -0.5),
+        (0.4, 0.0, 0.0, 0.4),
+    ];
+
+    #[test]
+    fn the_continuous_limit_is_the_limit_of_the_sections() {
+        // Sections converge at second order: Richardson on 20000 and 40000 is the limit to
+        // about 1e-10; the graded rule must meet it for linear and triangular loads. (A stopped
+        // belt's boundary layer, K eps / |V_s| ~ 1e-4 m, is thinner than such sections: the
+        // reference's rule checks that case.)
+        let mut worst = 0.0f64;
+        for (u_s, v, r, belt) in CASES.into_iter().filter(|c| c.3 != 0.0) {
+            let k = Sliding { u_s, v, r };
+            let belt = Belt::new(belt, EPS, 0.025);
+            for x_p in [0.0, 0.3, -L / 3.0, 0.8, -1.1] {
+                let exact = coefficients(k, &belt, L, 0, EPS, x_p);
+                let s = |n| coefficients(k, &belt, L, n, EPS, x_p);
+                let (a, b) = (s(20000), s(40000));
+                let rich = ForceCoefficients {
+                    x: (4.0 * b.x - a.x) / 3.0,
+                    y: (4.0 * b.y - a.y) / 3.0,
+                    m: (4.0 * b.m - a.m) / 3.0,
+                };
+                let e = err(exact, rich);
+                worst = worst.max(e);
+                assert!(
+                    e < 1e-8,
+                    "{k:?} {belt:?} {x_p}: {e:e} ({exact:?} vs {rich:?})"
+                );
+            }
+        }
+        eprintln!("continuous shear vs extrapolated sections: worst {worst:e}");
+    }
+
+    #[test]
+    fn a_vanishing_shear_modulus_is_coulombs_law() {
+        for (u_s, v, r, belt) in CASES {
+            let k = Sliding { u_s, v, r };
+            for n in [0, 9] {
+                for x_p in [0.0, 0.3, 0.9] {
+                    let coulomb = load::coefficients(k, L, n, EPS, x_p);
+                    let errs = [1e-3, 1e-9].map(|m| {
+                        err(
+                            coefficients(k, &Belt::new(belt, EPS, m), L, n, EPS, x_p),
+                            coulomb,
+                        )
+                    });
+                    // Down with K (the sheared fraction near the entry is ~ K |Rs omega| / |V_s|)
+                    // to the quadrature's own error against the closed form (< 1e-8).
+                    assert!(
+                        errs[1] < 1e-8 && errs[1] <= errs[0] + 1e-10,
+                        "{k:?} {n} {x_p}: {errs:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_law_is_finite_and_continuous_when_the_sprocket_stops_and_reverses() {
+        for (u_s, v, r, _) in CASES {
+            let k = Sliding { u_s, v, r };
+            for n in [0, 10] {
+                let at = |w: f64| coefficients(k, &Belt::new(w, EPS, 0.025), L, n, EPS, 0.2);
+                let (stop, ahead, back) = (at(0.0), at(1e-9), at(-1e-9));
+                for c in [stop, ahead, back] {
+                    assert!(c.x.is_finite() && c.y.is_finite() && c.m.is_finite());
+                    assert!(c.x.abs() <= 1.0 && c.y.abs() <= 1.0 && c.m.abs() <= L);
+                }
+                // Stopped, both ends count alike (Belt::minor = 1/2): no jump where the belt
+                // reverses.
+                assert!(err(ahead, back) < 1e-13, "{k:?} {n}: {ahead:?} {back:?}");
+                assert!(err(stop, ahead) < 1e-12);
+            }
+        }
+    }
+
+    /// `(u_s, v, r, Rs omega, x_p, [x, y, m])`.
+    type Case = (f64, f64, f64, f64, f64, [f64; 3]);
+
+    /// The reference's graded continuous limit
+    /// (24-point Gauss-Legendre), printed by tests/reference/shear_coefficients.py.
+    #[rustfmt::skip]
+    #[allow(clippy::excessive_precision)]
+    const REFERENCE: &[Case] = &[
+        (0.05, 0.1, 0.4, 3.0, 0.0, [-0.283985828545627, -0.13976703728144602, -0.5578712207340875]),
+        (0.05, 0.1, 0.4, 3.0, 0.3, [-0.2559146090778784, -0.4323397886716207, -0.5269309922908798]),
+        (0.05, 0.1, 0.4, 3.0, -0.4366666666666667, [-0.3248450479931278, 0.28608885640869713, -0.6029064421347565]),
+        (0.05, 0.1, 0.4, 3.0, 0.8, [-0.13007364466435484, -0.8292675655572025, -0.6117445141351038]),
+        (0.05, 0.1, 0.4, 3.0, -1.1, [-0.15044698562697217, 0.987940458310286, -1.087493495544028]),
+        (-0.3, 0.02, -0.9, -2.0, 0.0, [0.5246236908249493, -0.0010232649299205532, 0.5680601856173283]),
+        (-0.3, 0.02, -0.9, -2.0, 0.3, [0.5305589477083028, 0.2968930377654907, 0.5799566824973964]),
+        (-0.3, 0.02, -0.9, -2.0, -0.4366666666666667, [0.5159845946947349, -0.4346569944087971, 0.5507441734918955]),
+        (-0.3, 0.02, -0.9, -2.0, 0.8, [0.45018099365504666, 0.8345942981164345, 0.7379324536471156]),
+        (-0.3, 0.02, -0.9, -2.0, -1.1, [0.25829802356739534, -0.8369729042205287, 0.9021440114906286]),
+        (0.2, 0.5, 1e-09, 1.0, 0.0, [-0.36480945454172636, -0.9120236363127405, 0.020787663942989015]),
+        (0.2, 0.5, 1e-09, 1.0, 0.3, [-0.36044866007581877, -0.9011216506774686, -0.2439607796698565]),
+        (0.2, 0.5, 1e-09, 1.0, -0.4366666666666667, [-0.37115683315321396, -0.9278920820707474, 0.4061437318683532]),
+        (0.2, 0.5, 1e-09, 1.0, 0.8, [-0.34953645861800603, -0.8738411478923481, -0.6736665611648527]),
+        (0.2, 0.5, 1e-09, 1.0, -1.1, [-0.3713900367313654, -0.9284750897857683, 1.0213225987586978]),
+        (0.01, -0.2, 0.8, 0.0, 0.0, [-0.05077959614376705, 0.19083058887963655, -0.6308568845279781]),
+        (0.01, -0.2, 0.8, 0.0, 0.3, [-0.056186370228873794, -0.14001912621574258, -0.628703820031434]),
+        (0.01, -0.2, 0.8, 0.0, -0.4366666666666667, [-0.04290973608655613, 0.6724007297406884, -0.6339907895173924]),
+        (0.01, -0.2, 0.8, 0.0, 0.8, [-0.05370284406909219, -0.8106624048866282, -0.7819261170150751]),
+        (0.01, -0.2, 0.8, 0.0, -1.1, [-0.009381741220157554, 0.9999549098371355, -1.0999520516746277]),
+        (0.0, 0.0, 1.2, -0.5, 0.0, [-0.0, -0.0030532593802012897, -0.6510228108563768]),
+        (0.0, 0.0, 1.2, -0.5, 0.3, [-0.0, -0.34447889295093664, -0.6537371755135566]),
+        (0.0, 0.0, 1.2, -0.5, -0.4366666666666667, [-0.0, 0.493910718372758, -0.6470719022998151]),
+        (0.0, 0.0, 1.2, -0.5, 0.8, [-0.0, -0.9586441840951283, -0.8030312590730527]),
+        (0.0, 0.0, 1.2, -0.5, -1.1, [-0.0, 0.9749288787283336, -1.0673561153084759]),
+        (0.4, 0.0, 0.0, 0.4, 0.0, [-0.9904564228279228, -0.0, -0.0]),
+        (0.4, 0.0, 0.0, 0.4, 0.3, [-0.9840270005260048, -0.0, -0.0]),
+        (0.4, 0.0, 0.0, 0.4, -0.4366666666666667, [-0.9998148041784928, -0.0, -0.0]),
+        (0.4, 0.0, 0.0, 0.4, 0.8, [-0.9678562854022302, -0.0, -0.0]),
+        (0.4, 0.0, 0.0, 0.4, -1.1, [-0.9999968750146484, -0.0, -0.0]),
+        (0.0001, 0.3, -2.0, 0.05, 0.0, [-0.0003264246806227482, -0.11465967249910042, 0.6462073409033514]),
+        (0.0001, 0.3, -2.0, 0.05, 0.3, [-0.00034909681314510205, 0.22424051211311102, 0.6456166820419317]),
+        (0.0001, 0.3, -2.0, 0.05, -0.4366666666666667, [-0.0002934241321735442, -0.6079477189902083, 0.647067077690529]),
+        (0.0001, 0.3, -2.0, 0.05, 0.8, [-0.0002823879041616424, 0.882501155098541, 0.7961812930029746]),
+        (0.0001, 0.3, -2.0, 0.05, -1.1, [-4.062589929254314e-05, -0.9999999152231431, 1.0999999101361375]),
+        (0.5, -0.01, 0.02, -4.0, 0.0, [-0.9233264758246189, 0.015072451782746696, -0.017291519416223863]),
+        (0.5, -0.01, 0.02, -4.0, 0.3, [-0.9678266500622964, 0.0060040015324107805, -0.014691059468099139]),
+        (0.5, -0.01, 0.02, -4.0, -0.4366666666666667, [-0.8585539999897778, 0.028272084924902317, -0.021076633340716515]),
+        (0.5, -0.01, 0.02, -4.0, 0.8, [-0.999676978960641, -0.011998107026509301, -0.014797214880954153]),
+        (0.5, -0.01, 0.02, -4.0, -1.1, [-0.5575859941277272, 0.03418467984740623, -0.03574106673073642]),
+    ];
+
+    #[test]
+    fn the_continuous_limit_agrees_with_the_references_graded_rule() {
+        let mut worst = 0.0f64;
+        for &(u_s, v, r, belt, x_p, [x, y, m]) in REFERENCE {
+            let c = coefficients(
+                Sliding { u_s, v, r },
+                &Belt::new(belt, EPS, 0.025),
+                L,
+                0,
+                EPS,
+                x_p,
+            );
+            let e = err(c, ForceCoefficients { x, y, m });
+            worst = worst.max(e);
+            assert!(
+                e < 1e-8,
+                "{u_s} {v} {r} {belt} {x_p}: {e:e} {c:?} vs {x} {y} {m}"
+            );
+        }
+        eprintln!("continuous shear vs the reference: worst {worst:e}");
+    }
+}
