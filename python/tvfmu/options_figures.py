@@ -187,8 +187,7 @@ Made by `python -m tvfmu.options_figures` from the TrackedVehicle FMU (docs/mode
 
 * `turning_resistance.png`, `.csv`: the coefficient of lateral resistance
   `mu_t = -(MzLeft + MzRight) / (W 2L / 4)` of steady turns at 0.5 m/s against `R / B`, for
-  each track model, beside
-  Wong's empirical `mu_max / (0.925 + 0.15 R/B)` with `mu_max = mu` (a comparison, not a band).
+  each track model, beside Wong's empirical `mu_max / (0.925 + 0.15 R/B)` with `mu_max = mu` (a comparison, not a band).
   Tightest turn: {tightest}.{only}
 * `fig9_options.png`, `.csv`: Fig. 9 (n = 1.69) on level ground, with `rollingResistance` 0.04
   and on a 10 % slope (means over the last revolution: the steady state does not exist there).
