@@ -8,7 +8,7 @@ use fmi_sys::fmi2 as c;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicI64, Ordering};
 use tracked_vehicle::ffi::*;
-use tracked_vehicle::fmi::model::{Causality, FmuModel};
+use tracked_vehicle::fmi::model::{Causality, FmuModel, VarType};
 use tracked_vehicle::fmus::tracked_vehicle::TrackedVehicle;
 
 struct Counting;
@@ -59,20 +59,21 @@ fn each_invalid_parameter_is_rejected_with_its_name_and_value() {
         .filter(|v| v.causality == Causality::Parameter && v.min.is_some());
     for r in params {
         let (min, max) = (r.min.unwrap(), r.max.unwrap());
-        let below = if r.name == "nSections" {
+        let integer = r.var_type() == VarType::Integer;
+        let below = if integer {
             min - 1.0
         } else {
             min.next_down()
         };
         for bad in [below, max * 2.0 + 1.0] {
             let h = Host::new();
-            let s = if r.name == "nSections" {
+            let s = if integer {
                 h.set_integer(r.name, bad as i32)
             } else {
                 h.set(r.name, bad)
             };
             assert_eq!(s, ERROR, "{} = {bad}", r.name);
-            let shown = if r.name == "nSections" {
+            let shown = if integer {
                 format!("{}", bad as i32)
             } else {
                 format!("{bad:?}")
@@ -80,7 +81,7 @@ fn each_invalid_parameter_is_rejected_with_its_name_and_value() {
             h.one_error(&[r.name, &shown]);
         }
         // Non-finite values too.
-        if r.name != "nSections" {
+        if !integer {
             for bad in [f64::NAN, f64::INFINITY] {
                 let h = Host::new();
                 assert_eq!(h.set(r.name, bad), ERROR);
