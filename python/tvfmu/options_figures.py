@@ -167,7 +167,8 @@ def fig_brake_and_turn(slave, out):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m tvfmu.options_figures",
+                                 description=__doc__.split("\n\n")[0].replace("\n", " "))
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)

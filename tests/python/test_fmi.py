@@ -110,9 +110,10 @@ def test_model_description_matches_spec(md):
     de = md.defaultExperiment
     assert float(de.stopTime) == 20.0 and float(de.stepSize) == 0.01
     # Direct feedthrough: latac depends on both inputs, slipLeft on omegaLeft only, states on none;
-    # the Knowns of <Outputs> are the inputs and (Model Exchange) the continuous states.
+    # the Knowns of <Outputs> are the inputs and (Model Exchange) the continuous states. On a
+    # slope gravity acts by the heading, so latac depends on psi too.
     deps = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
-    assert deps["latac"] == {"omegaLeft", "omegaRight", "u", "v", "r"}
+    assert deps["latac"] == {"omegaLeft", "omegaRight", "psi", "u", "v", "r"}
     assert deps["slipLeft"] == {"omegaLeft", "u", "r"}
     assert deps["X"] == {"X"} and deps["speed"] == {"u", "v"}
 
