@@ -60,11 +60,7 @@ fn each_invalid_parameter_is_rejected_with_its_name_and_value() {
     for r in params {
         let (min, max) = (r.min.unwrap(), r.max.unwrap());
         let integer = r.var_type() == VarType::Integer;
-        let below = if integer {
-            min - 1.0
-        } else {
-            min.next_down()
-        };
+        let below = if integer { min - 1.0 } else { min.next_down() };
         for bad in [below, max * 2.0 + 1.0] {
             let h = Host::new();
             let s = if integer {
