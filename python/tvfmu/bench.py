@@ -574,6 +574,8 @@ def main(argv=None):
                     help="text and JSON stem written by the CVODE peer (target/bench/cvode_peer)")
     ap.add_argument("--model-exchange", default=None,
                     help="text written by cargo bench --bench model_exchange, shown as section 9")
+    ap.add_argument("--options", default=None,
+                    help="text written by cargo bench --bench options, shown as section 10")
     ap.add_argument("--doc", default=None,
                     help="write the table into this Markdown file between its generated markers")
     a = ap.parse_args(argv)
@@ -607,6 +609,9 @@ def main(argv=None):
         table += ("-" * 118 + "\n9. Model Exchange through the C API (cargo bench --bench model_exchange): "
                   "one call against the bare right-hand side\n"
                   + Path(a.model_exchange).read_text())
+    if a.options:
+        table += ("-" * 118 + "\n10. The options of SPEC section 8 (cargo bench --bench options): "
+                  "the right-hand side against the paper's\n" + Path(a.options).read_text())
     peer = bench_doc.read_peer(a.peer) if a.peer else None
     if peer:
         table += bench_doc.peer_section(peer)

@@ -6,17 +6,39 @@
 //!
 //! Sections take `j` at each centre from the closed-form integral of `|V_s|`. The continuous
 //! limit is composite 12-point Gauss-Legendre on panels cut at the contact's ends, at the point
-//! where the lateral sliding reverses and geometrically towards it (scale `A / |r|`), and
-//! towards both ends (scale `K |Rs omega| / |V_s|`: the shear builds up from the entry): the reference's graded rule
-//! (python/tvfmu/reference_options.py), with its 24-point rule halved.
+//! where the lateral sliding reverses and outwards from it in decades of its width `A / |r|`,
+//! and from both ends in steps of the shear's build-up length `K |Rs omega| / |V_s|` (the shear
+//! builds up from the entry). The reference (python/tvfmu/reference_options.py) grades more
+//! finely, with 24 points a panel.
 use super::dual::Real;
 use super::load::{affine, triangular_contact, triangular_section_weight, weighted_sections};
 use super::track::{ForceCoefficients, Sliding, GL12};
 
-/// Panel cuts towards a boundary layer, at these multiples of its width.
-const GRADING: [f64; 9] = [1e-4, 1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3, 1e4];
-/// The contact's two ends, the reversal and its grading both ways, the grading of both ends.
-const MAX_CUTS: usize = 3 + 4 * GRADING.len();
+/// Panel cuts away from the sliding reversal, at these multiples of its width `A / |r|`: the
+/// integrand's nearest singularities are at `xs +- i A / |r|`, so beyond one width panels of
+/// ratio 10 keep them outside 12-point Gauss-Legendre's ellipse of convergence.
+const REVERSAL_GRADING: [f64; 11] = [1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+/// Panel cuts from an end, at these multiples of the shear's build-up length
+/// `K |Rs omega| / |V_s|`: `exp(-j / K)` falls off on that length, and is below 1e-43 beyond
+/// the last cut.
+const END_GRADING: [f64; 5] = [1.0, 3.0, 10.0, 30.0, 100.0];
+/// Features narrower than this share of the half-length need no cut: their part of a
+/// coefficient is below it.
+const FINEST: f64 = 1e-10;
+/// The reversal, its grading both ways, the grading of both ends.
+const MAX_CUTS: usize = 1 + 2 * REVERSAL_GRADING.len() + 2 * END_GRADING.len();
+
+/// `sqrt(a^2 + b^2)`: one square root where the squares neither overflow nor underflow (every
+/// ordinary state), else `hypot`.
+#[inline]
+fn norm<T: Real>(a: T, b: T) -> T {
+    let m = a.re().abs().max(b.re().abs());
+    if m > 1e-150 && m < 1e150 {
+        (a * a + b * b).sqrt()
+    } else {
+        a.hypot(b)
+    }
+}
 
 /// What one track's law needs beyond its sliding.
 ///
@@ -55,10 +77,10 @@ impl<T: Real> Belt<T> {
         // int |V_s| from x to the entry end, as speed_integral with the entry's terms kept.
         let a = k.u_s.abs();
         let s = k.v + k.r * x;
-        let h = a.hypot(s);
+        let h = norm(a, s);
         let dx = (T::cst(self.entry * l) - x) * self.entry;
         let from_entry = if (k.r * dx).abs().re() <= 1e-4 * (h + ends.h).re() {
-            dx * (h + a.hypot((s + ends.s) * 0.5) * 4.0 + ends.h) / 6.0
+            dx * (h + norm(a, (s + ends.s) * 0.5) * 4.0 + ends.h) / 6.0
         } else {
             (ends.f - antiderivative(a, s, h)) * self.entry / k.r
         };
@@ -69,14 +91,19 @@ impl<T: Real> Belt<T> {
             // j beyond every bound (or 0 * inf at an extreme state): fully sheared.
             return T::cst(1.0);
         }
-        -z.chain(z.re().exp_m1(), || z.re().exp())
+        // 1 - exp(z), with expm1 only where exp would cancel (exp is the faster).
+        if z.re() < -0.5 {
+            T::cst(1.0) - z.chain(z.re().exp(), || z.re().exp())
+        } else {
+            -z.chain(z.re().exp_m1(), || z.re().exp())
+        }
     }
 
     /// What [`Belt::factor`] needs of the whole track, once.
     fn ends(&self, k: Sliding<T>, l: f64) -> Ends<T> {
         let a = k.u_s.abs();
         let s = k.v + k.r * (self.entry * l);
-        let h = a.hypot(s);
+        let h = norm(a, s);
         Ends {
             total: speed_integral(a, k.v - k.r * l, k.r, T::cst(2.0 * l)),
             s,
@@ -97,9 +124,17 @@ struct Ends<T> {
 
 /// The antiderivative of `hypot(a, s)` in `s`, `h = hypot(a, s)`.
 fn antiderivative<T: Real>(a: T, s: T, h: T) -> T {
+    // a^2 asinh(s / a), from h: asinh(q) = ln1p(q + q |s| / (a + h)) for q = |s| / a, one
+    // logarithm and nothing that overflows.
     let asinh = if a.re() > 0.0 {
-        let z = s / a;
-        a * a * z.chain(z.re().asinh(), || 1.0 / z.re().hypot(1.0))
+        let q = s.abs() / a;
+        // ln where nothing cancels (glibc's log is several times faster than its log1p).
+        let asinh = if q.re() >= 0.5 && q.re() < 1e300 {
+            ((s.abs() + h) / a).ln()
+        } else {
+            (q + q * (s.abs() / (a + h))).ln_1p()
+        };
+        (a * a * asinh).copysign(s)
     } else {
         T::cst(0.0)
     };
@@ -110,7 +145,7 @@ fn antiderivative<T: Real>(a: T, s: T, h: T) -> T {
 /// sliding goes from `s_a` to `s_a + r dx`.
 fn speed_integral<T: Real>(a: T, s_a: T, r: T, dx: T) -> T {
     let s_b = s_a + r * dx;
-    let (ha, hb) = (a.hypot(s_a), a.hypot(s_b));
+    let (ha, hb) = (norm(a, s_a), norm(a, s_b));
     // Simpson where the integrand is smooth on the stretch's scale (error ~ (r dx / S)^4),
     // else the antiderivative (its difference loses at most a factor 1e4 there).
     if (r * dx).abs().re() <= 1e-4 * (ha + hb).re() {
@@ -131,7 +166,7 @@ impl<T: Real, const K: usize> Sums<T, K> {
 
     fn add(&mut self, k: Sliding<T>, a: T, x: T, f: T, w: [T; K]) {
         let s = k.v + k.r * x;
-        let inv = f / a.hypot(s);
+        let inv = f / norm(a, s);
         for (c, w) in self.0.iter_mut().zip(w) {
             let wi = w * inv;
             c.x += -(k.u_s * wi);
@@ -159,28 +194,33 @@ fn continuous<T: Real, const K: usize>(
             n += 1;
         }
     };
+    let finest = FINEST * l;
     let a_eps = k.u_s.hypot(T::cst(eps));
     if k.r.re() != 0.0 {
-        // Where v + r x = 0, and the integrand's bend on the scale A / |r| about it.
+        // Where v + r x = 0, and outwards from it on the scale A / |r|.
         let xs = -(k.v / k.r);
         let width = a_eps / k.r.abs();
         if width.re().is_finite() {
             cut(xs);
-            for g in GRADING {
-                cut(xs - width * g);
-                cut(xs + width * g);
+            for g in REVERSAL_GRADING {
+                let d = width * g;
+                if d.re() >= finest && d.re() < 2.0 * l {
+                    cut(xs - d);
+                    cut(xs + d);
+                }
             }
         }
     }
     // The shear builds up from the entry end over about K |Rs omega| / |V_s(entry)|. Both
     // ends are graded, so the rule does not change where the belt reverses.
     for end in [-l, l] {
-        let speed = k.u_s.hypot(k.v + k.r * end);
+        let speed = norm(k.u_s, k.v + k.r * end);
         if speed.re() > 0.0 {
             let width = belt.speed * belt.modulus / speed;
-            if width.re().is_finite() {
-                for g in GRADING {
-                    cut(T::cst(end) - width * end.signum() * g);
+            for g in END_GRADING {
+                let d = width * g;
+                if d.re() >= finest && d.re() < 2.0 * l {
+                    cut(T::cst(end) - d * end.signum());
                 }
             }
         }
@@ -353,6 +393,122 @@ mod tests {
                 assert!(err(stop, ahead) < 1e-12);
             }
         }
+    }
+
+    /// The coefficients over `[x0, x1]` by adaptive bisection (12 points against its two
+    /// halves, to 1e-15 a panel), cut at the reversal, one width `A / |r|` either side of it
+    /// and one build-up length from each end (where bisection would not look): a reference
+    /// for the graded rule that knows nothing of its grading.
+    fn adaptive(k: Sliding, belt: &Belt<f64>, x_p: f64) -> ForceCoefficients {
+        let (front, x0, x1) = if x_p.abs() <= L / 3.0 {
+            (true, -L, L)
+        } else {
+            triangular_contact(x_p, L)
+        };
+        let dens = |x: f64| {
+            if x_p.abs() <= L / 3.0 {
+                0.5 / L + x * x_p * 1.5 / (L * L * L)
+            } else {
+                let d = if front { x - x0 } else { x1 - x };
+                d * 2.0 / ((x1 - x0) * (x1 - x0))
+            }
+        };
+        let ends = belt.ends(k, L);
+        let a_eps = k.u_s.hypot(EPS);
+        let rule = |lo: f64, hi: f64| {
+            let mut sums = Sums::<f64, 1>::new();
+            let (mid, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
+            for &(t, w) in &GL12 {
+                for x in [mid - half * t, mid + half * t] {
+                    let f = belt.factor(k, L, &ends, x);
+                    sums.add(k, a_eps, x, f, [dens(x) * half * w]);
+                }
+            }
+            sums.0[0]
+        };
+        fn bisect(
+            rule: &dyn Fn(f64, f64) -> ForceCoefficients,
+            lo: f64,
+            hi: f64,
+            whole: ForceCoefficients,
+            depth: u32,
+        ) -> ForceCoefficients {
+            let mid = 0.5 * (lo + hi);
+            let (a, b) = (rule(lo, mid), rule(mid, hi));
+            let sum = ForceCoefficients {
+                x: a.x + b.x,
+                y: a.y + b.y,
+                m: a.m + b.m,
+            };
+            if depth > 60 || err(sum, whole) < 1e-15 {
+                return sum;
+            }
+            let (a, b) = (
+                bisect(rule, lo, mid, a, depth + 1),
+                bisect(rule, mid, hi, b, depth + 1),
+            );
+            ForceCoefficients {
+                x: a.x + b.x,
+                y: a.y + b.y,
+                m: a.m + b.m,
+            }
+        }
+        let (xs, w) = (-k.v / k.r, a_eps / k.r.abs());
+        let mut cuts = vec![x0, x1, xs - w, xs, xs + w];
+        for end in [-L, L] {
+            let width = belt.speed * belt.modulus / k.u_s.hypot(k.v + k.r * end);
+            cuts.push(end - width * end.signum());
+        }
+        cuts.retain(|&c| c >= x0 && c <= x1);
+        cuts.sort_by(f64::total_cmp);
+        let mut total = ForceCoefficients::default();
+        for w in cuts.windows(2) {
+            let c = bisect(&rule, w[0], w[1], rule(w[0], w[1]), 0);
+            total.x += c.x;
+            total.y += c.y;
+            total.m += c.m;
+        }
+        total
+    }
+
+    #[test]
+    fn the_graded_rule_agrees_with_adaptive_quadrature_over_random_states() {
+        // Slidings and belt speeds over decades, both signs; shear moduli 5 mm to 0.2 m.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let decade = |(a, b): (f64, f64), lo: f64, hi: f64| {
+            let sign = if a < 0.5 { -1.0 } else { 1.0 };
+            sign * 10f64.powf(lo + (hi - lo) * b)
+        };
+        let mut worst = (0.0f64, String::new());
+        for _ in 0..400 {
+            let mut pair = || (uniform(), uniform());
+            let k = Sliding {
+                u_s: decade(pair(), -5.0, 0.5),
+                v: decade(pair(), -4.0, 0.5),
+                r: decade(pair(), -6.0, 0.7),
+            };
+            let rs_omega = decade(pair(), -4.0, 1.0);
+            let belt = Belt::new(rs_omega, EPS, 10f64.powf(-2.3 + 1.5 * uniform()));
+            let x_p = [0.0, 0.3, -L / 3.0, 0.8, -1.1][(uniform() * 5.0) as usize];
+            let e = err(
+                coefficients(k, &belt, L, 0, EPS, x_p),
+                adaptive(k, &belt, x_p),
+            );
+            if e > worst.0 {
+                worst = (e, format!("{k:?} {belt:?} {x_p}"));
+            }
+        }
+        eprintln!(
+            "graded rule vs adaptive quadrature: worst {:e} at {}",
+            worst.0, worst.1
+        );
+        assert!(worst.0 < 1e-8, "{worst:?}");
     }
 
     /// `(u_s, v, r, Rs omega, x_p, [x, y, m])`.

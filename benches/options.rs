@@ -1,0 +1,103 @@
+//! `cargo bench --bench options`: the right-hand side with the options of SPEC section 8
+//! against the paper's (issue 15 item 7), over 64 turning states; medians of 7 runs of the same
+//! process, so the ratios are what to read (the machines here are shared).
+use nalgebra::SVector;
+use std::hint::black_box;
+use std::time::Instant;
+use tracked_vehicle::integrator::OdeSystem;
+use tracked_vehicle::physics::{sprocket_speeds, Inputs, Params, Vehicle};
+
+/// Median over 7 runs of the nanoseconds per rhs over a spread of turning states.
+fn ns_per_rhs(p: Params) -> f64 {
+    let (ol, or) = sprocket_speeds(1.69, 5.6, p.sprocket_radius);
+    let inputs = Inputs {
+        omega_left: ol,
+        omega_right: or,
+    };
+    let veh = Vehicle::new(p, inputs);
+    let states: Vec<SVector<f64, 6>> = (0..64)
+        .map(|i| {
+            let t = i as f64 * 0.37;
+            let (u, v, r) = (
+                1.0 + 4.0 * t.sin().abs(),
+                -2.0 * t.cos(),
+                2.5 * (1.3 * t).sin(),
+            );
+            SVector::from([0.0, 0.0, t, u, v, r])
+        })
+        .collect();
+    let mut dy = SVector::zeros();
+    // About 20 ms a run whatever one rhs costs.
+    let start = Instant::now();
+    veh.rhs(0.0, &states[0], &mut dy);
+    let reps = (2e7 / (start.elapsed().as_nanos() as f64 * 64.0)).clamp(2.0, 300.0) as usize;
+    let mut runs: Vec<f64> = (0..7)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..reps {
+                for y in &states {
+                    veh.rhs(0.0, black_box(y), &mut dy);
+                    black_box(&dy);
+                }
+            }
+            start.elapsed().as_nanos() as f64 / (reps * states.len()) as f64
+        })
+        .collect();
+    runs.sort_by(f64::total_cmp);
+    runs[3]
+}
+
+/// Every option of SPEC section 8 on, Coulomb's law kept.
+fn every_option(p: Params) -> Params {
+    Params {
+        slope_angle: 0.1,
+        slope_heading: 0.7,
+        rolling_resistance: 0.04,
+        cg_offset: 0.25,
+        longitudinal_weight_transfer: true,
+        mu_right_factor: 0.8,
+        ..p
+    }
+}
+
+fn main() {
+    // cargo nextest lists every target (--list): a bench has no tests to list.
+    if std::env::args().any(|a| a == "--list") {
+        return;
+    }
+    println!("one rhs over 64 turning states, median of 7 runs; ratio to the paper's rhs (defaults) in the same run");
+    println!(
+        "  {:<58} {:>10} {:>10} {:>8}",
+        "", "nSections", "ns", "x paper"
+    );
+    for n in [0, 10] {
+        let paper = Params {
+            n_sections: n,
+            ..Params::default()
+        };
+        let shear = |p: Params| Params {
+            track_model: 1,
+            ..p
+        };
+        let cases = [
+            ("the paper (defaults)", paper),
+            ("every Coulomb option", every_option(paper)),
+            ("every Coulomb option but longitudinal transfer", {
+                Params {
+                    longitudinal_weight_transfer: false,
+                    ..every_option(paper)
+                }
+            }),
+            ("shear displacement (trackModel 1) alone", shear(paper)),
+            (
+                "shear displacement with every option",
+                shear(every_option(paper)),
+            ),
+        ];
+        let base = ns_per_rhs(paper);
+        for (what, p) in cases {
+            let ns = if p == paper { base } else { ns_per_rhs(p) };
+            println!("  {what:<58} {n:>10} {ns:>10.0} {:>8.2}", ns / base);
+        }
+    }
+}
