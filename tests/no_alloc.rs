@@ -560,7 +560,8 @@ fn fmi3_do_step_and_exchanges_allocate_nothing() {
 
 /// FMI 3.0 Model Exchange, for every FMU: time, states, fmi3GetContinuousStateDerivatives,
 /// event indicators, completed steps (explicit Euler), input changes through Event Mode with
-/// fmi3UpdateDiscreteStates, outputs read back; none of it allocates.
+/// fmi3UpdateDiscreteStates, outputs read back, directional and adjoint derivatives of the
+/// outputs by the inputs; none of it allocates.
 #[test]
 fn fmi3_model_exchange_calls_and_event_iteration_allocate_nothing() {
     let ok = fmi_sys::fmi3::fmi3Status_fmi3OK;
@@ -570,6 +571,13 @@ fn fmi3_model_exchange_calls_and_event_iteration_allocate_nothing() {
         let inputs: Vec<u32> = m.inputs().iter().map(|v| v.vr).collect();
         let values: Vec<Vec<f64>> = (0..100).map(|k| m.varying(k)).collect();
         let reals = m.real_vrs();
+        let outputs: Vec<u32> = m
+            .of_type(Type::Real)
+            .filter(|v| v.causality == "output")
+            .map(|v| v.vr)
+            .collect();
+        let n = outputs.len().max(m.inputs().len());
+        let (seed, mut sensitivity) = (vec![1.0; n], vec![0.0; n]);
         // SAFETY: live instance; every array has the length passed.
         unsafe {
             assert_eq!(fmi3GetNumberOfContinuousStates(inst, &mut nx), ok);
@@ -624,6 +632,29 @@ fn fmi3_model_exchange_calls_and_event_iteration_allocate_nothing() {
                         fmi3GetFloat64(inst, reals.as_ptr(), nr, r.as_mut_ptr(), nr),
                         ok
                     );
+                    if k % 50 == 0 {
+                        let (no, ni) = (outputs.len(), inputs.len());
+                        let (o, i) = (outputs.as_ptr(), inputs.as_ptr());
+                        let ds = sensitivity.as_mut_ptr();
+                        assert_eq!(
+                            fmi3GetDirectionalDerivative(
+                                inst,
+                                o,
+                                no,
+                                i,
+                                ni,
+                                seed.as_ptr(),
+                                ni,
+                                ds,
+                                no
+                            ),
+                            ok
+                        );
+                        assert_eq!(
+                            fmi3GetAdjointDerivative(inst, o, no, i, ni, seed.as_ptr(), no, ds, ni),
+                            ok
+                        );
+                    }
                     for (x, dx) in x.iter_mut().zip(&dx) {
                         *x += h * dx;
                     }

@@ -79,12 +79,12 @@ impl Category {
             Category::Events => {
                 "Model events: a discrete condition of the model set or cleared over a step"
             }
-            Category::StatusWarning => "Messages with status fmi2Warning (on unless switched off)",
+            Category::StatusWarning => "Messages with status Warning (on unless switched off)",
             Category::StatusDiscard => {
-                "Messages with status fmi2Discard: a step that failed (on unless switched off)"
+                "Messages with status Discard: a step that failed (on unless switched off)"
             }
-            Category::StatusError => "Messages with status fmi2Error (always sent)",
-            Category::StatusFatal => "Messages with status fmi2Fatal (always sent)",
+            Category::StatusError => "Messages with status Error (always sent)",
+            Category::StatusFatal => "Messages with status Fatal (always sent)",
             Category::All => "Every category, and a debug trace of every FMI call",
         }
     }

@@ -313,7 +313,7 @@ pub fn relative_tolerance<S: OdeFmu<N>, const N: usize>() -> Variable<Shell<S, N
         "relativeTolerance",
         "1",
         TOLERANCE,
-        "Relative tolerance of the integrator inside each communication step (set explicitly, it overrides fmi2SetupExperiment's tolerance)",
+        "Relative tolerance of the integrator inside each communication step (set explicitly, it overrides the experiment's tolerance)",
         |m: &Shell<S, N>, _| m.tolerance.relative,
         |m: &mut Shell<S, N>, x| m.set_relative_tolerance(x),
     )

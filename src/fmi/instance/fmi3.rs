@@ -237,11 +237,16 @@ impl<M: FmuModel> Fmi3Calls for Instance<M> {
                 Err(s) => return s,
             };
         let out = out.expect("checked");
-        // Column j of the Jacobian is the directional derivative along known j.
-        let mut column = vec![0.0; unknowns.len()];
+        // Column j of the Jacobian is the directional derivative along known j, taken a
+        // chunk of unknowns at a time into a stack buffer (no allocation).
+        let mut column = [0.0; 64];
         for (slot, &k) in out.iter_mut().zip(knowns) {
-            (c.directional_derivative)(&self.sim.model, unknowns, &[k], &[1.0], &mut column);
-            *slot = column.iter().zip(seed).map(|(d, s)| d * s).sum();
+            *slot = 0.0;
+            for (rows, seed) in unknowns.chunks(column.len()).zip(seed.chunks(column.len())) {
+                let part = &mut column[..rows.len()];
+                (c.directional_derivative)(&self.sim.model, rows, &[k], &[1.0], part);
+                *slot += part.iter().zip(seed).map(|(d, s)| d * s).sum::<f64>();
+            }
         }
         if let Some(j) = out.iter().position(|x| !x.is_finite()) {
             let name = self.variable(knowns[j]).map_or("?", |v| v.name);
