@@ -80,13 +80,12 @@ impl<T: Real> Belt<T> {
         let h = norm(a, s);
         let dx = (T::cst(self.entry * l) - x) * self.entry;
         let from_entry = if (k.r * dx).abs().re() <= 1e-4 * (h + ends.h).re() {
-            dx * (h + norm(a, (s + ends.s) * 0.5) * 4.0 + ends.h) / 6.0
+            dx * (h + norm(a, (s + ends.s) * 0.5) * 4.0 + ends.h) * (1.0 / 6.0)
         } else {
-            (ends.f - antiderivative(a, s, h)) * self.entry / k.r
+            (ends.f - antiderivative(a, s, h)) * ends.entry_per_r
         };
-        let j =
-            (from_entry * (T::cst(1.0) - self.minor * 2.0) + self.minor * ends.total) / self.speed;
-        let z = -(j / self.modulus);
+        // -j / K, with the track's divisions done once in `ends`.
+        let z = -(from_entry * ends.keep + ends.base);
         if !z.re().is_finite() {
             // j beyond every bound (or 0 * inf at an extreme state): fully sheared.
             return T::cst(1.0);
@@ -104,22 +103,30 @@ impl<T: Real> Belt<T> {
         let a = k.u_s.abs();
         let s = k.v + k.r * (self.entry * l);
         let h = norm(a, s);
+        let total = speed_integral(a, k.v - k.r * l, k.r, T::cst(2.0 * l));
+        let per_speed_k = T::cst(1.0) / (self.speed * self.modulus);
         Ends {
-            total: speed_integral(a, k.v - k.r * l, k.r, T::cst(2.0 * l)),
             s,
             h,
             f: antiderivative(a, s, h),
+            entry_per_r: T::cst(self.entry) / k.r,
+            keep: (T::cst(1.0) - self.minor * 2.0) * per_speed_k,
+            base: self.minor * total * per_speed_k,
         }
     }
 }
 
-/// The integral of `|V_s|` over the patch, and at the entry end the sliding `s`, `h = |V_s|`
-/// and the antiderivative `f`.
+/// At the entry end the sliding `s`, `h = |V_s|` and the antiderivative `f`; and the scales of
+/// `j / K`.
 struct Ends<T> {
-    total: T,
     s: T,
     h: T,
     f: T,
+    /// `entry / r`, `(1 - 2 minor) / (speed K)` and `minor total / (speed K)`: `j / K` is
+    /// `keep * (the integral from the entry) + base`.
+    entry_per_r: T,
+    keep: T,
+    base: T,
 }
 
 /// The antiderivative of `hypot(a, s)` in `s`, `h = hypot(a, s)`.
@@ -127,10 +134,11 @@ fn antiderivative<T: Real>(a: T, s: T, h: T) -> T {
     // a^2 asinh(s / a), from h: asinh(q) = ln1p(q + q |s| / (a + h)) for q = |s| / a, one
     // logarithm and nothing that overflows.
     let asinh = if a.re() > 0.0 {
-        let q = s.abs() / a;
-        // ln where nothing cancels (glibc's log is several times faster than its log1p).
+        let inv_a = T::cst(1.0) / a;
+        let q = s.abs() * inv_a;
+        // ln where nothing cancels (log is several times faster than log1p).
         let asinh = if q.re() >= 0.5 && q.re() < 1e300 {
-            ((s.abs() + h) / a).ln()
+            ((s.abs() + h) * inv_a).ln()
         } else {
             (q + q * (s.abs() / (a + h))).ln_1p()
         };
