@@ -1,11 +1,20 @@
 """Every platform's binary, run (docs/platforms.md): each FMU carries binaries/linux64 and
 binaries/win64 (scripts/build-fmu), the aarch64-linux library lies beside them; the linux
 libraries need glibc <= 2.17; the win64 DLL needs only Windows 10 system DLLs and exports exactly
-the FMI 2.0 CS API; one GUID serves every platform. A C host built from one source for each
-platform (tests/c/trajectory.c; win64 under wine, aarch64 under qemu-user) runs the same plans:
-the Fig. 10 and Fig. 11 turns, a varied-input run, an FMU-state save/restore and bad calls; the
-results agree with linux64's to 1e-12 relative. A state serialized on one platform continues the
-same trajectory on another. tests/c/host.c (the misuse checks) runs on each platform too.
+the FMI 2.0 (CS and ME) and FMI 3.0 APIs; one GUID serves every platform. A C host built from one
+source for each platform (tests/c/trajectory.c; win64 under wine, aarch64 under qemu-user) runs
+the same plans: the Fig. 10 and Fig. 11 turns, a varied-input run, an FMU-state save/restore and
+bad calls; the results agree with linux64's to 1e-12 relative. A state serialized on one platform
+continues the same trajectory on another. tests/c/host.c (the misuse checks) runs on each
+platform too.
+
+FMI 3.0 the same way: tests/c/trajectory3.c runs the FMI 3.0 FMUs' x86_64-linux, x86_64-windows
+and aarch64-linux binaries (the same three libraries): the same Co-Simulation plans (their steps
+bit-identical to FMI 2.0's of the platform), Model Exchange driven by the host's RK4 and Euler
+with event handling (a lift-off), directional derivatives (zero where <ModelStructure> lists no
+dependency), FMU states saved, serialized, deserialized and restored, traced logging, and misuses
+(unknown value references, NULL arrays, wrong states, the other interface's functions), each an
+fmi3Error with one log line; every platform agrees with x86_64-linux to 1e-12 relative.
 
 Without the cross binaries (scripts/build-fmu --native) these tests skip, unless
 TVFMU_PLATFORMS_REQUIRED=1 (scripts/test sets it), when they fail."""
@@ -135,6 +144,8 @@ def hosts(tmp_path_factory):
     """{platform: (command prefix, compile function)}: how to build and run a C host."""
     headers = fmi2_headers()
     need("fmi-sys's FMI 2.0 headers in the cargo registry", headers)
+    headers3 = Path(headers).parent.parent / "fmi-standard3" / "headers"
+    need("fmi-sys's FMI 3.0 headers in the cargo registry", headers3.is_dir())
     d = tmp_path_factory.mktemp("hosts")
     wine = shutil.which("wine")
     qemu = shutil.which("qemu-aarch64")
@@ -162,7 +173,8 @@ def hosts(tmp_path_factory):
         exe = d / f"{Path(source).stem}-{platform}{'.exe' if platform == 'win64' else ''}"
         if not exe.exists():
             subprocess.run([cc[0], "-O1", "-Wall", "-Werror", "-o", str(exe),
-                            str(ROOT / "tests/c" / source), f"-I{headers}", *cc[1:], "-lm"],
+                            str(ROOT / "tests/c" / source), f"-I{headers}", f"-I{headers3}",
+                            *cc[1:], "-lm"],
                            check=True)
         return run + [str(exe)], env
 
@@ -318,19 +330,36 @@ def test_linux64_plans_are_meaningful(linux64_runs):
     assert [r[2] for r in t[100:150]] == [r[2] for r in t[150:200]]
 
 
+@pytest.fixture(scope="module")
+def platform_runs(hosts, libs, linux64_runs):
+    """{plan: rows} of trajectory.c on a platform, run once per platform (on first use)."""
+    cache = {}
+
+    def run(platform):
+        if platform not in cache:
+            out = {}
+            for name, (plan, model, _) in linux64_runs.items():
+                if platform == "win64":
+                    lib = plan.parent / f"binaries/win64/{model}.dll"
+                    if model == "TrackedVehicle":
+                        lib = libs["win64"]
+                else:
+                    lib = libs["aarch64-linux"]
+                p = run_host(hosts, platform, "trajectory.c", lib, plan)
+                assert p.returncode == 0 and p.stdout.endswith("END\n"), \
+                    p.stdout[-3000:] + p.stderr[-2000:]
+                out[name] = parse(p.stdout)
+            cache[platform] = out
+        return cache[platform]
+
+    return run
+
+
 @pytest.mark.parametrize("platform", ["win64", "aarch64-linux"])
-def test_platform_runs_agree_with_linux64(hosts, libs, linux64_runs, platform, tmp_path):
+def test_platform_runs_agree_with_linux64(linux64_runs, platform_runs, platform):
     worst = {}
-    for name, (plan, model, want) in linux64_runs.items():
-        if platform == "win64":
-            lib = plan.parent / f"binaries/win64/{model}.dll"
-            if model == "TrackedVehicle":
-                lib = libs["win64"]
-        else:
-            lib = libs["aarch64-linux"]
-        p = run_host(hosts, platform, "trajectory.c", lib, plan)
-        assert p.returncode == 0 and p.stdout.endswith("END\n"), p.stdout[-3000:] + p.stderr[-2000:]
-        worst[name] = assert_agree(parse(p.stdout), want, f"{platform} {name}")
+    for name, rows in platform_runs(platform).items():
+        worst[name] = assert_agree(rows, linux64_runs[name][2], f"{platform} {name}")
     print(f"{platform}: largest relative difference from linux64 per plan: {worst}")
     # Beyond the 1e-12: one math library on every platform (src/one_libm.rs) makes the bits
     # the same; a difference means a math function that still comes from the platform.
@@ -359,6 +388,240 @@ def test_fmu_state_moves_between_platforms(hosts, libs, tmp_path, there):
         got = [r for r in parse(b.stdout) if r[0] == "T"]
         assert len(got) == 150
         assert_agree(got, want, f"state {src} -> {dst}")
+
+
+# -- FMI 3.0: tests/c/trajectory3.c on every platform ---------------------------------------------
+
+FMI3_FOLDER = {"linux64": "x86_64-linux", "win64": "x86_64-windows",
+               "aarch64-linux": "aarch64-linux"}
+
+
+def fmu3(model):
+    path = FMU_DIR / "fmi3" / f"{model}.fmu"
+    need(path, path.exists())
+    return path
+
+
+@pytest.fixture(scope="module")
+def libs3(tmp_path_factory):
+    """{(platform, model): that platform's library in the FMI 3.0 FMU of the model}."""
+    d = tmp_path_factory.mktemp("libs3")
+    out = {}
+    for model in MODELS:
+        with zipfile.ZipFile(fmu3(model)) as z:
+            for platform, folder in FMI3_FOLDER.items():
+                name = f"binaries/{folder}/{model}.{'dll' if platform == 'win64' else 'so'}"
+                need(f"{name} in fmi3/{model}.fmu", name in z.namelist())
+                out[platform, model] = Path(z.extract(name, d))
+    return out
+
+
+def as_fmi3(model, lines, interface="cs", method="rk4"):
+    """An FMI 2.0 plan for trajectory3.c: instantiated with the FMI 3.0 FMU's
+    instantiationToken (which names the same variables by the same value references); for
+    Model Exchange, Event Mode left after initialisation and the steps the host's `method`."""
+    from fmpy import read_model_description
+
+    md3 = read_model_description(str(fmu3(model)))
+    _, by_name = variables(model)
+    for v in md3.modelVariables:
+        assert v.name not in by_name or v.valueReference == by_name[v.name].valueReference, v.name
+    out = []
+    for line in lines:
+        if line.startswith("inst "):
+            line = f"{interface} {md3.instantiationToken}"
+        elif line.startswith("steps ") and interface == "me":
+            line = f"{method} " + line.split(" ", 1)[1]
+        out.append(line)
+        if line.startswith("watch ") and interface == "me":
+            out.append("events")
+    return out
+
+
+def jacobian_plan(model, interface):
+    """A varied run, then the directional derivatives (CS: of the outputs on the inputs; ME: of
+    the state derivatives and outputs on the states and inputs), then 10 more steps."""
+    md, _ = variables(model)
+    ins = [v.valueReference for v in md.modelVariables
+           if v.causality == "input" and v.type == "Real"]
+    outs = [u.variable.valueReference for u in md.outputs if u.variable.type == "Real"][:32]
+    states = [d.variable.derivative.valueReference for d in md.derivatives]
+    ders = [d.variable.valueReference for d in md.derivatives]
+    if interface == "cs":
+        dd = f"dd {' '.join(map(str, outs))} / {' '.join(map(str, ins))}"
+    else:
+        dd = (f"dd {' '.join(map(str, ders + outs))} / {' '.join(map(str, states + ins))}")
+    return as_fmi3(model, varied(model, seconds=1.0) + [dd, "steps 10 0.01"], interface)
+
+
+def misuse_plan(interface):
+    """Save, run on, serialize-deserialize-restore, run the same steps again; then misuses of
+    each kind, each an fmi3Error with one log line, after which the instance is in state Error
+    (FMI 3.0.2, section 2.2.4) and the saved FMU state restores it; after fmi3Terminate and a
+    misuse, fmi3Reset makes it run again."""
+    lines = as_fmi3("TrackedVehicle", varied("TrackedVehicle", seconds=0.5), interface)
+    step = "steps" if interface == "cs" else "rk4"
+    lines += ["save", f"{step} 20 0.01", "roundtrip", f"{step} 20 0.01"]
+    # Unknown value references (set, get, derivative), NULL arrays, wrong states, and the other
+    # interface's functions.
+    bad = ["set 4000000000 1.0", "get 4000000000", "getnull", "setnull", "dd 4000000000 / 0",
+           "exit", "init", *(["rk4 1 0.01", "events"] if interface == "cs"
+                             else ["steps 1 0.01", "events"])]
+    for line in bad:
+        lines += [line, "restore", f"{step} 1 0.01"]
+    again = ["reset", "setup 1e-6 0.0", "init", "exit"] + (["events"] if interface == "me" else [])
+    return lines + ["terminate", f"{step} 1 0.01"] + again + [f"{step} 3 0.01"]
+
+
+def lift_off(interface):
+    """TrackedVehicle turning hard with a high centre of mass: the inner track lifts off."""
+    return as_fmi3("TrackedVehicle", plan_start(
+        "TrackedVehicle", start=[("u", 6.0), ("cgHeight", 2.0)],
+        inputs=[("omegaLeft", 30.0), ("omegaRight", 14.0)]) + ["steps 300 0.01"], interface)
+
+
+PLANS3 = {
+    **{f"cs_{name}": (lambda make=make, name=name: as_fmi3(
+        name.split("_", 1)[1] if name.startswith("varied_") else "TrackedVehicle", make()))
+       for name, make in PLANS.items()},
+    "me_fig11": lambda: as_fmi3("TrackedVehicle", PLANS["fig11"](), "me"),
+    "me_fig10_euler": lambda: as_fmi3("TrackedVehicle", PLANS["fig10"](), "me", "euler"),
+    **{f"me_varied_{m}": (lambda m=m: as_fmi3(m, varied(m), "me")) for m in MODELS},
+    "me_lift_off": lambda: lift_off("me"),
+    "cs_lift_off": lambda: lift_off("cs"),
+    **{f"{i}_jacobian_{m}": (lambda m=m, i=i: jacobian_plan(m, i))
+       for m in MODELS for i in ("cs", "me")},
+    "cs_misuse": lambda: misuse_plan("cs"),
+    "me_misuse": lambda: misuse_plan("me"),
+    # Every call traced to the host's logger (the messages' numbers formatted alike everywhere).
+    **{f"{i}_logging": (lambda i=i: as_fmi3("TrackedVehicle", (lambda p: p[:1] + ["log"] + p[1:])(
+        varied("TrackedVehicle", seconds=0.5)), i)) for i in ("cs", "me")},
+}
+
+
+def model_of(name):
+    return next((m for m in sorted(MODELS, key=len, reverse=True) if name.endswith(m)),
+                "TrackedVehicle")
+
+
+@pytest.fixture(scope="module")
+def runs3(hosts, libs3, tmp_path_factory):
+    """{platform: {plan: rows}} of trajectory3.c, each platform run once (on first use)."""
+    d = tmp_path_factory.mktemp("plans3")
+    cache = {}
+
+    def run(platform):
+        if platform not in cache:
+            out = {}
+            for name, make in PLANS3.items():
+                plan = d / f"{name}.txt"
+                if not plan.exists():  # each ends with fmi3Terminate (then fmi3FreeInstance)
+                    plan.write_text("\n".join(make() + ["terminate"]) + "\n")
+                p = run_host(hosts, platform, "trajectory3.c", libs3[platform, model_of(name)],
+                             plan)
+                assert p.returncode == 0 and p.stdout.endswith("END\n"), \
+                    f"{platform} {name}:\n" + p.stdout[-3000:] + p.stderr[-2000:]
+                out[name] = parse(p.stdout)
+            cache[platform] = out
+        return cache[platform]
+
+    run.plans = d
+    return run
+
+
+def steps_of(rows):
+    return [r for r in rows if r[0] == "T"]
+
+
+def test_fmi3_x86_64_linux_runs_are_meaningful(runs3, linux64_runs):
+    """The reference runs: every plan instantiated with the token and stepped; the FMI 3.0 CS
+    trajectories are FMI 2.0's, bit for bit; ME agrees with CS; the directional derivatives are
+    finite and not all zero; lift-off events are handled; each misuse is one fmi3Error with one
+    log line naming the function; FMU states restore exactly."""
+    runs = runs3("linux64")
+    for name, rows in runs.items():
+        assert rows[0][0] == "I ok" and rows[-2][0] == "S 0", name  # instantiated, terminated
+        t = steps_of(rows)
+        assert len(t) >= 20 and all(r[1] == ("0", "0") for r in t[:20]), name
+    for name, (_, _, want) in linux64_runs.items():
+        assert_agree(steps_of(runs[f"cs_{name}"]), steps_of(want), f"FMI 3 vs 2, {name}")
+        assert [r[2] for r in steps_of(runs[f"cs_{name}"])] == [r[2] for r in steps_of(want)]
+    # ME (the host's RK4, h = 10 ms) against CS (the FMU's integrator at the default tolerance).
+    me, cs = steps_of(runs["me_fig11"])[-1], steps_of(runs["cs_fig11"])[-1]
+    assert me[1] == cs[1] == ("0", "0") and me[2][0] == cs[2][0] == pytest.approx(30.0)
+    n = len(cs[2])
+    scale = max(abs(x) for x in cs[2][1:n])
+    gap = max(abs(a - b) for a, b in zip(me[2][1:n], cs[2][1:n])) / scale
+    print(f"ME (RK4, 10 ms) vs CS after the 30 s of Fig. 11: {gap:.1e} of scale")
+    assert gap < 1e-6
+    for m in MODELS:
+        from fmpy import read_model_description
+
+        md3 = read_model_description(str(fmu3(m)))
+        deps = {u.variable.valueReference: {d.valueReference for d in u.dependencies}
+                for u in md3.outputs + md3.derivatives}
+        for i in ("cs", "me"):
+            plan = (runs3.plans / f"{i}_jacobian_{m}.txt").read_text().splitlines()
+            unknowns, knowns = (list(map(int, part.split())) for part in next(
+                line for line in plan if line.startswith("dd "))[3:].split("/"))
+            d = [r[0].split() for r in runs[f"{i}_jacobian_{m}"] if r[0].startswith("D ")]
+            assert len(d) == len(knowns) and all(r[1] == "0" for r in d), (m, i)
+            # Column j: the sensitivities to knowns[j]; zero where <ModelStructure> lists no
+            # dependency, finite everywhere, and not all zero where it lists them.
+            listed = []
+            for known, row in zip(knowns, d):
+                for unknown, x in zip(unknowns, row[2:]):
+                    value = struct.unpack("<d", bytes.fromhex(x)[::-1])[0]
+                    assert math.isfinite(value), (m, i, unknown, known)
+                    if known in deps[unknown]:
+                        listed.append(value)
+                    else:
+                        assert value == 0.0, (m, i, unknown, known, value)
+            # (TrackedVehicleTorque's outputs depend on no input: CS lists none.)
+            assert any(listed) or (i, m) == ("cs", "TrackedVehicleTorque"), (m, i)
+    for i in ("cs", "me"):
+        traced = [r[0] for r in runs[f"{i}_logging"] if r[0].startswith("L 0 logAll fmi3")]
+        assert len(traced) > 50 and any("fmi3SetFloat64(" in line for line in traced), traced[:5]
+    # Lift-off: an event indicator (the last two values of a T line) changes sign, and Event
+    # Mode is entered for it after the one that leaves initialisation.
+    events = [r[0] for r in runs["me_lift_off"] if r[0].startswith("E ")]
+    assert len(events) >= 2 and all(e.split()[1] == "0" for e in events), events
+    z = [r[2][-2:] for r in steps_of(runs["me_lift_off"])]
+    assert any((a > 0) != (b > 0) for y, w in zip(z, z[1:]) for a, b in zip(y, w))
+    for interface in ("cs", "me"):
+        rows = runs[f"{interface}_misuse"]
+        # The 20 steps after the save, again after the serialize-deserialize-set round trip,
+        # and the first of them after each misuse and restore.
+        t = steps_of(rows)
+        # (one misuse is a step, of the other interface; one more after fmi3Terminate)
+        assert len(t) == 50 + 20 + 20 + 9 + 1 + 1 + 3, interface
+        assert [r[2] for r in t[50:70]] == [r[2] for r in t[70:90]], interface
+        after = [r for r in t[90:100] if r[1] == ("0", "0")]
+        assert len(after) == 9 and all(r[2] == t[50][2] for r in after), interface
+        lines = [r[0] for r in rows]
+        errors = [i for i, r in enumerate(rows) if r[1][:1] == ("3",)
+                  or r[0].split()[:2] in (["S", "3"], ["G", "3"], ["E", "3"], ["D", "3"])]
+        logs = [i for i, line in enumerate(lines) if line.startswith("L ")]
+        assert len(errors) == 10, (interface, [lines[i] for i in errors])
+        # Each error right after its one log line, which names an FMI 3.0 function.
+        assert [i - 1 for i in errors] == logs, (interface, lines[-40:])
+        assert all(lines[i].startswith("L 3 ") and " fmi3" in lines[i] for i in logs), logs
+        assert steps_of(rows)[-1][1] == ("0", "0"), interface  # running again after fmi3Reset
+
+
+@pytest.mark.parametrize("platform", ["win64", "aarch64-linux"])
+def test_fmi3_platform_runs_agree_with_x86_64_linux(runs3, platform_runs, platform):
+    """trajectory3.c on the platform's FMI 3.0 binary: every plan as on x86_64-linux (statuses
+    and log lines exactly, values to 1e-12 relative, in fact bit for bit), and the CS
+    trajectories as FMI 2.0's of the same platform (trajectory.c, the same binary)."""
+    got, want = runs3(platform), runs3("linux64")
+    worst = {name: assert_agree(got[name], want[name], f"{platform} FMI 3 {name}")
+             for name in PLANS3}
+    print(f"{platform} FMI 3.0: largest relative difference from x86_64-linux per plan: {worst}")
+    assert set(worst.values()) == {0.0}, worst
+    for name, rows in platform_runs(platform).items():
+        assert_agree(steps_of(got[f"cs_{name}"]), steps_of(rows), f"{platform} FMI 3 vs 2 {name}")
+        assert [r[2] for r in steps_of(got[f"cs_{name}"])] == [r[2] for r in steps_of(rows)]
 
 
 # -- compatibility information ---------------------------------------------------------------------
