@@ -158,10 +158,13 @@ impl<M: FmuModel> Instance<M> {
     /// Checks the calling sequence on entry of `f`.
     fn enter(&mut self, f: Func) -> Result<(), Status> {
         if !matches!(f.interface(), Interface::Common) && f.interface() != self.interface {
-            let message = match self.interface {
-                Interface::CoSimulation => "a Model Exchange function, and this instance is Co-Simulation (fmi2CoSimulation)",
-                Interface::ModelExchange => "a Co-Simulation function, and this instance is Model Exchange (fmi2ModelExchange)",
-                Interface::Common => unreachable!("an instance has one interface"),
+            // What made the instance one interface, in the caller's standard.
+            let message = match (self.interface, self.standard) {
+                (Interface::CoSimulation, Standard::Fmi2) => "a Model Exchange function, and this instance is Co-Simulation (fmi2CoSimulation)",
+                (Interface::CoSimulation, Standard::Fmi3) => "a Model Exchange function, and this instance is Co-Simulation (fmi3InstantiateCoSimulation)",
+                (Interface::ModelExchange, Standard::Fmi2) => "a Co-Simulation function, and this instance is Model Exchange (fmi2ModelExchange)",
+                (Interface::ModelExchange, Standard::Fmi3) => "a Co-Simulation function, and this instance is Model Exchange (fmi3InstantiateModelExchange)",
+                (Interface::Common, _) => unreachable!("an instance has one interface"),
             };
             return Err(self.error(f, &format!("illegal call sequence: {message}")));
         }

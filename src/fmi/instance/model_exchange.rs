@@ -6,7 +6,7 @@
 //! indicators); anything else is fmi2Error with one log line, as is a non-finite value in.
 
 use super::{fmt_real, Instance, Slave};
-use crate::fmi::calling_sequence::{Func, Interface, State};
+use crate::fmi::calling_sequence::{Func, Interface, Standard, State};
 use crate::fmi::logging::{Category, Status};
 use crate::fmi::model::{
     Causality, ContinuousFns, EventUpdate, FmuModel, VarType, Variability, Variable,
@@ -167,10 +167,11 @@ impl<M: FmuModel> Instance<M> {
         };
         let (Some(unknowns), Some(knowns), Some(seed), true) = (unknowns, knowns, seed, out_given)
         else {
-            return Err(self.error(
-                f,
-                "vUnknown_ref[], vKnown_ref[], dvKnown[] or dvUnknown[] is NULL with a length > 0",
-            ));
+            let message = match self.standard {
+                Standard::Fmi2 => "vUnknown_ref[], vKnown_ref[], dvKnown[] or dvUnknown[] is NULL with a length > 0",
+                Standard::Fmi3 => "unknowns[], knowns[], seed[] or sensitivity[] is NULL with a length > 0",
+            };
+            return Err(self.error(f, message));
         };
         self.trace(f, || {
             format!("nUnknown={}, nKnown={}", unknowns.len(), knowns.len())
@@ -178,7 +179,11 @@ impl<M: FmuModel> Instance<M> {
         self.check_directional(f, knowns, true)?;
         self.check_directional(f, unknowns, false)?;
         if let Some(i) = seed.iter().position(|x| !x.is_finite()) {
-            let message = format!("dvKnown[{i}] = {} is not finite", fmt_real(seed[i]));
+            let seed_arg = match self.standard {
+                Standard::Fmi2 => "dvKnown",
+                Standard::Fmi3 => "seed",
+            };
+            let message = format!("{seed_arg}[{i}] = {} is not finite", fmt_real(seed[i]));
             return Err(self.error(f, &message));
         }
         Ok((*c, unknowns, knowns, seed))
@@ -186,7 +191,13 @@ impl<M: FmuModel> Instance<M> {
 
     /// Checks the value references of a directional derivative (a NULL array is caught before).
     fn check_directional(&mut self, f: Func, vrs: &[u32], known: bool) -> Result<(), Status> {
-        let arg = if known { "vKnown_ref" } else { "vUnknown_ref" };
+        // The argument's name in the caller's standard.
+        let arg = match (known, self.standard) {
+            (true, Standard::Fmi2) => "vKnown_ref",
+            (false, Standard::Fmi2) => "vUnknown_ref",
+            (true, Standard::Fmi3) => "knowns",
+            (false, Standard::Fmi3) => "unknowns",
+        };
         for (i, &vr) in vrs.iter().enumerate() {
             let why = match self.variable(vr) {
                 None => format!("{arg}[{i}] = {vr} is not a value reference of this FMU"),
