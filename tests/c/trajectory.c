@@ -17,14 +17,13 @@
  *   write <file> / read <file>  serialize the slot (and the time) to a file / deserialize and set it
  *   reset / terminate           fmi2Reset (time back to 0) / fmi2Terminate   prints  S <status>
  * Every message the FMU logs is printed as  L <status> <category> <message>. */
-#include <dlfcn.h>
 #include <stdarg.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "plan_host.h"
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
@@ -38,34 +37,10 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     printf("L %d %s %s\n", status, category, text);
 }
 
-static unsigned long long bits(double x) {
-    uint64_t u;
-    memcpy(&u, &x, sizeof u);
-    return (unsigned long long)u;
-}
-
-#define LOAD(name)                                                     \
-    name##TYPE *name = (name##TYPE *)dlsym(lib, #name);                \
-    if (!name) {                                                       \
-        printf("missing %s\n", #name);                                 \
-        return 2;                                                      \
-    }
-
 int main(int argc, char **argv) {
-    if (argc < 3) {
-        fprintf(stderr, "usage: trajectory <library> <plan>\n");
-        return 2;
-    }
-    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        printf("dlopen %s: %s\n", argv[1], dlerror());
-        return 2;
-    }
-    FILE *plan = fopen(argv[2], "r");
-    if (!plan) {
-        printf("cannot open %s\n", argv[2]);
-        return 2;
-    }
+    void *lib = NULL;
+    FILE *plan = open_plan(argc, argv, &lib);
+    if (!plan) return 2;
     LOAD(fmi2Instantiate) LOAD(fmi2FreeInstance) LOAD(fmi2SetupExperiment)
     LOAD(fmi2EnterInitializationMode) LOAD(fmi2ExitInitializationMode) LOAD(fmi2DoStep)
     LOAD(fmi2GetReal) LOAD(fmi2SetReal) LOAD(fmi2Terminate) LOAD(fmi2Reset)
@@ -132,21 +107,13 @@ int main(int argc, char **argv) {
             fmi2Status st = fmi2SerializedFMUstateSize(c, slot, &size);
             fmi2Byte *blob = malloc(size + 1);
             if (st == fmi2OK) st = fmi2SerializeFMUstate(c, slot, blob, size);
-            FILE *f = fopen(arg, "wb");
-            if (!f) return 4;
-            fwrite(&slot_t, sizeof slot_t, 1, f);
-            fwrite(blob, 1, size, f);
-            fclose(f);
+            if (write_state(arg, slot_t, blob, size)) return 4;
             free(blob);
             printf("S %d\n", st);
         } else if (!strcmp(cmd, "read")) {
-            FILE *f = fopen(arg, "rb");
-            if (!f) return 4;
             static fmi2Byte blob[1 << 20];
-            size_t size = 0;
-            if (fread(&slot_t, sizeof slot_t, 1, f) != 1) return 4;
-            size = fread(blob, 1, sizeof blob, f);
-            fclose(f);
+            size_t size = read_state(arg, &slot_t, blob, sizeof blob);
+            if (size == (size_t)-1) return 4;
             fmi2Status st = fmi2DeSerializeFMUstate(c, blob, size, &slot);
             printf("S %d\n", st);
             if (st == fmi2OK) {

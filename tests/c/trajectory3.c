@@ -29,13 +29,12 @@
  *   getnull / setnull           fmi3GetFloat64 of the watched into NULL / fmi3SetFloat64 from
  *                               NULL (misuse)                                 prints S <status>
  * Every message the FMU logs is printed as  L <status> <category> <message>. */
-#include <dlfcn.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi3FunctionTypes.h"
+#include "plan_host.h"
 
 #define MAXV 64
 
@@ -43,12 +42,6 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
                    fmi3String message) {
     (void)env;
     printf("L %d %s %s\n", status, category, message);
-}
-
-static unsigned long long bits(double x) {
-    uint64_t u;
-    memcpy(&u, &x, sizeof u);
-    return (unsigned long long)u;
 }
 
 static int worse(int a, int b) { return a > b ? a : b; }
@@ -72,28 +65,10 @@ static int refs(char *p, fmi3ValueReference *out, char **rest) {
     return n;
 }
 
-#define LOAD(name)                                                     \
-    name##TYPE *name = (name##TYPE *)dlsym(lib, #name);                \
-    if (!name) {                                                       \
-        printf("missing %s\n", #name);                                 \
-        return 2;                                                      \
-    }
-
 int main(int argc, char **argv) {
-    if (argc < 3) {
-        fprintf(stderr, "usage: trajectory3 <library> <plan>\n");
-        return 2;
-    }
-    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        printf("dlopen %s: %s\n", argv[1], dlerror());
-        return 2;
-    }
-    FILE *plan = fopen(argv[2], "r");
-    if (!plan) {
-        printf("cannot open %s\n", argv[2]);
-        return 2;
-    }
+    void *lib = NULL;
+    FILE *plan = open_plan(argc, argv, &lib);
+    if (!plan) return 2;
     LOAD(fmi3InstantiateCoSimulation) LOAD(fmi3InstantiateModelExchange) LOAD(fmi3FreeInstance)
     LOAD(fmi3EnterInitializationMode) LOAD(fmi3ExitInitializationMode) LOAD(fmi3DoStep)
     LOAD(fmi3GetFloat64) LOAD(fmi3SetFloat64) LOAD(fmi3Terminate) LOAD(fmi3Reset)
@@ -197,20 +172,13 @@ int main(int argc, char **argv) {
             fmi3Status st = fmi3SerializedFMUStateSize(c, slot, &size);
             fmi3Byte *blob = malloc(size + 1);
             if (st == fmi3OK) st = fmi3SerializeFMUState(c, slot, blob, size);
-            FILE *f = fopen(arg, "wb");
-            if (!f) return 4;
-            fwrite(&slot_t, sizeof slot_t, 1, f);
-            fwrite(blob, 1, size, f);
-            fclose(f);
+            if (write_state(arg, slot_t, blob, size)) return 4;
             free(blob);
             printf("S %d\n", st);
         } else if (!strcmp(cmd, "read")) {
-            FILE *f = fopen(arg, "rb");
-            if (!f) return 4;
             static fmi3Byte blob[1 << 20];
-            if (fread(&slot_t, sizeof slot_t, 1, f) != 1) return 4;
-            size_t size = fread(blob, 1, sizeof blob, f);
-            fclose(f);
+            size_t size = read_state(arg, &slot_t, blob, sizeof blob);
+            if (size == (size_t)-1) return 4;
             fmi3Status st = fmi3DeserializeFMUState(c, blob, size, &slot);
             printf("S %d\n", st);
             if (st == fmi3OK) {

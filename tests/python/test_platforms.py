@@ -14,11 +14,13 @@ bit-identical to FMI 2.0's of the platform), Model Exchange driven by the host's
 with event handling (a lift-off), directional derivatives (zero where <ModelStructure> lists no
 dependency), FMU states saved, serialized, deserialized and restored, traced logging, and misuses
 (unknown value references, NULL arrays, wrong states, the other interface's functions), each an
-fmi3Error with one log line; every platform agrees with x86_64-linux to 1e-12 relative.
+fmi3Error with one log line; every platform agrees with x86_64-linux to 1e-12 relative, and an
+FMI 3.0 FMU state moves between platforms as an FMI 2.0 one does.
 
 Without the cross binaries (scripts/build-fmu --native) these tests skip, unless
 TVFMU_PLATFORMS_REQUIRED=1 (scripts/test sets it), when they fail."""
 
+import functools
 import math
 import os
 import re
@@ -333,24 +335,22 @@ def test_linux64_plans_are_meaningful(linux64_runs):
 @pytest.fixture(scope="module")
 def platform_runs(hosts, libs, linux64_runs):
     """{plan: rows} of trajectory.c on a platform, run once per platform (on first use)."""
-    cache = {}
 
+    @functools.cache
     def run(platform):
-        if platform not in cache:
-            out = {}
-            for name, (plan, model, _) in linux64_runs.items():
-                if platform == "win64":
-                    lib = plan.parent / f"binaries/win64/{model}.dll"
-                    if model == "TrackedVehicle":
-                        lib = libs["win64"]
-                else:
-                    lib = libs["aarch64-linux"]
-                p = run_host(hosts, platform, "trajectory.c", lib, plan)
-                assert p.returncode == 0 and p.stdout.endswith("END\n"), \
-                    p.stdout[-3000:] + p.stderr[-2000:]
-                out[name] = parse(p.stdout)
-            cache[platform] = out
-        return cache[platform]
+        out = {}
+        for name, (plan, model, _) in linux64_runs.items():
+            if platform == "win64":
+                lib = plan.parent / f"binaries/win64/{model}.dll"
+                if model == "TrackedVehicle":
+                    lib = libs["win64"]
+            else:
+                lib = libs["aarch64-linux"]
+            p = run_host(hosts, platform, "trajectory.c", lib, plan)
+            assert p.returncode == 0 and p.stdout.endswith("END\n"), \
+                p.stdout[-3000:] + p.stderr[-2000:]
+            out[name] = parse(p.stdout)
+        return out
 
     return run
 
@@ -366,21 +366,28 @@ def test_platform_runs_agree_with_linux64(linux64_runs, platform_runs, platform)
     assert set(worst.values()) == {0.0}, worst
 
 
+@pytest.mark.parametrize("host", ["trajectory.c", "trajectory3.c"])
 @pytest.mark.parametrize("there", ["win64", "aarch64-linux"])
-def test_fmu_state_moves_between_platforms(hosts, libs, tmp_path, there):
-    """Saved on linux64, restored on `there` (and back), the run continues as it would have."""
-    head = fixed_steer(1.69, 5.6, 2.0)
+def test_fmu_state_moves_between_platforms(hosts, libs, request, tmp_path, there, host):
+    """Saved on linux64, restored on `there` (and back), the run continues as it would have;
+    through FMI 2.0 (trajectory.c) and FMI 3.0 (trajectory3.c, the FMI 3.0 FMU's binaries)."""
+    plan, lib = (lambda lines: lines), libs
+    if host == "trajectory3.c":
+        libs3 = request.getfixturevalue("libs3")
+        plan = lambda lines: as_fmi3("TrackedVehicle", lines)  # noqa: E731
+        lib = {p: libs3[p, "TrackedVehicle"] for p in FMI3_FOLDER}
+    head = plan(fixed_steer(1.69, 5.6, 2.0))
     tail = ["steps 150 0.01"]
     for src, dst in (("linux64", there), (there, "linux64")):
         blob = tmp_path / f"state-{src}.bin"
         writer = tmp_path / f"write-{src}.txt"
         writer.write_text("\n".join(head + ["save", f"write {native_path(src, blob)}"] + tail) + "\n")
         reader = tmp_path / f"read-{dst}.txt"
-        reader.write_text("\n".join(plan_start("TrackedVehicle")
+        reader.write_text("\n".join(plan(plan_start("TrackedVehicle"))
                                     + [f"read {native_path(dst, blob)}"] + tail) + "\n")
-        a = run_host(hosts, src, "trajectory.c", libs[src], writer)
+        a = run_host(hosts, src, host, lib[src], writer)
         assert a.returncode == 0, a.stdout[-2000:] + a.stderr[-2000:]
-        b = run_host(hosts, dst, "trajectory.c", libs[dst], reader)
+        b = run_host(hosts, dst, host, lib[dst], reader)
         assert b.returncode == 0, b.stdout[-2000:] + b.stderr[-2000:]
         # The reader starts from the default start values: only the restored state makes its
         # run the writer's continuation.
@@ -508,22 +515,19 @@ def model_of(name):
 def runs3(hosts, libs3, tmp_path_factory):
     """{platform: {plan: rows}} of trajectory3.c, each platform run once (on first use)."""
     d = tmp_path_factory.mktemp("plans3")
-    cache = {}
+    for name, make in PLANS3.items():  # each ends with fmi3Terminate (then fmi3FreeInstance)
+        (d / f"{name}.txt").write_text("\n".join(make() + ["terminate"]) + "\n")
 
+    @functools.cache
     def run(platform):
-        if platform not in cache:
-            out = {}
-            for name, make in PLANS3.items():
-                plan = d / f"{name}.txt"
-                if not plan.exists():  # each ends with fmi3Terminate (then fmi3FreeInstance)
-                    plan.write_text("\n".join(make() + ["terminate"]) + "\n")
-                p = run_host(hosts, platform, "trajectory3.c", libs3[platform, model_of(name)],
-                             plan)
-                assert p.returncode == 0 and p.stdout.endswith("END\n"), \
-                    f"{platform} {name}:\n" + p.stdout[-3000:] + p.stderr[-2000:]
-                out[name] = parse(p.stdout)
-            cache[platform] = out
-        return cache[platform]
+        out = {}
+        for name in PLANS3:
+            p = run_host(hosts, platform, "trajectory3.c", libs3[platform, model_of(name)],
+                         d / f"{name}.txt")
+            assert p.returncode == 0 and p.stdout.endswith("END\n"), \
+                f"{platform} {name}:\n" + p.stdout[-3000:] + p.stderr[-2000:]
+            out[name] = parse(p.stdout)
+        return out
 
     run.plans = d
     return run
@@ -543,6 +547,10 @@ def test_fmi3_x86_64_linux_runs_are_meaningful(runs3, linux64_runs):
         assert rows[0][0] == "I ok" and rows[-2][0] == "S 0", name  # instantiated, terminated
         t = steps_of(rows)
         assert len(t) >= 20 and all(r[1] == ("0", "0") for r in t[:20]), name
+        # An FMI 3.0 host reads FMI 3.0's names: of functions, arguments, interfaces.
+        names2 = [r[0] for r in rows if r[0].startswith("L ")
+                  and re.search(r"fmi2|vUnknown_ref|vKnown_ref|dvKnown|dvUnknown", r[0])]
+        assert not names2, (name, names2)
     for name, (_, _, want) in linux64_runs.items():
         assert_agree(steps_of(runs[f"cs_{name}"]), steps_of(want), f"FMI 3 vs 2, {name}")
         assert [r[2] for r in steps_of(runs[f"cs_{name}"])] == [r[2] for r in steps_of(want)]
