@@ -495,3 +495,28 @@ fn variable_dependencies_are_the_model_structure() {
 }
 
 type CStatus = fmi_sys::fmi3::fmi3Status;
+
+/// With every category on, each call traces itself once: fmi3EnterInitializationMode (which
+/// carries FMI 2.0's fmi2SetupExperiment) is one line with its arguments.
+#[test]
+fn each_call_traces_one_line_with_logging_on() {
+    for me in [false, true] {
+        let m = tracked_vehicle();
+        let h = if me { Host3::me(m) } else { Host3::cs(m) };
+        // SAFETY: live instance; no categories = all of them.
+        unsafe {
+            assert_eq!(fmi3SetDebugLogging(h.c, true, 0, std::ptr::null()), OK);
+            h.take();
+            assert_eq!(
+                fmi3EnterInitializationMode(h.c, true, 1e-8, 0.0, false, 0.0),
+                OK
+            );
+        }
+        let got = h.take();
+        assert_eq!(got.len(), 1, "{got:?}");
+        assert!(
+            got[0].2.starts_with("fmi3EnterInitializationMode(") && got[0].2.contains("1e-8"),
+            "{got:?}"
+        );
+    }
+}

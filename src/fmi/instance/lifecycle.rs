@@ -1,7 +1,7 @@
 //! Setup, initialization, stepping, termination and reset.
 
 use super::{fmt_real, Instance};
-use crate::fmi::calling_sequence::{Func, Interface, State};
+use crate::fmi::calling_sequence::{Func, Interface, Standard, State};
 use crate::fmi::fmu_state::Snapshot;
 use crate::fmi::logging::{Category, Status};
 use crate::fmi::model::FmuModel;
@@ -107,8 +107,13 @@ impl<M: FmuModel> Lifecycle for Instance<M> {
     }
 
     fn enter_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.enter_plain(Func::EnterInitializationMode) {
+        let f = Func::EnterInitializationMode;
+        if let Err(s) = self.enter(f) {
             return s;
+        }
+        // FMI 3.0's call carries the experiment: setup_experiment traced it with its arguments.
+        if self.standard == Standard::Fmi2 {
+            self.trace(f, String::new);
         }
         self.sim.state = State::InitializationMode;
         Status::Ok
