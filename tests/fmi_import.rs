@@ -1,14 +1,15 @@
 //! Imports the packed FMU with the `fmi` crate, the way a Rust host would, and runs the
 //! cross-check scenario (the same as tests/python/test_fmi_crosscheck.py runs through fmpy and
-//! libcosimpy).
+//! libcosimpy), in Co-Simulation and, integrated by the host, in Model Exchange.
 //!
 //! The FMU is `$TVFMU_FMU` or `target/fmu/TrackedVehicle.fmu`, built by `scripts/build-fmu`. A
 //! plain `cargo test` on a fresh checkout runs before the FMU exists: the test then says so and
 //! passes; pytest (after scripts/build-fmu) runs it again with `TVFMU_FMU` set, where a missing
 //! FMU fails. With `TVFMU_RESULTS=<file>`, the results are written there as JSON for pytest.
 use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::instance::{CoSimulation, Common};
+use fmi::fmi2::instance::{CoSimulation, Common, ModelExchange};
 use fmi::traits::FmiImport;
+use fmi::EventFlags;
 use std::path::PathBuf;
 
 /// The cross-check scenario: a turn at steer ratio 1.69 from 2 m/s, 0.01 s steps for 3 s.
@@ -24,8 +25,8 @@ pub const OUTPUTS: [&str; 9] = [
     "sprocketTorqueRight",
 ];
 
-#[test]
-fn imports_and_simulates_with_the_fmi_crate() {
+/// The built FMU, or None (said on stderr) where it is not built yet and not asked for.
+fn built_fmu() -> Option<PathBuf> {
     let explicit = std::env::var_os("TVFMU_FMU").map(PathBuf::from);
     let path = explicit.clone().unwrap_or_else(|| {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/TrackedVehicle.fmu")
@@ -40,8 +41,14 @@ fn imports_and_simulates_with_the_fmi_crate() {
             "SKIPPED: {} not built yet (scripts/build-fmu); pytest runs this test on the built FMU",
             path.display()
         );
-        return;
+        return None;
     }
+    Some(path)
+}
+
+#[test]
+fn imports_and_simulates_with_the_fmi_crate() {
+    let Some(path) = built_fmu() else { return };
     let import: Fmi2Import = fmi::import::from_path(&path).expect("import the FMU");
     let md = import.model_description();
     let vr = |name: &str| {
@@ -136,4 +143,96 @@ fn exports_exactly_the_fmi2_cs_api() {
         .collect();
     want.sort();
     assert_eq!(got, want);
+}
+
+/// The same turn through the `fmi` crate's Model Exchange importer, integrated by the host
+/// (classic RK4 at 1 ms over fmi2SetTime/SetContinuousStates/GetDerivatives, with
+/// fmi2CompletedIntegratorStep and the event indicators after each step): the states agree with
+/// the crate's Co-Simulation run (the FMU's own integrator at relativeTolerance 1e-8) within
+/// 1e-6 of their scale.
+#[test]
+fn model_exchange_through_the_fmi_crate_agrees_with_co_simulation() {
+    let Some(path) = built_fmu() else { return };
+    let import: Fmi2Import = fmi::import::from_path(&path).expect("import the FMU");
+    let md = import.model_description();
+    let vr = |name: &str| md.model_variable_by_name(name).unwrap().value_reference;
+    let (nx, nz) = (md.num_states(), md.num_event_indicators());
+    assert_eq!(nx, 6);
+    let states: Vec<u32> = ["X", "Y", "psi", "u", "v", "r"].map(vr).to_vec();
+    let (wl, wr) = tracked_vehicle::physics::sprocket_speeds(1.69, 2.0, 0.3);
+    let (t_end, h) = (3.0, 1e-3);
+
+    let mut cs = import.instantiate_cs("fmi-crate-cs", false, false).unwrap();
+    cs.setup_experiment(Some(1e-8), 0.0, None).unwrap();
+    cs.set_real(&[vr("u")], &[2.0]).unwrap();
+    cs.enter_initialization_mode().unwrap();
+    cs.set_real(&[vr("omegaLeft"), vr("omegaRight")], &[wl, wr])
+        .unwrap();
+    cs.exit_initialization_mode().unwrap();
+    cs.do_step(0.0, t_end, true).unwrap();
+    let mut want = vec![0.0; nx];
+    cs.get_real(&states, &mut want).unwrap();
+
+    let mut me = import.instantiate_me("fmi-crate-me", false, false).unwrap();
+    me.setup_experiment(Some(1e-8), 0.0, None).unwrap();
+    me.set_real(&[vr("u")], &[2.0]).unwrap();
+    me.enter_initialization_mode().unwrap();
+    me.set_real(&[vr("omegaLeft"), vr("omegaRight")], &[wl, wr])
+        .unwrap();
+    me.exit_initialization_mode().unwrap();
+    let mut flags = EventFlags {
+        discrete_states_need_update: true,
+        ..EventFlags::default()
+    };
+    while flags.discrete_states_need_update {
+        me.new_discrete_states(&mut flags).unwrap();
+    }
+    ModelExchange::enter_continuous_time_mode(&mut me).unwrap();
+    let mut x = vec![0.0; nx];
+    me.get_continuous_states(&mut x).unwrap();
+    let mut z = vec![0.0; nz];
+    let steps = (t_end / h).round() as usize;
+    for i in 0..steps {
+        let t = i as f64 * h;
+        let mut rate = |t: f64, x: &[f64]| {
+            me.set_time(t).unwrap();
+            me.set_continuous_states(x).unwrap();
+            let mut dx = vec![0.0; nx];
+            me.get_derivatives(&mut dx).unwrap();
+            dx
+        };
+        let at = |x: &[f64], k: &[f64], c: f64| -> Vec<f64> {
+            x.iter().zip(k).map(|(x, k)| x + c * k).collect()
+        };
+        let k1 = rate(t, &x);
+        let k2 = rate(t + h / 2.0, &at(&x, &k1, h / 2.0));
+        let k3 = rate(t + h / 2.0, &at(&x, &k2, h / 2.0));
+        let k4 = rate(t + h, &at(&x, &k3, h));
+        for (j, x) in x.iter_mut().enumerate() {
+            *x += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        me.set_time(t + h).unwrap();
+        me.set_continuous_states(&x).unwrap();
+        let (mut enter, mut terminate) = (true, true);
+        me.completed_integrator_step(true, &mut enter, &mut terminate)
+            .unwrap();
+        assert!(!enter && !terminate);
+        assert!(me.get_event_indicators(&mut z).unwrap());
+    }
+    let mut got = vec![0.0; nx];
+    me.get_real(&states, &mut got).unwrap();
+    assert_eq!(got, x, "fmi2GetReal reads the states the host set");
+    // The FMU's absolute-tolerance scales (m, m, rad, m/s, m/s, rad/s).
+    let scale = tracked_vehicle::physics::vehicle::ATOL_SCALE;
+    let mut worst = 0.0f64;
+    for (j, ((g, w), s)) in got.iter().zip(&want).zip(scale).enumerate() {
+        let e = (g - w).abs() / (w.abs() + s);
+        assert!(e < 1e-6, "state {j}: ME {g} against CS {w}: {e:e}");
+        worst = worst.max(e);
+    }
+    eprintln!("fmi crate: Model Exchange (RK4, 1 ms) against Co-Simulation: {worst:e} of scale");
+    assert!(
+        want[5] > 0.0 && want[2] > 0.0,
+        "the vehicle turned: {want:?}"
+    );
 }
