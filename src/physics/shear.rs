@@ -92,9 +92,11 @@ impl<T: Real> Belt<T> {
         }
         // 1 - exp(z), with expm1 only where exp would cancel (exp is the faster).
         if z.re() < -0.5 {
-            T::cst(1.0) - z.chain(z.re().exp(), || z.re().exp())
+            let e = z.re().exp();
+            T::cst(1.0) - z.chain(e, || e)
         } else {
-            -z.chain(z.re().exp_m1(), || z.re().exp())
+            let m = z.re().exp_m1();
+            -z.chain(m, || m + 1.0)
         }
     }
 
@@ -172,6 +174,28 @@ impl<T: Real, const K: usize> Sums<T, K> {
         Self([ForceCoefficients { x: z, y: z, m: z }; K])
     }
 
+    /// 12-point Gauss-Legendre over the panel `[lo, hi]`, load densities `dens(x)`.
+    #[allow(clippy::too_many_arguments)]
+    fn panel(
+        &mut self,
+        k: Sliding<T>,
+        belt: &Belt<T>,
+        l: f64,
+        ends: &Ends<T>,
+        a_eps: T,
+        (lo, hi): (T, T),
+        dens: &impl Fn(T) -> [T; K],
+    ) {
+        let (mid, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
+        for &(t, w) in &GL12 {
+            for x in [mid - half * t, mid + half * t] {
+                let f = belt.factor(k, l, ends, x);
+                let d = dens(x).map(|d| d * half * w);
+                self.add(k, a_eps, x, f, d);
+            }
+        }
+    }
+
     fn add(&mut self, k: Sliding<T>, a: T, x: T, f: T, w: [T; K]) {
         let s = k.v + k.r * x;
         let inv = f / norm(a, s);
@@ -238,15 +262,8 @@ fn continuous<T: Real, const K: usize>(
     let mut sums = Sums::<T, K>::new();
     let mut lo = x0;
     for hi in inner.iter().copied().chain(std::iter::once(x1)) {
-        let (mid, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
-        if half.re() > 0.0 {
-            for &(t, w) in &GL12 {
-                for x in [mid - half * t, mid + half * t] {
-                    let f = belt.factor(k, l, &ends, x);
-                    let d = dens(x).map(|d| d * half * w);
-                    sums.add(k, a_eps, x, f, d);
-                }
-            }
+        if hi.re() > lo.re() {
+            sums.panel(k, belt, l, &ends, a_eps, (lo, hi), &dens);
         }
         lo = hi;
     }
@@ -425,13 +442,7 @@ mod tests {
         let a_eps = k.u_s.hypot(EPS);
         let rule = |lo: f64, hi: f64| {
             let mut sums = Sums::<f64, 1>::new();
-            let (mid, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
-            for &(t, w) in &GL12 {
-                for x in [mid - half * t, mid + half * t] {
-                    let f = belt.factor(k, L, &ends, x);
-                    sums.add(k, a_eps, x, f, [dens(x) * half * w]);
-                }
-            }
+            sums.panel(k, belt, L, &ends, a_eps, (lo, hi), &|x| [dens(x)]);
             sums.0[0]
         };
         fn bisect(
@@ -443,23 +454,14 @@ mod tests {
         ) -> ForceCoefficients {
             let mid = 0.5 * (lo + hi);
             let (a, b) = (rule(lo, mid), rule(mid, hi));
-            let sum = ForceCoefficients {
-                x: a.x + b.x,
-                y: a.y + b.y,
-                m: a.m + b.m,
-            };
-            if depth > 60 || err(sum, whole) < 1e-15 {
-                return sum;
+            if depth > 60 || err(affine(a, b, 1.0), whole) < 1e-15 {
+                return affine(a, b, 1.0);
             }
-            let (a, b) = (
+            affine(
                 bisect(rule, lo, mid, a, depth + 1),
                 bisect(rule, mid, hi, b, depth + 1),
-            );
-            ForceCoefficients {
-                x: a.x + b.x,
-                y: a.y + b.y,
-                m: a.m + b.m,
-            }
+                1.0,
+            )
         }
         let (xs, w) = (-k.v / k.r, a_eps / k.r.abs());
         let mut cuts = vec![x0, x1, xs - w, xs, xs + w];
@@ -469,14 +471,9 @@ mod tests {
         }
         cuts.retain(|&c| c >= x0 && c <= x1);
         cuts.sort_by(f64::total_cmp);
-        let mut total = ForceCoefficients::default();
-        for w in cuts.windows(2) {
-            let c = bisect(&rule, w[0], w[1], rule(w[0], w[1]), 0);
-            total.x += c.x;
-            total.y += c.y;
-            total.m += c.m;
-        }
-        total
+        cuts.windows(2)
+            .map(|w| bisect(&rule, w[0], w[1], rule(w[0], w[1]), 0))
+            .fold(ForceCoefficients::default(), |t, c| affine(t, c, 1.0))
     }
 
     #[test]
