@@ -162,24 +162,23 @@ fn model_exchange_through_the_fmi_crate_agrees_with_co_simulation() {
     let (wl, wr) = tracked_vehicle::physics::sprocket_speeds(1.69, 2.0, 0.3);
     let (t_end, h) = (3.0, 1e-3);
 
+    // The turn's start, the same for both interfaces: u, then the sprocket speeds.
+    fn start<I: Common>(inst: &mut I, [u, left, right]: [u32; 3], omega: (f64, f64)) {
+        inst.setup_experiment(Some(1e-8), 0.0, None).unwrap();
+        inst.set_real(&[u], &[2.0]).unwrap();
+        Common::enter_initialization_mode(inst).unwrap();
+        inst.set_real(&[left, right], &[omega.0, omega.1]).unwrap();
+        Common::exit_initialization_mode(inst).unwrap();
+    }
+    let inputs = ["u", "omegaLeft", "omegaRight"].map(vr);
     let mut cs = import.instantiate_cs("fmi-crate-cs", false, false).unwrap();
-    cs.setup_experiment(Some(1e-8), 0.0, None).unwrap();
-    cs.set_real(&[vr("u")], &[2.0]).unwrap();
-    cs.enter_initialization_mode().unwrap();
-    cs.set_real(&[vr("omegaLeft"), vr("omegaRight")], &[wl, wr])
-        .unwrap();
-    cs.exit_initialization_mode().unwrap();
+    start(&mut cs, inputs, (wl, wr));
     cs.do_step(0.0, t_end, true).unwrap();
     let mut want = vec![0.0; nx];
     cs.get_real(&states, &mut want).unwrap();
 
     let mut me = import.instantiate_me("fmi-crate-me", false, false).unwrap();
-    me.setup_experiment(Some(1e-8), 0.0, None).unwrap();
-    me.set_real(&[vr("u")], &[2.0]).unwrap();
-    me.enter_initialization_mode().unwrap();
-    me.set_real(&[vr("omegaLeft"), vr("omegaRight")], &[wl, wr])
-        .unwrap();
-    me.exit_initialization_mode().unwrap();
+    start(&mut me, inputs, (wl, wr));
     let mut flags = EventFlags {
         discrete_states_need_update: true,
         ..EventFlags::default()

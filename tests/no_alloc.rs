@@ -576,7 +576,7 @@ fn fmi3_model_exchange_calls_and_event_iteration_allocate_nothing() {
             .filter(|v| v.causality == "output")
             .map(|v| v.vr)
             .collect();
-        let n = outputs.len().max(m.inputs().len());
+        let n = outputs.len().max(inputs.len());
         let (seed, mut sensitivity) = (vec![1.0; n], vec![0.0; n]);
         // SAFETY: live instance; every array has the length passed.
         unsafe {
