@@ -36,6 +36,16 @@ OUT = ROOT / "docs" / "validation" / "options"
 TRACK_MODELS = {0: "Coulomb (trackModel 0)", 1: "shear displacement (trackModel 1)"}
 
 
+def _save(fig, axes, path, fontsize=None):
+    """Grid and legend on each axis, then the figure written and closed (every figure here)."""
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=fontsize)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def track_models(slave):
     """The track models this FMU offers."""
     try:
@@ -70,12 +80,8 @@ def fig_turning_resistance(slave, out):
             label=f"Wong: mu_max / (0.925 + 0.15 R/B), mu_max = mu = {p['mu']}")
     ax.set_xlabel("R / B (turn radius over track gauge)")
     ax.set_ylabel("coefficient of lateral resistance mu_t = M_r / (W l / 4)")
-    ax.grid(alpha=0.3)
-    ax.legend()
     ax.set_title("Turning resistance against radius (a comparison, not a band)")
-    fig.tight_layout()
-    fig.savefig(out / "turning_resistance.png", dpi=110)
-    plt.close(fig)
+    _save(fig, [ax], out / "turning_resistance.png")
     table = np.vstack([np.column_stack([np.full(len(r), m), r]) for m, (_, r) in curves.items()])
     np.savetxt(out / "turning_resistance.csv", table, delimiter=",", fmt="%.9g",
                header="trackModel,n,radius_m,R_over_B,mu_t", comments="")
@@ -118,12 +124,8 @@ def fig_fig9(slave, out):
         table += [(name, Vn, a, r) for Vn, a, r in zip(speeds, ay, R)]
     ax.set_xlabel("latac [m/s2]")
     ax.set_ylabel("radius of turn [m]")
-    ax.grid(alpha=0.3)
-    ax.legend()
     ax.set_title("Fig. 9 again: n = 1.69, mu = 0.9")
-    fig.tight_layout()
-    fig.savefig(out / "fig9_options.png", dpi=110)
-    plt.close(fig)
+    _save(fig, [ax], out / "fig9_options.png")
     with open(out / "fig9_options.csv", "w") as f:
         f.write("variant,Vn_mps,latac_mps2,radius_m\n")
         for name, Vn, a, r in table:
@@ -157,13 +159,8 @@ def fig_brake_and_turn(slave, out):
     axes[0].set_ylabel("sprocket torque [N.m]")
     axes[1].set_ylabel("pressureCentreLeft [m]")
     axes[1].set_xlabel("t [s]")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
     axes[0].set_title("Brake and turn: 6 m/s to 1 m/s in 1.25 s, n = 1.5, cgOffset 0.1 m")
-    fig.tight_layout()
-    fig.savefig(out / "brake_and_turn.png", dpi=110)
-    plt.close(fig)
+    _save(fig, axes, out / "brake_and_turn.png", fontsize=8)
 
 
 def main(argv=None):
