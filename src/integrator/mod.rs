@@ -39,6 +39,13 @@ pub trait OdeSystem<const N: usize> {
     /// Writes `f(t, y)` into `dy`.
     fn rhs(&self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>);
 
+    /// [`rhs`](Self::rhs) for a system with a [`POSE`](Self::POSE): the rows of its `X` and
+    /// `Y` may be left zero. The integrator's steps call this (nothing reads those rows there:
+    /// no derivative depends on `X, Y`, and the quadrature replaces them). Default: `rhs`.
+    fn rhs_dynamics(&self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>) {
+        self.rhs(t, y, dy);
+    }
+
     /// Writes `df/dy` at `(t, y)` into `jac`; `f0 = f(t, y)` is given. Returns the number of
     /// `rhs` evaluations it spent (for honest statistics). Default: forward differences.
     fn jacobian(

@@ -10,7 +10,9 @@
 //! The integrand is interpolated at 8 Gauss-Legendre nodes and the interpolant integrated in
 //! closed form: at the step's end that is 8-point Gauss-Legendre (exact to degree 15), and every
 //! point inside the step costs one polynomial evaluation and no sine. With the heading change
-//! per step capped at [`MAX_TURN`] the interpolation error is below 1e-11 of the distance run.
+//! per step capped by [`max_turn`] the interpolation error inside a step stays below a
+//! hundredth of the relative tolerance, of the distance run; at the step's end the quadrature
+//! is exact to round-off for the arcs allowed (so that error does not accumulate).
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -62,8 +64,36 @@ impl Pose {
 /// accurate than integrating the pose by the method, at 2.5x fewer steps.
 pub(crate) const VELOCITY_TIGHTENING: f64 = 4.0;
 
-/// Largest heading change over one step [rad] (bounds the interpolation error).
-pub(crate) const MAX_TURN: f64 = 0.5;
+/// Largest heading change over one step [rad] at relative tolerance `rtol`: it bounds the
+/// interpolation error inside a step, which grows as the 8th power of the turn (a steady turn:
+/// 1.2e-13 of the distance run at 0.5 rad, 3.1e-11 at 1 rad, 7.7e-9 at 2 rad). Where that
+/// error is half a hundredth of `rtol`: `(0.005 rtol / 3.1e-11)^(1/8)`, within `[0.5, pi/2]`
+/// (0.5 rad was the fixed cap before; from rtol 1e-11 down it still is). Three square roots.
+pub(crate) fn max_turn(rtol: f64) -> f64 {
+    let turn = (rtol * (0.005 / 3.1e-11)).sqrt().sqrt().sqrt();
+    turn.clamp(MIN_TURN, MAX_TURN)
+}
+
+/// The longest step [s] the pose's interpolation allows from yaw rate `r` and yaw acceleration
+/// `dr` at relative tolerance `rtol`: the turn `|r| h` at most [`max_turn`], and the change of
+/// the turn rate's share `|dr| h^2 / 2` at most 0.5 rad (a chirp, which costs more accuracy
+/// than a steady turn: 9e-9 of the distance at 0.5 rad with `r` from 0.1 to 1.2 rad/s).
+pub(crate) fn max_step(rtol: f64, r: f64, dr: f64) -> f64 {
+    let mut h = f64::INFINITY;
+    if r != 0.0 {
+        h = max_turn(rtol) / r.abs();
+    }
+    if dr != 0.0 {
+        h = h.min((2.0 * MAX_CHIRP / dr.abs()).sqrt());
+    }
+    h
+}
+
+/// Bounds of [`max_turn`] [rad].
+const MIN_TURN: f64 = 0.5;
+const MAX_TURN: f64 = std::f64::consts::FRAC_PI_2;
+/// Largest `|dr/dt| h^2 / 2` over one step [rad] (see [`max_step`]).
+const MAX_CHIRP: f64 = 0.5;
 
 const M: usize = 8;
 
@@ -274,7 +304,7 @@ mod tests {
         let (u, v, r, psi0) = (5.0, -0.6, 0.85, 0.3);
         let y0 = SVector::<f64, 6>::new(10.0, -4.0, psi0, u, v, r);
         let f = SVector::<f64, 6>::new(0.0, 0.0, r, 0.0, 0.0, 0.0);
-        let h = MAX_TURN / r;
+        let h = MIN_TURN / r;
         let arc = PoseArc::new(&P, h, &y0, &f, &y0, &f);
         for th in [0.0, 0.1, 0.37, 0.5, 0.93, 1.0] {
             let t = th * h;
@@ -382,8 +412,9 @@ mod tests {
             "{y}"
         );
         assert!((y[2] - r * 60.0).abs() < 1e-12);
-        // The heading cap sets the step: 60 s at 0.5 rad per step of 0.85 rad/s.
-        let cap = (60.0 * r / MAX_TURN).ceil() as u64;
+        // The heading cap sets the step: 60 s at max_turn(1e-6) per step of 0.85 rad/s.
+        // (At most 1 s, the `advance_dense` cap `run` passes.)
+        let cap = (60.0 / max_step(1e-6, r, 0.0).min(1.0)).ceil() as u64;
         assert!(steps >= cap && steps < cap + 20, "{steps} steps, cap {cap}");
     }
 
@@ -406,5 +437,56 @@ mod tests {
             3 * quad_steps < method_steps,
             "{quad_steps} vs {method_steps}"
         );
+    }
+
+    /// The arc over the longest step [`max_step`] allows from `(u0, r0)` with constant rates
+    /// `(du, dr)` (the cubic Hermite is exact for them) against a fine midpoint rule, at 40
+    /// points inside the step: the largest error over the distance run.
+    fn interior_error(rtol: f64, u0: f64, du: f64, r0: f64, dr: f64) -> f64 {
+        let v = -0.3 * u0;
+        let h = max_step(rtol, r0, dr);
+        let y0 = SVector::<f64, 6>::new(0.0, 0.0, 0.0, u0, v, r0);
+        let y1 = SVector::<f64, 6>::new(0.0, 0.0, 0.0, u0 + du * h, v, r0 + dr * h);
+        let f = SVector::<f64, 6>::new(0.0, 0.0, 0.0, du, 0.0, dr);
+        let arc = PoseArc::new(&P, h, &y0, &f, &y1, &f);
+        let n = 50_000;
+        let (mut x, mut y, mut worst, mut len) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let dt = h / n as f64;
+        for i in 0..n {
+            let t = (i as f64 + 0.5) * dt;
+            let (s, c) = (r0 * t + 0.5 * dr * t * t).sin_cos();
+            let u = u0 + du * t;
+            x += (u * c - v * s) * dt;
+            y += (u * s + v * c) * dt;
+            len += u.hypot(v) * dt;
+            if (i + 1) % (n / 40) == 0 {
+                let mut got = y0;
+                arc.write(&P, (i + 1) as f64 / n as f64, &mut got);
+                worst = worst.max((got[0] - x).hypot(got[1] - y));
+            }
+        }
+        worst / len
+    }
+
+    #[test]
+    fn inside_the_longest_step_the_pose_is_within_a_hundredth_of_the_tolerance() {
+        for rtol in [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-12] {
+            let turn = max_turn(rtol);
+            assert!((MIN_TURN..=MAX_TURN).contains(&turn), "{rtol}: {turn}");
+            // Steady turns: the midpoint reference is good to ~2e-11 of the distance.
+            for r0 in [0.05, 0.85, 3.0] {
+                let err = interior_error(rtol, 5.0, 0.0, r0, 0.0);
+                assert!(
+                    err < (0.01 * rtol).max(1e-10),
+                    "rtol {rtol}, r {r0}: {err:e}"
+                );
+            }
+            // Accelerating into a tightening turn, braking out of one: the yaw acceleration
+            // bounds the step (the turn's chirp at most 0.5 rad).
+            for (u0, du, r0, dr) in [(1.0, 2.0, 0.1, 1.5), (6.0, -3.0, 2.0, -1.0)] {
+                let err = interior_error(rtol, u0, du, r0, dr);
+                assert!(err < 2e-8, "rtol {rtol}, {u0} {du} {r0} {dr}: {err:e}");
+            }
+        }
     }
 }

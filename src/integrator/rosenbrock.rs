@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use super::dense::InFlight;
 use super::lu::Lu;
-use super::pose::{Pose, PoseArc, MAX_TURN};
+use super::pose::{max_step, Pose, PoseArc};
 use super::start::initial_step;
 use super::tableau::{METHOD, ORDER, S};
 use super::{IntegratorError, OdeSystem, Stats};
@@ -460,8 +460,8 @@ impl<const N: usize> Rosenbrock<N> {
         };
         // The pose's interpolation error is bounded by its heading change per step.
         let h_turn = match S::POSE {
-            Some(p) if y[p.r] != 0.0 => MAX_TURN / y[p.r].abs(),
-            _ => f64::INFINITY,
+            Some(p) => max_step(self.rtol, y[p.r], f0[p.r]),
+            None => f64::INFINITY,
         };
         let mut after_reject = false;
         loop {
@@ -540,13 +540,16 @@ impl<const N: usize> Rosenbrock<N> {
         f0: &SVector<f64, N>,
         step: &mut Step<N>,
     ) -> Result<(), IntegratorError> {
-        sys.rhs(step.t_new, &step.y_new, &mut step.f_new);
         self.stats.n_rhs += 1;
-        if let Some(p) = S::POSE {
-            // The velocities' derivatives do not depend on the pose: f_new's are final.
-            step.arc = PoseArc::new(&p, step.t_new - t, y, f0, &step.y_new, &step.f_new);
-            step.arc.write(&p, 1.0, &mut step.y_new);
-            p.kinematics(&step.y_new, &mut step.f_new);
+        match S::POSE {
+            None => sys.rhs(step.t_new, &step.y_new, &mut step.f_new),
+            Some(p) => {
+                sys.rhs_dynamics(step.t_new, &step.y_new, &mut step.f_new);
+                // The velocities' derivatives do not depend on the pose: f_new's are final.
+                step.arc = PoseArc::new(&p, step.t_new - t, y, f0, &step.y_new, &step.f_new);
+                step.arc.write(&p, 1.0, &mut step.y_new);
+                p.kinematics(&step.y_new, &mut step.f_new);
+            }
         }
         if all_finite(&step.f_new) && all_finite(&step.y_new) {
             Ok(())
@@ -627,7 +630,13 @@ impl<const N: usize> Rosenbrock<N> {
                 for (j, uj) in u.iter().enumerate().take(i) {
                     y_stage += uj * m.a[i][j];
                 }
-                sys.rhs(t + m.alpha_sum[i] * h, &y_stage, &mut f_stage);
+                // The pose's X, Y rows are never read here (see `OdeSystem::rhs_dynamics`).
+                let ti = t + m.alpha_sum[i] * h;
+                if pose.is_some() {
+                    sys.rhs_dynamics(ti, &y_stage, &mut f_stage);
+                } else {
+                    sys.rhs(ti, &y_stage, &mut f_stage);
+                }
             }
             let mut r = f_stage;
             for (j, uj) in u.iter().enumerate().take(i) {
@@ -676,9 +685,10 @@ impl<const N: usize> Rosenbrock<N> {
 }
 
 /// `x^(1/ORDER)`: how the error scales with `h` (the embedded estimate is `O(h^ORDER)`).
-/// (`powf` here: std's `cbrt` is a slower software routine on targets without FMA.)
+/// `cbrt` (the `libm` crate's, as every platform's here) costs a fraction of `powf`.
 pub(super) fn order_root(x: f64) -> f64 {
-    x.powf(1.0 / ORDER as f64)
+    const { assert!(ORDER == 3) };
+    libm::cbrt(x)
 }
 
 pub(super) fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {

@@ -5,7 +5,7 @@
 //! omegaRight]`. The forces are exactly those of [`Vehicle`] at the sprocket speeds of the state.
 
 use super::dual::Real;
-use super::vehicle::{kinematic_jacobian, seeded, tangent_columns};
+use super::vehicle::{kinematic_jacobian, position_rates, seeded, tangent_columns};
 use super::{idx, Forces, Inputs, Outputs, Params, State, Vehicle, N_STATES};
 use crate::integrator::{OdeSystem, Pose};
 use nalgebra::{SMatrix, SVector};
@@ -81,9 +81,21 @@ impl TorqueVehicle {
         y: &[T; N_TORQUE_STATES],
         torque: [T; 2],
     ) -> ([T; N_TORQUE_STATES], Forces<T>) {
+        let (mut dy, f) = self.dynamics_at(y, torque);
+        (dy[idx::X], dy[idx::Y]) = position_rates(&std::array::from_fn(|i| y[i]));
+        (dy, f)
+    }
+
+    /// [`TorqueVehicle::derivatives_at`] with `dX/dt` and `dY/dt` left zero (see
+    /// [`Vehicle::dynamics_at`]).
+    pub fn dynamics_at<T: Real>(
+        &self,
+        y: &[T; N_TORQUE_STATES],
+        torque: [T; 2],
+    ) -> ([T; N_TORQUE_STATES], Forces<T>) {
         let body = std::array::from_fn(|i| y[i]);
         let (dy6, f) = Vehicle::new(self.params, Inputs::default())
-            .derivatives_at(&body, [y[OMEGA_L], y[OMEGA_R]]);
+            .dynamics_at(&body, [y[OMEGA_L], y[OMEGA_R]]);
         let mut dy = [T::default(); N_TORQUE_STATES];
         dy[..N_STATES].copy_from_slice(&dy6);
         dy[OMEGA_L] = (torque[0] - f.left.sprocket_torque) / self.sprocket_inertia;
@@ -132,6 +144,10 @@ impl OdeSystem<N_TORQUE_STATES> for TorqueVehicle {
 
     fn rhs(&self, _t: f64, y: &TorqueState, dy: &mut TorqueState) {
         *dy = self.derivatives_and_forces(y).0;
+    }
+
+    fn rhs_dynamics(&self, _t: f64, y: &TorqueState, dy: &mut TorqueState) {
+        *dy = self.dynamics_at(&(*y).into(), self.torques()).0.into();
     }
 
     /// Exact, as [`Vehicle`]'s: forward-mode differentiation in `(u, v, r, omega_l,

@@ -555,13 +555,23 @@ impl Vehicle {
         y: &[T; N_STATES],
         omega: [T; 2],
     ) -> ([T; N_STATES], Forces<T>) {
+        let (mut dy, f) = self.dynamics_at(y, omega);
+        (dy[idx::X], dy[idx::Y]) = position_rates(y);
+        (dy, f)
+    }
+
+    /// [`Vehicle::derivatives_at`] with `dX/dt` and `dY/dt` left zero: what the integrator's
+    /// stages need when it integrates the pose by quadrature (those rows cost a `sin_cos`).
+    pub fn dynamics_at<T: Real>(
+        &self,
+        y: &[T; N_STATES],
+        omega: [T; 2],
+    ) -> ([T; N_STATES], Forces<T>) {
         let (psi, u, v, r) = (y[idx::PSI], y[idx::U], y[idx::V], y[idx::R]);
         let f = self.forces_at(u, v, r, omega);
         let (du, dv, dr) = self.accelerations(u, v, r, psi, &f);
-        let (sin, cos) = psi.sin_cos();
-        // Eq. 21 with Y to the right of X.
-        let dy = [u * cos - v * sin, u * sin + v * cos, r, du, dv, dr];
-        (dy, f)
+        let zero = T::cst(0.0);
+        ([zero, zero, r, du, dv, dr], f)
     }
 
     /// Every output at state `y` with the current inputs. Each is finite in every state with
@@ -604,6 +614,13 @@ impl Vehicle {
             derivatives,
         }
     }
+}
+
+/// `(dX/dt, dY/dt)` of eq. 21 (Y to the right of X) at the state `y`.
+pub fn position_rates<T: Real>(y: &[T; N_STATES]) -> (T, T) {
+    let (psi, u, v) = (y[idx::PSI], y[idx::U], y[idx::V]);
+    let (sin, cos) = psi.sin_cos();
+    (u * cos - v * sin, u * sin + v * cos)
 }
 
 /// `r / speed` [1/m], saturated at +-[`MAX_CURVATURE`] (a pivot turn); 0 at rest.
@@ -685,6 +702,13 @@ impl OdeSystem<N_STATES> for Vehicle {
 
     fn rhs(&self, _t: f64, y: &State, dy: &mut State) {
         *dy = self.derivatives_and_forces(y).0;
+    }
+
+    fn rhs_dynamics(&self, _t: f64, y: &State, dy: &mut State) {
+        *dy = self
+            .dynamics_at(&(*y).into(), omegas(&self.inputs))
+            .0
+            .into();
     }
 
     /// Exact: the kinematic rows by hand, the force rows by forward-mode differentiation in
