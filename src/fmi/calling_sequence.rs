@@ -358,6 +358,7 @@ impl Func {
     }
 
     /// The states in which standard `s` allows the call.
+    #[inline]
     pub fn allowed_in(self, s: Standard) -> States {
         match s {
             Standard::Fmi2 => self.allowed(),
@@ -366,6 +367,7 @@ impl Func {
     }
 
     /// The interface the function belongs to: an instance refuses the other one's.
+    #[inline]
     pub fn interface(self) -> Interface {
         use Func::*;
         match self {
@@ -405,6 +407,7 @@ impl Func {
 
     /// The states in which the standard allows the call (FMI 2.0.4, the tables of sections
     /// 3.2.3 and 4.2.4); each set is made at compile time (checked on every call).
+    #[inline]
     pub fn allowed(self) -> States {
         use Func::*;
         match self {

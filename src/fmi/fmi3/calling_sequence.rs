@@ -141,6 +141,7 @@ pub fn name(f: Func) -> &'static str {
 /// The states in which FMI 3.0 allows `f` (FMI 3.0.2, sections 3.2 and 4.2.4). A function this
 /// FMU does not provide (its capability flag, or the absence of clocks, says so) is allowed
 /// where the standard would allow it and then answers "not supported".
+#[inline]
 pub fn allowed(f: Func) -> States {
     use Func::*;
     match f {

@@ -155,9 +155,26 @@ impl<M: FmuModel> Instance<M> {
         self.interface
     }
 
-    /// Checks the calling sequence on entry of `f`.
+    /// Checks the calling sequence on entry of `f`. Inlined: `f` is a constant at every call
+    /// site, so the interface and the allowed states fold to constants (about 60 instructions
+    /// a call otherwise, on every fmi2DoStep and fmi2GetReal); the error path stays out of line.
+    #[inline(always)]
     fn enter(&mut self, f: Func) -> Result<(), Status> {
-        if !matches!(f.interface(), Interface::Common) && f.interface() != self.interface {
+        let interface = f.interface();
+        if (interface == Interface::Common || interface == self.interface)
+            && f.allowed_in(self.standard).contains(self.sim.state)
+        {
+            Ok(())
+        } else {
+            Err(self.refuse(f))
+        }
+    }
+
+    /// Logs why `f` may not be called now (see [`Self::enter`]).
+    #[cold]
+    #[inline(never)]
+    fn refuse(&mut self, f: Func) -> Status {
+        if f.interface() != Interface::Common && f.interface() != self.interface {
             // What made the instance one interface, in the caller's standard.
             let message = match (self.interface, self.standard) {
                 (Interface::CoSimulation, Standard::Fmi2) => "a Model Exchange function, and this instance is Co-Simulation (fmi2CoSimulation)",
@@ -166,19 +183,15 @@ impl<M: FmuModel> Instance<M> {
                 (Interface::ModelExchange, Standard::Fmi3) => "a Co-Simulation function, and this instance is Model Exchange (fmi3InstantiateModelExchange)",
                 (Interface::Common, _) => unreachable!("an instance has one interface"),
             };
-            return Err(self.error(f, &format!("illegal call sequence: {message}")));
+            return self.error(f, &format!("illegal call sequence: {message}"));
         }
         let allowed = f.allowed_in(self.standard);
-        if allowed.contains(self.sim.state) {
-            Ok(())
-        } else {
-            let message = format!(
-                "illegal call sequence: not allowed in state {} (allowed in: {})",
-                self.sim.state.name_in(self.standard),
-                allowed.names_in(self.standard)
-            );
-            Err(self.error(f, &message))
-        }
+        let message = format!(
+            "illegal call sequence: not allowed in state {} (allowed in: {})",
+            self.sim.state.name_in(self.standard),
+            allowed.names_in(self.standard)
+        );
+        self.error(f, &message)
     }
 
     fn variable(&self, vr: u32) -> Option<&'static Variable<M>> {
