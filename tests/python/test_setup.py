@@ -4,6 +4,7 @@ PATH that record their calls."""
 
 import glob
 import os
+import shutil
 import stat
 import subprocess
 
@@ -20,9 +21,9 @@ def stub(folder, name, body):
     path.chmod(path.stat().st_mode | stat.S_IXUSR)
 
 
-def run_setup(tmp_path, **env):
+def run_setup(tmp_path, *args, **env):
     e = {**os.environ, "PATH": f"{tmp_path}:{os.environ['PATH']}", **env}
-    p = subprocess.run(["bash", str(SETUP)], capture_output=True, text=True, env=e, timeout=600)
+    p = subprocess.run(["bash", str(SETUP), *args], capture_output=True, text=True, env=e, timeout=600)
     calls = (tmp_path / "calls").read_text().splitlines() if (tmp_path / "calls").exists() else []
     return p, calls
 
@@ -71,3 +72,23 @@ def test_libclang_path_naming_the_library_is_enough(stubs):
     p, calls = run_setup(stubs, LIBCLANG_PATH=lib)
     assert p.returncode == 0, p.stderr
     assert not any(c.split()[0] in ("apt-get", "sudo") for c in calls), calls
+
+
+def test_bench_tools_are_installed_only_when_missing(stubs):
+    # scripts/bench calls setup --bench: cmake (SUNDIALS) and valgrind. apt is a failing stub.
+    p, calls = run_setup(stubs, "--bench")
+    missing = [t for t in ("cmake", "valgrind") if shutil.which(t) is None]
+    apt = [c for c in calls if c.split()[0] in ("apt-get", "apt", "sudo")]
+    if not missing:
+        assert p.returncode == 0, p.stderr
+        assert apt == [], calls
+    else:
+        assert p.returncode != 0
+        assert f"apt-get install -y {' '.join(missing)}" in p.stderr, p.stderr
+
+
+def test_an_unknown_option_is_refused_and_help_is_printed():
+    p = subprocess.run(["bash", str(SETUP), "--frobnicate"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "unknown option --frobnicate" in p.stderr, p.stderr
+    h = subprocess.run(["bash", str(SETUP), "--help"], capture_output=True, text=True, timeout=60)
+    assert h.returncode == 0 and "--bench" in h.stdout, h.stdout
