@@ -576,6 +576,8 @@ def main(argv=None):
                     help="text written by cargo bench --bench model_exchange, shown as section 9")
     ap.add_argument("--options", default=None,
                     help="text written by cargo bench --bench options, shown as section 10")
+    ap.add_argument("--bdf-uvr", default=None,
+                    help="text written by the CVODE peer's bdf_uvr example, shown as section 11")
     ap.add_argument("--doc", default=None,
                     help="write the table into this Markdown file between its generated markers")
     a = ap.parse_args(argv)
@@ -615,6 +617,9 @@ def main(argv=None):
     peer = bench_doc.read_peer(a.peer) if a.peer else None
     if peer:
         table += bench_doc.peer_section(peer)
+    if a.bdf_uvr:
+        table += ("-" * 118 + "\n11. A BDF on (u, v, r) with the pose by quadrature (cvode-peer --example bdf_uvr): "
+                  "rhs counts, not times\n" + Path(a.bdf_uvr).read_text())
     sys.stdout.write(table)
     if a.doc:
         bench_doc.write_doc(Path(a.doc), table, peer)
