@@ -8,7 +8,6 @@
 //! Gauss-Legendre on short panels). The Fig. 11 run (flat ground: nothing depends on the pose),
 //! 60 s, the benchmark's error measure against CVODE at rtol 1e-13. Counts are deterministic.
 use std::os::raw::{c_int, c_void};
-use std::ptr;
 
 use sundials_sys::*;
 use tracked_vehicle::fmus::shell::STEP_CAP;
@@ -16,6 +15,8 @@ use tracked_vehicle::fmus::vehicle::max_steps;
 use tracked_vehicle::integrator::{OdeSystem, Rosenbrock};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle, N_STATES};
+use tvfmu_cvode_peer::cvode::{self, check, Cvode};
+use tvfmu_cvode_peer::{cost_at, error};
 
 const T_END: f64 = 60.0;
 /// Where Fig. 11's turn has settled (steps are counted before and after).
@@ -32,16 +33,6 @@ struct Run {
     rhs_before: i64,
 }
 
-unsafe extern "C" fn rhs6(t: f64, y: N_Vector, ydot: N_Vector, user: *mut c_void) -> c_int {
-    let veh = &*(user as *const Vehicle);
-    let ys = std::slice::from_raw_parts(N_VGetArrayPointer(y), N_STATES);
-    let mut d = State::zeros();
-    veh.rhs(t, &State::from_column_slice(ys), &mut d);
-    std::slice::from_raw_parts_mut(N_VGetArrayPointer(ydot), N_STATES)
-        .copy_from_slice(d.as_slice());
-    0
-}
-
 unsafe extern "C" fn rhs3(t: f64, y: N_Vector, ydot: N_Vector, user: *mut c_void) -> c_int {
     let veh = &*(user as *const Vehicle);
     let ys = std::slice::from_raw_parts(N_VGetArrayPointer(y), 3);
@@ -56,10 +47,6 @@ unsafe extern "C" fn rhs3(t: f64, y: N_Vector, ydot: N_Vector, user: *mut c_void
         out[k] = d[i];
     }
     0
-}
-
-fn check(what: &str, flag: c_int) {
-    assert!(flag >= 0, "{what} returned {flag}");
 }
 
 /// 8-point Gauss-Legendre on [0, 1]: nodes and weights.
@@ -89,67 +76,51 @@ fn gauss8() -> ([f64; 8], [f64; 8]) {
 /// CVODE (BDF, dense LU, DQ Jacobian) from `y0` over [0, 60 s] at `rtol`, on all six states
 /// (`pose_by_quadrature` false) or on `(u, v, r)` with the pose by quadrature.
 fn run(veh: &Vehicle, y0: &State, rtol: f64, pose_by_quadrature: bool) -> Run {
-    let n = if pose_by_quadrature { 3 } else { N_STATES };
     let rows: Vec<usize> = if pose_by_quadrature {
         VEL.to_vec()
     } else {
         (0..N_STATES).collect()
     };
     let (gx, gw) = gauss8();
+    let y0s: Vec<f64> = rows.iter().map(|&i| y0[i]).collect();
+    let atol: Vec<f64> = rows.iter().map(|&i| rtol * ATOL_SCALE[i]).collect();
+    let f = if pose_by_quadrature { rhs3 } else { cvode::rhs };
+    // SAFETY: `veh` outlives the instance, and both callbacks read a `Vehicle`.
+    let cv = unsafe {
+        Cvode::new(
+            Some(f),
+            veh as *const Vehicle as *mut c_void,
+            &y0s,
+            rtol,
+            &atol,
+        )
+    };
+    let counts = || {
+        let c = cv.counters();
+        (c.steps, c.rhs)
+    };
+    let dk = cv.out_values();
+    let (mut px, mut py, mut ppsi) = (y0[idx::X], y0[idx::Y], y0[idx::PSI]);
+    let (mut t, mut before) = (0.0, None);
+    // SAFETY: the calls take this instance's memory and vectors.
     unsafe {
-        let mut ctx: SUNContext = ptr::null_mut();
-        check(
-            "SUNContext_Create",
-            SUNContext_Create(SUN_COMM_NULL, &mut ctx),
-        );
-        let y = N_VNew_Serial(n as i64, ctx);
-        let atol = N_VNew_Serial(n as i64, ctx);
-        let dky = N_VNew_Serial(n as i64, ctx);
-        let yp = std::slice::from_raw_parts_mut(N_VGetArrayPointer(y), n);
-        let ap = std::slice::from_raw_parts_mut(N_VGetArrayPointer(atol), n);
-        for (k, &i) in rows.iter().enumerate() {
-            yp[k] = y0[i];
-            ap[k] = rtol * ATOL_SCALE[i];
-        }
-        let mut mem = CVodeCreate(CV_BDF, ctx);
-        let f = if pose_by_quadrature { rhs3 } else { rhs6 };
-        check("CVodeInit", CVodeInit(mem, Some(f), 0.0, y));
-        check(
-            "CVodeSetUserData",
-            CVodeSetUserData(mem, veh as *const Vehicle as *mut c_void),
-        );
-        check("CVodeSVtolerances", CVodeSVtolerances(mem, rtol, atol));
-        let a = SUNDenseMatrix(n as i64, n as i64, ctx);
-        let ls = SUNLinSol_Dense(y, a, ctx);
-        check("CVodeSetLinearSolver", CVodeSetLinearSolver(mem, ls, a));
-        check("CVodeSetMaxNumSteps", CVodeSetMaxNumSteps(mem, 10_000_000));
-        check("CVodeSetStopTime", CVodeSetStopTime(mem, T_END));
-        let counts = |mem: *mut c_void| {
-            let (mut s, mut f, mut fls) = (0, 0, 0);
-            CVodeGetNumSteps(mem, &mut s);
-            CVodeGetNumRhsEvals(mem, &mut f);
-            CVodeGetNumLinRhsEvals(mem, &mut fls);
-            (s, f + fls)
-        };
-        let dk = std::slice::from_raw_parts(N_VGetArrayPointer(dky), n);
-        let (mut px, mut py, mut ppsi) = (y0[idx::X], y0[idx::Y], y0[idx::PSI]);
-        let (mut t, mut before) = (0.0, None);
+        check("CVodeSetStopTime", CVodeSetStopTime(cv.mem, T_END));
         while t < T_END {
-            check("CVode", CVode(mem, T_END, y, &mut t, CV_ONE_STEP));
+            check("CVode", CVode(cv.mem, T_END, cv.y, &mut t, CV_ONE_STEP));
             if before.is_none() && t >= T_SPLIT {
-                before = Some(counts(mem));
+                before = Some(counts());
             }
             if !pose_by_quadrature {
                 continue;
             }
             // The step's interpolating polynomial: derivatives at t of order 0..=q.
             let (mut hu, mut q) = (0.0, 0);
-            CVodeGetLastStep(mem, &mut hu);
-            CVodeGetLastOrder(mem, &mut q);
+            CVodeGetLastStep(cv.mem, &mut hu);
+            CVodeGetLastOrder(cv.mem, &mut q);
             let q = q as usize;
             let mut d = vec![[0.0; 3]; q + 1];
             for (k, dk_row) in d.iter_mut().enumerate() {
-                check("CVodeGetDky", CVodeGetDky(mem, t, k as c_int, dky));
+                check("CVodeGetDky", CVodeGetDky(cv.mem, t, k as c_int, cv.out));
                 dk_row.copy_from_slice(dk);
             }
             let tp = t - hu;
@@ -190,29 +161,22 @@ fn run(veh: &Vehicle, y0: &State, rtol: f64, pose_by_quadrature: bool) -> Run {
             }
             ppsi = psi(t);
         }
-        let (steps, rhs) = counts(mem);
-        let (steps_before, rhs_before) = before.unwrap_or((steps, rhs));
-        let mut out = *y0;
-        for (k, &i) in rows.iter().enumerate() {
-            out[i] = yp[k];
-        }
-        if pose_by_quadrature {
-            (out[idx::X], out[idx::Y], out[idx::PSI]) = (px, py, ppsi);
-        }
-        CVodeFree(&mut mem);
-        SUNLinSolFree(ls);
-        SUNMatDestroy(a);
-        N_VDestroy(y);
-        N_VDestroy(atol);
-        N_VDestroy(dky);
-        SUNContext_Free(&mut ctx);
-        Run {
-            y: out,
-            steps,
-            rhs,
-            steps_before,
-            rhs_before,
-        }
+    }
+    let (steps, rhs) = counts();
+    let (steps_before, rhs_before) = before.unwrap_or((steps, rhs));
+    let mut out = *y0;
+    for (&i, &v) in rows.iter().zip(cv.y_values()) {
+        out[i] = v;
+    }
+    if pose_by_quadrature {
+        (out[idx::X], out[idx::Y], out[idx::PSI]) = (px, py, ppsi);
+    }
+    Run {
+        y: out,
+        steps,
+        rhs,
+        steps_before,
+        rhs_before,
     }
 }
 
@@ -231,24 +195,6 @@ fn fmu_run(veh: &Vehicle, y0: &State, rtol: f64) -> (State, u64, u64, u64) {
     }
     let s = solver.stats();
     (y, s.n_accepted, s.n_rhs, s.n_jac)
-}
-
-fn error(y: &State, reference: &State) -> f64 {
-    (0..N_STATES)
-        .map(|i| (y[i] - reference[i]).abs() / (reference[i].abs() + ATOL_SCALE[i]))
-        .fold(0.0, f64::max)
-}
-
-/// rhs count of `curve` (error, rhs) at error `e`, log-log interpolated.
-fn rhs_at(curve: &[(f64, f64)], e: f64) -> Option<f64> {
-    curve.windows(2).find_map(|w| {
-        let ((e0, n0), (e1, n1)) = (w[0], w[1]);
-        let (lo, hi) = (e0.min(e1), e0.max(e1));
-        (e >= lo && e <= hi && e0 != e1).then(|| {
-            let s = (e.ln() - e0.ln()) / (e1.ln() - e0.ln());
-            (n0.ln() + s * (n1.ln() - n0.ln())).exp()
-        })
-    })
 }
 
 fn main() {
@@ -323,7 +269,7 @@ fn main() {
     );
     let show = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.0}"));
     for e in [1e-4, 1e-5, 1e-6, 1e-7, 1e-8] {
-        let (n6, n3, nf) = (rhs_at(&c6, e), rhs_at(&c3, e), rhs_at(&cf, e));
+        let (n6, n3, nf) = (cost_at(&c6, e), cost_at(&c3, e), cost_at(&cf, e));
         let ratio = |a: Option<f64>| match (a, n3) {
             (Some(a), Some(b)) => format!("{:.2}", a / b),
             _ => "-".into(),

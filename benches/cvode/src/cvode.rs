@@ -40,7 +40,11 @@ pub struct Counters {
     pub newton_iters: i64,
 }
 
-unsafe extern "C" fn rhs(t: f64, y: N_Vector, ydot: N_Vector, user: *mut c_void) -> c_int {
+/// CVODE's callback for [`Vehicle::rhs`] on the six states; `user` is the `Vehicle`.
+///
+/// # Safety
+/// `user` points to a live `Vehicle`, and `y`, `ydot` are serial vectors of `N_STATES`.
+pub unsafe extern "C" fn rhs(t: f64, y: N_Vector, ydot: N_Vector, user: *mut c_void) -> c_int {
     let veh = &*(user as *const Vehicle);
     let ys = std::slice::from_raw_parts(N_VGetArrayPointer(y), N_STATES);
     let mut d = State::zeros();
@@ -50,14 +54,120 @@ unsafe extern "C" fn rhs(t: f64, y: N_Vector, ydot: N_Vector, user: *mut c_void)
     0
 }
 
-fn check(what: &str, flag: c_int) {
+/// Panics unless a SUNDIALS call succeeded.
+pub fn check(what: &str, flag: c_int) {
     assert!(flag >= 0, "{what} returned {flag}");
+}
+
+/// One CVODE instance as the peer configures it: BDF, dense LU, difference-quotient Jacobian,
+/// scalar relative and vector absolute tolerances, at most 1e6 steps a call. Everything it
+/// allocates (context, memory, vectors, matrix, solver) is freed on drop.
+pub struct Cvode {
+    ctx: SUNContext,
+    pub mem: *mut c_void,
+    /// The solution vector `CVode` writes.
+    pub y: N_Vector,
+    atol: N_Vector,
+    /// Scratch for `CVodeGetDky`.
+    pub out: N_Vector,
+    a: SUNMatrix,
+    ls: SUNLinearSolver,
+}
+
+impl Cvode {
+    /// From `y0` at t = 0, absolute tolerances `atol`.
+    ///
+    /// # Safety
+    /// `user` is what `f` expects, and stays valid while the instance lives.
+    pub unsafe fn new(f: CVRhsFn, user: *mut c_void, y0: &[f64], rtol: f64, atol: &[f64]) -> Cvode {
+        assert_eq!(y0.len(), atol.len());
+        let n = y0.len();
+        let mut ctx: SUNContext = ptr::null_mut();
+        check(
+            "SUNContext_Create",
+            SUNContext_Create(SUN_COMM_NULL, &mut ctx),
+        );
+        let y = N_VNew_Serial(n as i64, ctx);
+        let atol_v = N_VNew_Serial(n as i64, ctx);
+        let out = N_VNew_Serial(n as i64, ctx);
+        std::slice::from_raw_parts_mut(N_VGetArrayPointer(y), n).copy_from_slice(y0);
+        std::slice::from_raw_parts_mut(N_VGetArrayPointer(atol_v), n).copy_from_slice(atol);
+        let mem = CVodeCreate(CV_BDF, ctx);
+        assert!(!mem.is_null(), "CVodeCreate");
+        check("CVodeInit", CVodeInit(mem, f, 0.0, y));
+        check("CVodeSetUserData", CVodeSetUserData(mem, user));
+        check("CVodeSVtolerances", CVodeSVtolerances(mem, rtol, atol_v));
+        let a = SUNDenseMatrix(n as i64, n as i64, ctx);
+        let ls = SUNLinSol_Dense(y, a, ctx);
+        check("CVodeSetLinearSolver", CVodeSetLinearSolver(mem, ls, a));
+        check("CVodeSetMaxNumSteps", CVodeSetMaxNumSteps(mem, 1_000_000));
+        Cvode {
+            ctx,
+            mem,
+            y,
+            atol: atol_v,
+            out,
+            a,
+            ls,
+        }
+    }
+
+    /// The solution `y` (CVODE writes it in place).
+    pub fn y_values(&self) -> &[f64] {
+        // SAFETY: a serial vector of this instance, alive until drop.
+        unsafe { vector_values(self.y) }
+    }
+
+    /// What `CVodeGetDky` last wrote into `out`.
+    pub fn out_values(&self) -> &[f64] {
+        // SAFETY: as in `y_values`.
+        unsafe { vector_values(self.out) }
+    }
+
+    /// CVODE's counters so far.
+    pub fn counters(&self) -> Counters {
+        let mut c = Counters::default();
+        let (mut nfe, mut nfe_ls) = (0, 0);
+        // SAFETY: `mem` is alive until drop.
+        unsafe {
+            CVodeGetNumSteps(self.mem, &mut c.steps);
+            CVodeGetNumRhsEvals(self.mem, &mut nfe);
+            CVodeGetNumLinRhsEvals(self.mem, &mut nfe_ls);
+            CVodeGetNumJacEvals(self.mem, &mut c.jac);
+            CVodeGetNumLinSolvSetups(self.mem, &mut c.lu);
+            CVodeGetNumErrTestFails(self.mem, &mut c.err_fails);
+            CVodeGetNumNonlinSolvIters(self.mem, &mut c.newton_iters);
+        }
+        c.rhs = nfe + nfe_ls;
+        c
+    }
+}
+
+/// # Safety
+/// `v` is a live serial vector.
+unsafe fn vector_values<'a>(v: N_Vector) -> &'a [f64] {
+    std::slice::from_raw_parts(N_VGetArrayPointer(v), N_VGetLength(v) as usize)
+}
+
+impl Drop for Cvode {
+    fn drop(&mut self) {
+        // SAFETY: each was created in `new` and is freed once, the memory before its solver.
+        unsafe {
+            CVodeFree(&mut self.mem);
+            SUNLinSolFree(self.ls);
+            SUNMatDestroy(self.a);
+            N_VDestroy(self.y);
+            N_VDestroy(self.atol);
+            N_VDestroy(self.out);
+            SUNContext_Free(&mut self.ctx);
+        }
+    }
 }
 
 /// One run over `[0, n h]` from `y0`, writing the state at every output point into `sink`
 /// (what a host reads). Returns the final state and the counters. Everything CVODE allocates
-/// (context, memory, vectors, matrix, solver) is created and freed inside: that is part of the
-/// peer's cost, as instance setup is part of the FMU's timed run.
+/// is created and freed inside: that is part of the peer's cost, as instance setup is part of
+/// the FMU's timed run.
 pub fn run(
     veh: &Vehicle,
     y0: &State,
@@ -67,78 +177,46 @@ pub fn run(
     driver: Driver,
     sink: &mut [f64; N_STATES],
 ) -> (State, Counters) {
+    let atol = ATOL_SCALE.map(|s| rtol * s);
+    // SAFETY: `veh` outlives the instance, and `rhs` reads a `Vehicle`.
+    let cv = unsafe {
+        Cvode::new(
+            Some(rhs),
+            veh as *const Vehicle as *mut c_void,
+            y0.as_slice(),
+            rtol,
+            &atol,
+        )
+    };
+    let (yp, op) = (cv.y_values(), cv.out_values());
+    let t_end = n as f64 * h;
+    let mut t = 0.0;
+    // SAFETY: the calls take this instance's memory and vectors.
     unsafe {
-        let mut ctx: SUNContext = ptr::null_mut();
-        check(
-            "SUNContext_Create",
-            SUNContext_Create(SUN_COMM_NULL, &mut ctx),
-        );
-        let y = N_VNew_Serial(N_STATES as i64, ctx);
-        let atol = N_VNew_Serial(N_STATES as i64, ctx);
-        let out = N_VNew_Serial(N_STATES as i64, ctx);
-        let yp = std::slice::from_raw_parts_mut(N_VGetArrayPointer(y), N_STATES);
-        yp.copy_from_slice(y0.as_slice());
-        let ap = std::slice::from_raw_parts_mut(N_VGetArrayPointer(atol), N_STATES);
-        for (a, s) in ap.iter_mut().zip(ATOL_SCALE) {
-            *a = rtol * s;
-        }
-        let mut mem = CVodeCreate(CV_BDF, ctx);
-        assert!(!mem.is_null(), "CVodeCreate");
-        check("CVodeInit", CVodeInit(mem, Some(rhs), 0.0, y));
-        check(
-            "CVodeSetUserData",
-            CVodeSetUserData(mem, veh as *const Vehicle as *mut c_void),
-        );
-        check("CVodeSVtolerances", CVodeSVtolerances(mem, rtol, atol));
-        let a = SUNDenseMatrix(N_STATES as i64, N_STATES as i64, ctx);
-        let ls = SUNLinSol_Dense(y, a, ctx);
-        check("CVodeSetLinearSolver", CVodeSetLinearSolver(mem, ls, a));
-        check("CVodeSetMaxNumSteps", CVodeSetMaxNumSteps(mem, 1_000_000));
-        let t_end = n as f64 * h;
-        let op = std::slice::from_raw_parts(N_VGetArrayPointer(out), N_STATES);
-        let mut t = 0.0;
         match driver {
             Driver::OneStep => {
-                check("CVodeSetStopTime", CVodeSetStopTime(mem, t_end));
+                check("CVodeSetStopTime", CVodeSetStopTime(cv.mem, t_end));
                 let mut k = 1;
                 while k <= n {
                     // The same output times as the FMU's communication points.
                     let tout = if k == n { t_end } else { k as f64 * h };
                     if tout <= t {
-                        check("CVodeGetDky", CVodeGetDky(mem, tout, 0, out));
+                        check("CVodeGetDky", CVodeGetDky(cv.mem, tout, 0, cv.out));
                         sink.copy_from_slice(op);
                         k += 1;
                     } else {
-                        check("CVode", CVode(mem, t_end, y, &mut t, CV_ONE_STEP));
+                        check("CVode", CVode(cv.mem, t_end, cv.y, &mut t, CV_ONE_STEP));
                     }
                 }
             }
             Driver::Normal => {
                 for k in 1..=n {
                     let tout = if k == n { t_end } else { k as f64 * h };
-                    check("CVode", CVode(mem, tout, y, &mut t, CV_NORMAL));
+                    check("CVode", CVode(cv.mem, tout, cv.y, &mut t, CV_NORMAL));
                     sink.copy_from_slice(yp);
                 }
             }
         }
-        let mut c = Counters::default();
-        let (mut nfe, mut nfe_ls) = (0, 0);
-        CVodeGetNumSteps(mem, &mut c.steps);
-        CVodeGetNumRhsEvals(mem, &mut nfe);
-        CVodeGetNumLinRhsEvals(mem, &mut nfe_ls);
-        CVodeGetNumJacEvals(mem, &mut c.jac);
-        CVodeGetNumLinSolvSetups(mem, &mut c.lu);
-        CVodeGetNumErrTestFails(mem, &mut c.err_fails);
-        CVodeGetNumNonlinSolvIters(mem, &mut c.newton_iters);
-        c.rhs = nfe + nfe_ls;
-        let y_final = State::from_column_slice(sink);
-        CVodeFree(&mut mem);
-        SUNLinSolFree(ls);
-        SUNMatDestroy(a);
-        N_VDestroy(y);
-        N_VDestroy(atol);
-        N_VDestroy(out);
-        SUNContext_Free(&mut ctx);
-        (y_final, c)
     }
+    (State::from_column_slice(sink), cv.counters())
 }

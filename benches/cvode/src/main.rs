@@ -7,7 +7,6 @@
 //! state at 60 s against a reference (CVODE at rtol 1e-13), `max_i |y_i - ref_i| / (|ref_i| +
 //! ATOL_SCALE_i)`. Times are medians over repeated runs, the FMU and CVODE measured alternately.
 //! Part of `scripts/bench` (docs/benchmarks.md).
-mod cvode;
 mod fmu;
 
 use std::fmt::Write as _;
@@ -15,10 +14,10 @@ use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cvode::{Counters, Driver};
 use tracked_vehicle::integrator::Stats;
-use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle, N_STATES};
+use tvfmu_cvode_peer::cvode::{self, Counters, Driver};
+use tvfmu_cvode_peer::{cost_at, error};
 
 const T_END: f64 = 60.0;
 const FMU_RTOLS: [f64; 6] = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9];
@@ -73,12 +72,6 @@ impl Case {
     }
 }
 
-fn error(y: &State, reference: &State) -> f64 {
-    (0..N_STATES)
-        .map(|i| (y[i] - reference[i]).abs() / (reference[i].abs() + ATOL_SCALE[i]))
-        .fold(0.0, f64::max)
-}
-
 fn median(mut t: Vec<f64>) -> f64 {
     t.sort_by(f64::total_cmp);
     let n = t.len();
@@ -107,18 +100,6 @@ fn stats_counts(s: &Stats) -> String {
 
 fn cvode_counts(c: &Counters) -> String {
     format!("{}/{}/{}/{}/{}", c.steps, c.err_fails, c.rhs, c.jac, c.lu)
-}
-
-/// Seconds of CVODE time at error `e`, interpolated log-log on CVODE's curve; `None` outside it.
-fn cvode_time_at(curve: &[(f64, f64)], e: f64) -> Option<f64> {
-    curve.windows(2).find_map(|w| {
-        let ((e0, t0), (e1, t1)) = (w[0], w[1]);
-        let (lo, hi) = (e0.min(e1), e0.max(e1));
-        (e >= lo && e <= hi && e0 != e1).then(|| {
-            let s = (e.ln() - e0.ln()) / (e1.ln() - e0.ln());
-            (t0.ln() + s * (t1.ln() - t0.ln())).exp()
-        })
-    })
 }
 
 struct Args {
@@ -292,7 +273,7 @@ fn print_case(
     let (one, normal) = (curve(Driver::OneStep.name()), curve(Driver::Normal.name()));
     for p in points {
         let ratio = if p.solver == "FMU" {
-            let r = |c: &[(f64, f64)]| match cvode_time_at(c, p.error) {
+            let r = |c: &[(f64, f64)]| match cost_at(c, p.error) {
                 Some(t) => format!("{:.2}", t / p.secs),
                 // More accurate than CVODE's most accurate run: a lower bound.
                 None if c.first().is_some_and(|&(e, _)| p.error < e) => {
