@@ -273,8 +273,15 @@ def one_line(p):
     return lines[0]
 
 
+def fmi3_dir():
+    """Where scripts/build-fmu writes the FMI 3.0 FMUs: fmi3/ beside the FMI 2.0 ones."""
+    from tvfmu.fmu import fmu_path
+
+    return fmu_path("TrackedVehicle").parent / "fmi3"
+
+
 def fmi3(model):
-    path = ROOT / "target" / "fmu" / "fmi3" / f"{model}.fmu"
+    path = fmi3_dir() / f"{model}.fmu"
     if not path.exists():
         built(model)  # scripts/build-fmu writes both standards
     return str(path)
@@ -322,7 +329,7 @@ def test_fmpy_master_runs_fmi3_fmus_and_gives_the_fmi2_numbers(monkeypatch):
     for m in ("Drivetrain", "TrackedVehicle"):
         fmi3(m)
     r2 = fmpy_master.run(System("speed"), 0.5, 0.01, [(0.0, 3.0, 1.2)])
-    monkeypatch.setenv("TVFMU_FMU_DIR", str(ROOT / "target" / "fmu" / "fmi3"))
+    monkeypatch.setenv("TVFMU_FMU_DIR", str(fmi3_dir()))
     r3 = fmpy_master.run(System("speed"), 0.5, 0.01, [(0.0, 3.0, 1.2)])
     assert r2.keys() == r3.keys() and all(np.array_equal(r2[k], r3[k]) for k in r2)
 
@@ -333,7 +340,7 @@ def test_the_fmi2_only_tools_refuse_fmi3_in_one_line(tmp_path, monkeypatch):
 
     for m in ("DrivetrainTorque", "TrackedVehicleTorque"):
         fmi3(m)
-    monkeypatch.setenv("TVFMU_FMU_DIR", str(ROOT / "target" / "fmu" / "fmi3"))
+    monkeypatch.setenv("TVFMU_FMU_DIR", str(fmi3_dir()))
     for call in (lambda: ssp.write_ssp(System("torque"), tmp_path / "x.ssp"),
                  lambda: libcosim_master.write_osp(System("torque"), 0.01, tmp_path),
                  lambda: container.make_container(System("torque"), 0.01, tmp_path)):
