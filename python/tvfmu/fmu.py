@@ -368,6 +368,13 @@ class FMU:
         self.call("fmi2SetRealInputDerivatives", self.fmu.setRealInputDerivatives, vrs,
                   [1] * len(vrs), values)
 
+    def directional_derivative(self, unknowns, knowns, seed):
+        """The partial derivatives of Real outputs ``unknowns`` along ``seed`` on the inputs
+        ``knowns`` at the current point (fmi2GetDirectionalDerivative,
+        fmi3GetDirectionalDerivative; in Co-Simulation the knowns are inputs only)."""
+        f = self.fmu.getDirectionalDerivative
+        return self.call(f"{self.api}GetDirectionalDerivative", f, unknowns, knowns, seed)
+
     def setup(self, tolerance=None, start_time=0.0, stop_time=None):
         """Into Initialization Mode: fmi2SetupExperiment and fmi2EnterInitializationMode, or
         fmi3EnterInitializationMode (which takes the experiment's times)."""

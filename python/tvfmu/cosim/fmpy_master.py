@@ -19,6 +19,19 @@ in Gauss-Seidel the one stepped second follows the first's new outputs backwards
 FMUs is about as fast as the step (the speed loop's time constant, the drive inertia over
 ``speedGain``), it can oscillate from step to step where holding does not.
 
+With ``newton=True`` each macro step is solved for the interface values at its end by Newton's
+method through FMU state, the inputs lines between the start and the iterated end values
+(:mod:`tvfmu.cosim.newton`: interface-Jacobian-based co-simulation, implicit and second order);
+it needs rollback, input and output derivatives, and with ``jacobian="partial"`` directional
+derivatives. The result then has ``passes``, the number of passes of each macro step.
+
+The commands are the system's external inputs, piecewise constant: with
+``command_feedthrough`` (the default with derivatives or Newton) the drive's outputs are passed on
+again after a command is set, so that a command's step reaches the vehicle at the communication
+point where it happens, as in the monolithic reference (the drive torque answers the command
+directly). Without it, as in libcosim and fmucontainer, the vehicle sees the drive's outputs of
+before the change for one more step.
+
 FMI 2.0 and FMI 3.0 FMUs both run (tvfmu.fmu.FMU speaks either).
 """
 
@@ -27,6 +40,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..fmu import FMU, read_model_description
+from . import newton as _newton
 from .systems import COMMANDS, System, fmu_path, schedule_at
 
 
@@ -42,8 +56,14 @@ def can_interpolate(path) -> bool:
             and int(cs.maxOutputDerivativeOrder or 0) >= 1)
 
 
+def can_differentiate(path) -> bool:
+    cs = read_model_description(path).coSimulation
+    return bool(cs.providesDirectionalDerivative) if cs is not None else False
+
+
 def run(system: System, t_end, h, schedule, algorithm="gauss-seidel", iterations=1,
-        tolerance=1e-6, record_every=1, derivatives=False):
+        tolerance=1e-6, record_every=1, derivatives=False, newton=False, jacobian="step",
+        newton_tolerance=1e-8, max_passes=20, command_feedthrough=None):
     """Runs the coupled system from rest to ``t_end`` with communication step ``h`` (with
     ``derivatives``, passing the coupling signals' first derivatives too). Returns a
     dict of numpy arrays: ``time``, the vehicle's channels, the drive's, ``omegaLeft/Right``
@@ -52,22 +72,31 @@ def run(system: System, t_end, h, schedule, algorithm="gauss-seidel", iterations
         raise ValueError(f"unknown algorithm {algorithm!r}")
     system.check_fmus()
     paths = {"drive": fmu_path(system.drive_id), "vehicle": fmu_path(system.vehicle_id)}
-    if iterations > 1 and not all(can_roll_back(p) for p in paths.values()):
+    if newton and jacobian not in _newton.JACOBIANS:
+        raise ValueError(f"unknown jacobian {jacobian!r} (one of {', '.join(_newton.JACOBIANS)})")
+    if (iterations > 1 or newton) and not all(can_roll_back(p) for p in paths.values()):
         raise RuntimeError("step iteration needs canGetAndSetFMUstate = true in both FMUs")
-    if derivatives and not all(can_interpolate(p) for p in paths.values()):
+    if newton and jacobian == "partial" and not all(can_differentiate(p) for p in paths.values()):
+        raise RuntimeError("the partial Jacobian needs providesDirectionalDerivative = true in "
+                           "both FMUs")
+    if (derivatives or newton) and not all(can_interpolate(p) for p in paths.values()):
         raise RuntimeError("derivatives need FMI 2.0 FMUs with canInterpolateInputs = true and "
                            "maxOutputDerivativeOrder >= 1")
     inst = {k: FMU(p, f"{k}-{system.causality}") for k, p in paths.items()}
+    if command_feedthrough is None:
+        command_feedthrough = derivatives or newton
+    newton = dict(jacobian=jacobian, tolerance=newton_tolerance, max_passes=max_passes) if newton \
+        else None
     try:
         return _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance,
-                    record_every, derivatives)
+                    record_every, derivatives or bool(newton), newton, command_feedthrough)
     finally:
         for i in inst.values():
             i.close(terminate=True)
 
 
 def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, record_every,
-         derivatives):
+         derivatives, newton, command_feedthrough):
     drive, veh = inst["drive"], inst["vehicle"]
     for k, v in system.drive_params().items():
         drive.set(k, v)
@@ -131,13 +160,23 @@ def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, rec
 
     record(0.0)
     first, second = ("drive", "vehicle") if system.causality == "speed" else ("vehicle", "drive")
+    if newton:
+        iface = _newton.Interface([(s, svr, d, dvr) for s, svr, d, dvr, _ in conns],
+                                  [_newton.scale(s.var(c.src_var)) for (s, *_), c in
+                                   zip(conns, system.connections)])
+        passes = []
     for k in range(n_steps):
         t = k * h
         command(t)
+        if command_feedthrough:
+            propagate("drive")
         saved = None
-        if iterations > 1:
+        if iterations > 1 or newton:
             saved = {key: i.get_state() for key, i in inst.items()}
-        for it in range(iterations):
+        if newton:
+            by_fmu = {inst[key]: state for key, state in saved.items()}
+            passes.append(_newton.step(iface, by_fmu, t, h, **newton)[0])
+        for it in range(iterations if not newton else 0):
             if it > 0:
                 # The FMU state holds the inputs too: restore, then pass on the interface
                 # values of the previous pass (those at t + h) and the command again.
@@ -162,4 +201,7 @@ def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, rec
         if (k + 1) % record_every == 0 or k + 1 == n_steps:
             record((k + 1) * h)
     data = np.array(rows)
-    return {n: data[:, j] for j, n in enumerate(system.columns)}
+    result = {n: data[:, j] for j, n in enumerate(system.columns)}
+    if newton:
+        result["passes"] = np.array(passes)
+    return result
