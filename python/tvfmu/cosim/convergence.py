@@ -1,5 +1,8 @@
-"""Measures the coupling error against the communication step, per causality and algorithm
-(our fmpy master), with the monolithic solution as reference; writes a JSON table and a log-log
+"""Measures the coupling error against the communication step, per causality and master (our
+fmpy master: Gauss-Seidel and Jacobi with zero-order hold, Gauss-Seidel passing first
+derivatives, Newton on the interface through FMU state), with the monolithic solution as
+reference, on the tests' manoeuvre and a second one; checks the Model Exchange reference (both
+FMUs' ME interfaces as one ODE) against the monolithic one; writes a JSON table and a log-log
 plot.
 
     python -m tvfmu.cosim.convergence [out-dir]     (default docs/cosim)
@@ -14,6 +17,15 @@ from ..fmu import ROOT
 SCHEDULE = [(0.0, 3.0, 1.0), (4.0, 3.0, 1.69)]
 T_END = 8.0
 STEPS = (0.02, 0.01, 0.005, 0.002, 0.001)
+# A second manoeuvre: faster, a milder turn earlier (run at 10 and 1 ms).
+MANOEUVRES = {"tests": SCHEDULE, "second": [(0.0, 4.0, 1.0), (3.0, 4.0, 1.45)]}
+SECOND_STEPS = (0.01, 0.001)
+# master -> the keywords of fmpy_master.run
+MASTERS = {"gauss-seidel": {}, "jacobi": {"algorithm": "jacobi"},
+           "derivatives": {"derivatives": True}, "newton": {"newton": True}}
+# What the issue asks of the masters (docs/cosim.md states them beside the measured numbers).
+TARGETS = {"derivatives_10ms": 2e-3, "order_ratio": 30.0, "best_10ms": 1e-4}
+ME_RTOL = 1e-8
 
 
 def parser():
@@ -35,22 +47,36 @@ def main(argv=None):
         monolithic(T_END, 0.001, SCHEDULE)  # raises the one line naming the missing binary
 
     out.mkdir(parents=True, exist_ok=True)
-    ref = monolithic(T_END, 0.001, SCHEDULE)
+    from . import model_exchange
     rows = []
-    for caus in ("speed", "torque"):
-        for alg in ("gauss-seidel", "jacobi"):
-            for h in STEPS:
-                err, _ = coupling_error(fmpy_master.run(System(caus), T_END, h, SCHEDULE,
-                                                        algorithm=alg), ref)
-                rows.append({"causality": caus, "algorithm": alg, "h": h, "error": err})
-                print(rows[-1], flush=True)
-    (out / "convergence.json").write_text(json.dumps(rows, indent=1))
+    for name, schedule in MANOEUVRES.items():
+        ref = monolithic(T_END, 0.001, schedule)
+        for caus in ("speed", "torque"):
+            me = model_exchange.run(System(caus), T_END, 0.001, schedule, rtol=ME_RTOL)
+            rows.append({"manoeuvre": name, "causality": caus, "algorithm": "model-exchange",
+                         "h": None, "error": coupling_error(me, ref)[0]})
+            print(rows[-1], flush=True)
+            for alg, kw in MASTERS.items():
+                for h in STEPS if name == "tests" else SECOND_STEPS:
+                    r = fmpy_master.run(System(caus), T_END, h, schedule, **kw)
+                    row = {"manoeuvre": name, "causality": caus, "algorithm": alg, "h": h,
+                           "error": coupling_error(r, ref)[0]}
+                    if "passes" in r:
+                        row |= {"passes": float(r["passes"].mean()),
+                                "max_passes": int(r["passes"].max()),
+                                "error_vs_me": coupling_error(r, me)[0]}
+                    rows.append(row)
+                    print(rows[-1], flush=True)
+    (out / "convergence.json").write_text(json.dumps({"targets": TARGETS, "rows": rows},
+                                                     indent=1))
+    rows = [r for r in rows if r["manoeuvre"] == "tests" and r["h"]]
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for caus, color in (("speed", "C3"), ("torque", "C0")):
-        for alg, style in (("gauss-seidel", "-o"), ("jacobi", "--s")):
+        for alg, style in (("gauss-seidel", "-o"), ("jacobi", "--s"), ("derivatives", ":^"),
+                           ("newton", "-.D")):
             pts = [(r["h"], r["error"]) for r in rows if r["causality"] == caus and r["algorithm"] == alg]
             ax.loglog(*zip(*pts), style, color=color, label=f"{caus} causality, {alg}")
     ax.set_xlabel("communication step h [s]")

@@ -35,23 +35,47 @@ def _ms(h):
     return f"{h * 1e3:g} ms"
 
 
-def convergence(rows):
-    """The coupling-error table against the communication step, and what it says of speed
-    causality at 10 and 1 ms."""
-    err = {(r["causality"], r["algorithm"], r["h"]): r["error"] for r in rows}
-    cols = [("torque", "gauss-seidel"), ("torque", "jacobi"), ("speed", "gauss-seidel"),
-            ("speed", "jacobi")]
-    steps = sorted({r["h"] for r in rows}, reverse=True)
-    out = ["| h | torque, GS | torque, Jacobi | speed, GS | speed, Jacobi |",
-           "|---|---|---|---|---|"]
-    out += [f"| {_ms(h)} | " + " | ".join(_num(err[(c, a, h)]) for c, a in cols) + " |"
-            for h in steps]
-    speed = {h: err[("speed", "gauss-seidel", h)] for h in steps}
-    torque = {h: err[("torque", "gauss-seidel", h)] for h in steps}
-    lo, hi = min(steps), max(steps)
-    out += ["", f"Speed causality, Gauss-Seidel: coupling error {speed[0.01] * 100:.2g} % at 10 ms "
-                f"and {speed[lo] * 100:#.2g} % at {_ms(lo)}; torque causality "
-                f"{_num(torque[hi])} at {_ms(hi)} and {_num(torque[lo])} at {_ms(lo)}."]
+def convergence(data):
+    """The coupling-error table against the communication step, per causality and master, the
+    Newton master's passes, the issue's targets beside the measured numbers, the Model Exchange
+    reference and the second manoeuvre."""
+    rows, targets = data["rows"], data["targets"]
+    at = {(r["manoeuvre"], r["causality"], r["algorithm"], r["h"]): r for r in rows}
+    err = {k[1:]: r["error"] for k, r in at.items() if k[0] == "tests"}
+    masters = [("gauss-seidel", "GS"), ("jacobi", "Jacobi"), ("derivatives", "derivatives"),
+               ("newton", "Newton (passes)")]
+    steps = sorted({r["h"] for r in rows if r["h"] and r["manoeuvre"] == "tests"}, reverse=True)
+
+    def cell(c, a, h, m="tests"):
+        r = at[(m, c, a, h)]
+        return _num(r["error"]) + (f" ({r['passes']:.1f})" if "passes" in r else "")
+
+    out = ["| h | " + " | ".join(f"{c}, {name}" for c in ("torque", "speed") for _, name in masters)
+           + " |", "|---" * (1 + 2 * len(masters)) + "|"]
+    out += [f"| {_ms(h)} | " + " | ".join(cell(c, a, h) for c in ("torque", "speed")
+                                          for a, _ in masters) + " |" for h in steps]
+    t = {a: {h: err[("torque", a, h)] for h in steps} for a, _ in masters}
+    best = min((t[a][0.01], a) for a, _ in masters)
+    out += ["", "Targets (torque causality, 10 ms): the derivative master within "
+                f"{_num(targets['derivatives_10ms'])}: measured {_num(t['derivatives'][0.01])}; "
+                f"second order, 1 ms at least {targets['order_ratio']:g}x better than 10 ms: "
+                f"{t['derivatives'][0.01] / t['derivatives'][0.001]:.3g}x (derivatives), "
+                f"{t['newton'][0.01] / t['newton'][0.001]:.3g}x (Newton); the best master within "
+                f"{_num(targets['best_10ms'])}: {best[1]}, {_num(best[0])}.",
+            "", "Newton's passes per macro step (mean, max): " + "; ".join(
+                f"{c} {_ms(h)} {at[('tests', c, 'newton', h)]['passes']:.1f}, "
+                f"{at[('tests', c, 'newton', h)]['max_passes']}"
+                for c in ("torque", "speed") for h in (0.01, 0.001)) + ".",
+            "", "Model Exchange reference (both FMUs' ME interfaces as one ODE, fmpy's CVode) "
+                "against drivetrain-monolithic: " + "; ".join(
+                f"{m} manoeuvre, {c} causality {_num(at[(m, c, 'model-exchange', None)]['error'])}"
+                for m in ("tests", "second") for c in ("torque", "speed")) + "; Newton at 10 ms, "
+                "torque causality, against it: "
+                f"{_num(at[('tests', 'torque', 'newton', 0.01)]['error_vs_me'])}.",
+            "", "Second manoeuvre (from rest, 4 m/s, steerRatio 1.45 from 3 s, 8 s), 10 ms / 1 ms: "
+                + "; ".join(f"{c} {name.split(' ')[0]} {cell(c, a, 0.01, 'second')} / "
+                            f"{cell(c, a, 0.001, 'second')}"
+                            for c in ("torque", "speed") for a, name in masters) + "."]
     return "\n".join(out)
 
 
