@@ -72,6 +72,8 @@ def run(system: System, t_end, h, schedule, algorithm="gauss-seidel", iterations
         raise ValueError(f"unknown algorithm {algorithm!r}")
     system.check_fmus()
     paths = {"drive": fmu_path(system.drive_id), "vehicle": fmu_path(system.vehicle_id)}
+    if newton and iterations > 1:
+        raise ValueError("newton and iterations > 1 are two ways of iterating a step: choose one")
     if newton and jacobian not in _newton.JACOBIANS:
         raise ValueError(f"unknown jacobian {jacobian!r} (one of {', '.join(_newton.JACOBIANS)})")
     if (iterations > 1 or newton) and not all(can_roll_back(p) for p in paths.values()):
