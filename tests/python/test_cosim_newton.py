@@ -22,6 +22,23 @@ def test_newton_converges_in_few_passes_and_beats_zero_order_hold_at_10_ms(cosim
     assert len(passes) == 800 and passes.mean() < 3 and passes.max() < 20, passes.max()
 
 
+def test_steps_split_after_a_command_change_follow_the_transient_it_starts(cosim, reference):
+    """The steering step at 4 s starts a transient faster than 10 ms: with that macro step taken
+    in ten communication steps the yaw rate's error after it halves (measured 9.0e-5 ->
+    4.4e-5); the record stays on the 10 ms grid."""
+    from tvfmu.cosim import fmpy_master
+
+    def run(refine):
+        return fmpy_master.run(cosim.System("torque"), T_END, 0.01, SCHEDULE, newton=True,
+                               refine=refine)
+
+    coarse, fine = run(1), run(10)
+    assert np.array_equal(coarse["time"], fine["time"])
+    assert len(fine["passes"]) == len(coarse["passes"]) + 2 * 9
+    e = [cosim.coupling_error(r, reference, names=("r",))[0] for r in (coarse, fine)]
+    assert e[1] < 0.7 * e[0], e
+
+
 def test_newton_converges_in_speed_causality_where_the_fixed_point_iteration_does_not(cosim):
     """The fixed-point map's gain is h Rs^2 mu Fz / (eps J) >> 1: iterating it makes the step
     worse. Newton with the step's sensitivity (halved where a full step would raise the

@@ -23,6 +23,9 @@ SECOND_STEPS = (0.01, 0.001)
 # master -> the keywords of fmpy_master.run
 MASTERS = {"gauss-seidel": {}, "jacobi": {"algorithm": "jacobi"},
            "derivatives": {"derivatives": True}, "newton": {"newton": True}}
+# Newton with the macro steps at the start and at each command change split (tests' manoeuvre,
+# torque causality, 10 and 1 ms).
+REFINED = {"newton": True, "refine": 10}
 # What the issue asks of the masters (docs/cosim.md states them beside the measured numbers).
 TARGETS = {"derivatives_10ms": 2e-3, "order_ratio": 30.0, "best_10ms": 1e-4}
 ME_RTOL = 1e-8
@@ -67,9 +70,16 @@ def main(argv=None):
                                 "error_vs_me": coupling_error(r, me)[0]}
                     rows.append(row)
                     print(rows[-1], flush=True)
+            for h in SECOND_STEPS if name == "tests" and caus == "torque" else ():
+                r = fmpy_master.run(System(caus), T_END, h, schedule, **REFINED)
+                rows.append({"manoeuvre": name, "causality": caus, "algorithm": "newton-refined",
+                             "h": h, "error": coupling_error(r, ref)[0],
+                             "refine": REFINED["refine"]})
+                print(rows[-1], flush=True)
     (out / "convergence.json").write_text(json.dumps({"targets": TARGETS, "rows": rows},
                                                      indent=1))
-    rows = [r for r in rows if r["manoeuvre"] == "tests" and r["h"]]
+    rows = [r for r in rows if r["manoeuvre"] == "tests" and r["h"]
+            and r["algorithm"] in MASTERS]
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

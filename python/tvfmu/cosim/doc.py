@@ -56,12 +56,17 @@ def convergence(data):
                                           for a, _ in masters) + " |" for h in steps]
     t = {a: {h: err[("torque", a, h)] for h in steps} for a, _ in masters}
     best = min((t[a][0.01], a) for a, _ in masters)
+    refined = {h: err[("torque", "newton-refined", h)] for h in (0.01, 0.001)}
+    refine = at[("tests", "torque", "newton-refined", 0.01)]["refine"]
     out += ["", "Targets (torque causality, 10 ms): the derivative master within "
                 f"{_num(targets['derivatives_10ms'])}: measured {_num(t['derivatives'][0.01])}; "
                 f"second order, 1 ms at least {targets['order_ratio']:g}x better than 10 ms: "
                 f"{t['derivatives'][0.01] / t['derivatives'][0.001]:.3g}x (derivatives), "
-                f"{t['newton'][0.01] / t['newton'][0.001]:.3g}x (Newton); the best master within "
-                f"{_num(targets['best_10ms'])}: {best[1]}, {_num(best[0])}.",
+                f"{t['newton'][0.01] / t['newton'][0.001]:.3g}x (Newton), "
+                f"{refined[0.01] / refined[0.001]:.3g}x (Newton, {_ms(0.01)} / {_ms(0.001)}: "
+                f"{_num(refined[0.01])} / {_num(refined[0.001])}, with the first step and the one "
+                f"after the command change in {refine} communication steps); the best master "
+                f"within {_num(targets['best_10ms'])}: {best[1]}, {_num(best[0])}.",
             "", "Newton's passes per macro step (mean, max): " + "; ".join(
                 f"{c} {_ms(h)} {at[('tests', c, 'newton', h)]['passes']:.1f}, "
                 f"{at[('tests', c, 'newton', h)]['max_passes']}"

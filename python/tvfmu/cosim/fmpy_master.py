@@ -30,7 +30,11 @@ The commands are the system's external inputs, piecewise constant: with
 again after a command is set, so that a command's step reaches the vehicle at the communication
 point where it happens, as in the monolithic reference (the drive torque answers the command
 directly). Without it, as in libcosim and fmucontainer, the vehicle sees the drive's outputs of
-before the change for one more step.
+before the change for one more step. With ``refine > 1`` the first macro step, and the one
+that starts at each command change, is taken in ``refine`` equal communication steps: a
+command's step starts a transient of the sprockets against the ground that is faster than a
+coarse step, which no line over the step follows (recording stays on the grid of ``h``; with
+Newton, ``passes`` has one entry per communication step).
 
 FMI 2.0 and FMI 3.0 FMUs both run (tvfmu.fmu.FMU speaks either).
 """
@@ -63,11 +67,14 @@ def can_differentiate(path) -> bool:
 
 def run(system: System, t_end, h, schedule, algorithm="gauss-seidel", iterations=1,
         tolerance=1e-6, record_every=1, derivatives=False, newton=False, jacobian="step",
-        newton_tolerance=1e-8, max_passes=20, command_feedthrough=None):
+        newton_tolerance=1e-8, max_passes=20, command_feedthrough=None, refine=1):
     """Runs the coupled system from rest to ``t_end`` with communication step ``h`` (with
-    ``derivatives``, passing the coupling signals' first derivatives too). Returns a
-    dict of numpy arrays: ``time``, the vehicle's channels, the drive's, ``omegaLeft/Right``
-    (from whichever FMU owns them) and ``controllerIntegralLeft/Right``."""
+    ``derivatives``, passing the coupling signals' first derivatives too; with ``newton``,
+    solving each step's interface values to ``newton_tolerance`` in at most ``max_passes``
+    passes, the Jacobian ``"step"`` or ``"partial"``; the module's text says the rest). Returns
+    a dict of numpy arrays: ``time``, the vehicle's channels, the drive's, ``omegaLeft/Right``
+    (from whichever FMU owns them) and ``controllerIntegralLeft/Right``; with ``newton`` also
+    ``passes``, per communication step."""
     if algorithm not in ("gauss-seidel", "jacobi"):
         raise ValueError(f"unknown algorithm {algorithm!r}")
     system.check_fmus()
@@ -91,14 +98,14 @@ def run(system: System, t_end, h, schedule, algorithm="gauss-seidel", iterations
         else None
     try:
         return _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance,
-                    record_every, derivatives or bool(newton), newton, command_feedthrough)
+                    record_every, derivatives or bool(newton), newton, command_feedthrough, refine)
     finally:
         for i in inst.values():
             i.close(terminate=True)
 
 
 def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, record_every,
-         derivatives, newton, command_feedthrough):
+         derivatives, newton, command_feedthrough, refine):
     drive, veh = inst["drive"], inst["vehicle"]
     for k, v in system.drive_params().items():
         drive.set(k, v)
@@ -167,11 +174,7 @@ def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, rec
                                   [_newton.scale(s.var(c.src_var)) for (s, *_), c in
                                    zip(conns, system.connections)])
         passes = []
-    for k in range(n_steps):
-        t = k * h
-        command(t)
-        if command_feedthrough:
-            propagate("drive")
+    def advance(t, h):
         saved = None
         if iterations > 1 or newton:
             saved = {key: i.get_state() for key, i in inst.items()}
@@ -200,6 +203,19 @@ def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, rec
         if saved:
             for key, i in inst.items():
                 i.free_state(saved[key])
+
+    changes = {0} | {int(round(ts / h)) for ts, *_ in schedule if 0 < ts < n_steps * h}
+    for k in range(n_steps):
+        t = k * h
+        command(t)
+        if command_feedthrough:
+            propagate("drive")
+        if refine > 1 and k in changes:
+            points = [t + j * (h / refine) for j in range(refine)] + [(k + 1) * h]
+            for a, b in zip(points, points[1:]):
+                advance(a, b - a)
+        else:
+            advance(t, h)
         if (k + 1) % record_every == 0 or k + 1 == n_steps:
             record((k + 1) * h)
     data = np.array(rows)
