@@ -42,20 +42,22 @@ def test_steps_split_after_a_command_change_follow_the_transient_it_starts(cosim
 def test_newton_converges_in_speed_causality_where_the_fixed_point_iteration_does_not(cosim):
     """The fixed-point map's gain is h Rs^2 mu Fz / (eps J) >> 1: iterating it makes the step
     worse. Newton with the step's sensitivity (halved where a full step would raise the
-    residual) converges in most steps: measured 0.31 (hold), 0.36 (3 fixed-point passes),
-    0.12 (Newton, 11 of 200 steps on the pass limit)."""
+    residual) converges in every step once the FMUs integrate to 1e-9 (at 1e-6 the ground's
+    stiffness turns the hull speed's integration error into load-torque noise above Newton's
+    tolerance): measured 0.31 (hold), 0.36 (3 fixed-point passes), 0.12 (Newton, 3.4 passes
+    per step, at most 14)."""
     from tvfmu.cosim import fmpy_master
 
     schedule = [(0.0, 3.0, 1.0), (1.0, 3.0, 1.69)]
     ref = cosim.monolithic(2.0, 0.001, schedule)
 
     def run(**kw):
-        r = fmpy_master.run(cosim.System("speed"), 2.0, 0.01, schedule, **kw)
+        r = fmpy_master.run(cosim.System("speed"), 2.0, 0.01, schedule, tolerance=1e-9, **kw)
         return r, cosim.coupling_error(r, ref)[0]
 
     (_, held), (_, fixed), (solved, e_newton) = run(), run(iterations=3), run(newton=True)
     assert e_newton < held / 2 and e_newton < fixed / 2, (held, fixed, e_newton)
-    assert np.mean(solved["passes"] >= 20) < 0.15
+    assert solved["passes"].max() < 20  # the pass limit: every step converged
 
 
 @pytest.mark.parametrize("flag, jacobian, message", [

@@ -22,10 +22,10 @@ MANOEUVRES = {"tests": SCHEDULE, "second": [(0.0, 4.0, 1.0), (3.0, 4.0, 1.45)]}
 SECOND_STEPS = (0.01, 0.001)
 # master -> the keywords of fmpy_master.run
 MASTERS = {"gauss-seidel": {}, "jacobi": {"algorithm": "jacobi"},
-           "derivatives": {"derivatives": True}, "newton": {"newton": True}}
+           "derivatives": {"derivatives": True}, "newton": {"newton": True, "tolerance": 1e-9}}
 # Newton with the macro steps at the start and at each command change split (tests' manoeuvre,
 # torque causality, 10 and 1 ms).
-REFINED = {"newton": True, "refine": 10}
+REFINED = {**MASTERS["newton"], "refine": 10}
 # What the issue asks of the masters (docs/cosim.md states them beside the measured numbers).
 TARGETS = {"derivatives_10ms": 2e-3, "order_ratio": 30.0, "best_10ms": 1e-4}
 ME_RTOL = 1e-8
@@ -87,7 +87,8 @@ def main(argv=None):
     for caus, color in (("speed", "C3"), ("torque", "C0")):
         for alg, style in (("gauss-seidel", "-o"), ("jacobi", "--s"), ("derivatives", ":^"),
                            ("newton", "-.D")):
-            pts = [(r["h"], r["error"]) for r in rows if r["causality"] == caus and r["algorithm"] == alg]
+            pts = [(r["h"], r["error"]) for r in rows
+                   if r["causality"] == caus and r["algorithm"] == alg]
             ax.loglog(*zip(*pts), style, color=color, label=f"{caus} causality, {alg}")
     ax.set_xlabel("communication step h [s]")
     ax.set_ylabel("coupling error (max over u, r, omega; relative)")

@@ -94,9 +94,10 @@ def run(system: System, t_end, dt, schedule, rtol=1e-9):
                 x.fmu.enterContinuousTimeMode()
 
         event_iteration()
-        parts = [(x, sum(y.nx for y in list(m.values())[:i]), sum(y.nz for y in list(m.values())[:i]))
-                 for i, x in enumerate(m.values())]
-        nx, nz = sum(x.nx for x in m.values()), sum(x.nz for x in m.values())
+        parts, nx, nz = [], 0, 0  # (model, its first state, its first event indicator)
+        for x in m.values():
+            parts.append((x, nx, nz))
+            nx, nz = nx + x.nx, nz + x.nz
         P = ctypes.POINTER(ctypes.c_double)
 
         def view(p, n):

@@ -15,8 +15,10 @@ its inputs, comes from one of:
 - ``"step"`` (the default): the step's own sensitivity, by forward differences through FMU state
   (each FMU restored to ``t`` and stepped once more per input with that input's end value moved).
   It costs one extra FMU step per coupled input and macro step; Newton then converges in about
-  two passes in torque causality, and in speed causality in most steps (near zero slip some end
-  on ``max_passes``).
+  two passes in torque causality, and in speed causality in a few if the FMUs integrate
+  tightly (``relativeTolerance`` 1e-9: at 1e-6 the ground's stiffness turns the hull speed's
+  integration error into load-torque noise above ``tolerance``, and some steps end on
+  ``max_passes``).
 - ``"partial"``: the FMUs' directional derivatives (``fmi2GetDirectionalDerivative`` at ``t``),
   which in Co-Simulation are the instantaneous partials of outputs on inputs, not the step's
   sensitivity: zero where an output is a state (no direct feedthrough) and, for the vehicle in
