@@ -50,6 +50,6 @@ pub use method::{Bound, Limit, Method, Point, Step, Work};
 pub use options::Options;
 pub use pose::Pose;
 pub use rosenbrock::Rosenbrock;
-pub use solver::{Solver, SolverState, StopReason};
+pub use solver::{DenseCall, Solver, SolverState, StopReason};
 pub use stats::Stats;
 pub use system::OdeSystem;

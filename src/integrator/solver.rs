@@ -20,6 +20,9 @@ use super::rosenbrock::Rosenbrock;
 use super::stats::Stats;
 use super::system::OdeSystem;
 
+mod part;
+pub use part::DenseCall;
+
 /// Why [`Solver::step`] returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StopReason {

@@ -15,6 +15,7 @@ mod cost;
 mod dense;
 mod errors;
 mod memory;
+mod parts;
 mod pose;
 mod problems;
 mod state;
