@@ -252,6 +252,16 @@ impl<M: FmuModel> Variable<M> {
         }
     }
 
+    /// `intermediateUpdate` (FMI 3.0.2, section 2.4.7.4): a continuous-time Real input or
+    /// output may be read or set in Intermediate Update Mode (for a model that stops there,
+    /// [`FmuModel::INTERMEDIATE_UPDATE`]).
+    pub fn intermediate_update(&self) -> bool {
+        M::INTERMEDIATE_UPDATE
+            && self.var_type() == VarType::Real
+            && self.variability == Variability::Continuous
+            && matches!(self.causality, Causality::Input | Causality::Output)
+    }
+
     /// Whether the XML carries a start value for this variable.
     pub fn has_start(&self) -> bool {
         self.causality == Causality::Input
@@ -347,6 +357,17 @@ pub trait FmuModel: Sized + Clone + Serialize + DeserializeOwned + 'static {
     /// Advances from `t` over `h > 0`. On `Err` the model must be unchanged (last good state).
     /// Must bound its own work so that it returns within about a second whatever `h` is.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepFailure>;
+    /// One part of the step from `t` over `h`, for an importer that is called back between
+    /// communication points (FMI 3.0 Intermediate Update Mode): from `t` (`at = None`, the first
+    /// part) or from the last part's end (`at = Some(t_int)`) to the next end of an internal step
+    /// strictly inside the step (`Ok(Some(t_int))`: the model stands at `t_int`, its values are
+    /// those there, and an input set now holds from `t_int` on), or to `t + h` (`Ok(None)`).
+    /// With nothing set between parts the result at `t + h` is [`FmuModel::do_step`]'s to the
+    /// bit. On `Err` the model stands where the part began. Default: the whole step in one part.
+    fn step_part(&mut self, t: f64, h: f64, at: Option<f64>) -> Result<Option<f64>, StepFailure> {
+        debug_assert!(at.is_none(), "a one-part step has no later part");
+        self.do_step(t, h).map(|()| None)
+    }
     /// Hands `event` each message for the `logEvents` category produced since the last call (a
     /// discrete condition set or cleared) and forgets them; called after each step and event
     /// update, with logging on or off (so it allocates nothing).
@@ -360,6 +381,8 @@ pub trait FmuModel: Sized + Clone + Serialize + DeserializeOwned + 'static {
     fn check_restored(&self) -> Result<(), ModelError> {
         Ok(())
     }
+    /// Whether [`FmuModel::step_part`] stops at internal steps (`providesIntermediateUpdate`).
+    const INTERMEDIATE_UPDATE: bool = false;
     /// The highest order of time derivative its continuous inputs follow over a Co-Simulation
     /// step (FMI 2.0.4, section 4.2.1, fmi2SetRealInputDerivatives): 0 holds them constant
     /// (`canInterpolateInputs="false"`).

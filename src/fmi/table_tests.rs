@@ -95,3 +95,25 @@ fn the_tables_follow_the_state_machines() {
         }
     }
 }
+
+/// FMI 3.0.2, section 4.2.2: Intermediate Update Mode allows getting and setting Float64 values,
+/// the output derivatives and the dependency queries, nothing else (no step, no FMU state, no
+/// freeing from inside the callback); FMI 2.0's machines never reach it.
+#[test]
+fn intermediate_update_mode_allows_only_values_derivatives_and_dependencies() {
+    let allowed = [
+        GetReal,
+        SetReal,
+        GetRealOutputDerivatives,
+        GetNumberOfVariableDependencies,
+        GetVariableDependencies,
+        GetVersion,
+    ];
+    for f in Func::ALL {
+        let expected = allowed.contains(&f);
+        assert_eq!(FMI3.allows(f, IntermediateUpdate), expected, "{f:?}");
+    }
+    assert!(!FMI2.states.contains(IntermediateUpdate));
+    assert!(States::CO_SIMULATION.contains(IntermediateUpdate));
+    assert!(!States::MODEL_EXCHANGE.contains(IntermediateUpdate));
+}

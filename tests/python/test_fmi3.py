@@ -105,9 +105,10 @@ def test_model_description_is_fmi3_from_the_same_table(model):
                      "providesDirectionalDerivatives", "providesAdjointDerivatives"):
             assert flags[flag] == "true", (element, flag)
     cs = root.find("CoSimulation").attrib
-    for flag in ("hasEventMode", "mightReturnEarlyFromDoStep", "providesIntermediateUpdate",
+    for flag in ("hasEventMode", "mightReturnEarlyFromDoStep",
                  "canReturnEarlyAfterIntermediateUpdate"):
         assert cs[flag] == "false", flag
+    assert cs["providesIntermediateUpdate"] == "true"
     # Every FMI 2.0 variable, with its value reference, causality, unit and display unit.
     by_name = {v.name: v for v in md3.modelVariables}
     for v in md2.modelVariables:

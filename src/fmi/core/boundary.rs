@@ -17,7 +17,7 @@
 //! log line) and freeing still frees it.
 #![allow(non_snake_case)] // the arguments keep the standards' names
 
-use super::calling_sequence::Func;
+use super::calling_sequence::{Func, State};
 use super::instance::{SavedState, Slave};
 use super::logging::Status;
 use std::collections::HashSet;
@@ -254,6 +254,14 @@ pub unsafe fn free_instance(c: *mut c_void) {
         // SAFETY: `c` came from Component::into_raw; `live` refuses one already freed (while
         // its memory is not reused), so it is freed once.
         if let Some(component) = unsafe { Component::live(c) } {
+            if component.slave.state() == State::IntermediateUpdate {
+                // From the host's callback inside a step, which goes on with the instance
+                // when the callback returns.
+                component
+                    .slave
+                    .refuse_with(Func::FreeInstance, "the instance is not freed");
+                return;
+            }
             // SAFETY: `component` is live and exclusively ours; clearing the magic first makes
             // a second free a no-op.
             unsafe { std::ptr::addr_of_mut!(component.magic).write_volatile(0) };

@@ -27,10 +27,12 @@ pub enum State {
     /// Model Exchange.
     EventMode = 1 << 10,
     ContinuousTimeMode = 1 << 11,
+    /// Co-Simulation, inside a step, while the host's intermediate-update callback runs.
+    IntermediateUpdate = 1 << 12,
 }
 
 impl State {
-    pub const COUNT: usize = 12;
+    pub const COUNT: usize = 13;
     pub const ALL: [State; State::COUNT] = [
         State::StartAndEnd,
         State::Instantiated,
@@ -44,6 +46,7 @@ impl State {
         State::Fatal,
         State::EventMode,
         State::ContinuousTimeMode,
+        State::IntermediateUpdate,
     ];
 
     /// The position of the state's bit (its index in [`State::ALL`]).
@@ -65,6 +68,7 @@ impl States {
         State::StepInProgress,
         State::StepFailed,
         State::StepCanceled,
+        State::IntermediateUpdate,
     ]));
     /// Every state a Co-Simulation machine can have (a standard's is a subset).
     pub const CO_SIMULATION: States =

@@ -181,7 +181,10 @@ pub fn settable_states<M: FmuModel>(v: &Variable<M>) -> States {
         states = states.with(State::InitializationMode);
     }
     if input && v.variability == Variability::Continuous {
-        states = states.with(State::ContinuousTimeMode);
+        // Intermediate Update Mode: the instance allows only the required ones.
+        states = states
+            .with(State::ContinuousTimeMode)
+            .with(State::IntermediateUpdate);
     }
     if input || tunable {
         states = states.with(State::StepComplete).with(State::EventMode);

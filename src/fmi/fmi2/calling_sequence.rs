@@ -27,8 +27,9 @@ pub static FMI2: Standard = Standard {
         "fatal",
         "eventMode",
         "continuousTimeMode",
+        "(no FMI 2.0 state: intermediate update)",
     ],
-    states: States::ANY,
+    states: States::ANY.without(States::of(&[IntermediateUpdate])),
     // Section 4.2.3: after fmi2Discard the slave is in stepFailed, where only getting values,
     // the status queries, FMU states and fmi2Terminate are left.
     after_discarded_step: AfterDiscard::StepFailed,

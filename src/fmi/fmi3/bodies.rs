@@ -2,11 +2,12 @@
 //! `nValues` check the generated shims (`export_fmi3!`) share.
 #![allow(non_snake_case)]
 
+use super::intermediate::Fmi3Intermediate;
 use super::logger::logger;
 use super::{status, FMI3};
-use crate::fmi::core::boundary::{c_str, call, slice, slice_mut, Component};
+use crate::fmi::core::boundary::{c_str, call, free_instance, slice, slice_mut, Component};
 use crate::fmi::core::calling_sequence::{Func, Interface};
-use crate::fmi::core::instance::Slave;
+use crate::fmi::core::instance::{Pause, Slave};
 use crate::fmi::core::logging::{Category, Status};
 use crate::fmi::core::registry::{find_model, ModelEntry};
 use crate::fmi::model::{Context, EventUpdate};
@@ -14,6 +15,7 @@ use fmi_sys::fmi3 as c;
 use std::panic::catch_unwind;
 use std::path::PathBuf;
 use std::ptr;
+use std::rc::Rc;
 
 /// Every variable of this FMU is a scalar: `nValues` must equal `nValueReferences` (FMI 3.0.2,
 /// section 2.2.6.2), checked before the arrays are read.
@@ -111,27 +113,25 @@ pub unsafe fn instantiate_co_simulation(
     intermediateUpdate: c::fmi3IntermediateUpdateCallback,
 ) -> c::fmi3Instance {
     // No user interface; never returns early (mightReturnEarlyFromDoStep="false"), so
-    // earlyReturnAllowed changes nothing; never calls intermediateUpdate
-    // (providesIntermediateUpdate="false").
-    let _ = (visible, earlyReturnAllowed, intermediateUpdate);
+    // earlyReturnAllowed changes nothing.
+    let _ = (visible, earlyReturnAllowed);
     let (env, log, f) = (instanceEnvironment, logMessage, Func::Instantiate);
     catch_unwind(|| {
         if eventModeUsed {
             return refuse(log, env, FMI3.name(f), "eventModeUsed = true, but hasEventMode is false: this FMU has no Event Mode in Co-Simulation (FMI 3.0.2, section 4.2.1)");
         }
-        if nRequiredIntermediateVariables > 0 {
-            // SAFETY: NULL or nRequiredIntermediateVariables elements, per the contract.
-            let first = unsafe { slice(requiredIntermediateVariables, nRequiredIntermediateVariables) }
-                .and_then(|v| v.first().copied());
-            return refuse(
-                log,
-                env,
-                FMI3.name(f),
-                &format!("requiredIntermediateVariables = [{first:?}, ...]: no variable of this FMU has intermediateUpdate=\"true\""),
-            );
+        // SAFETY: NULL or nRequiredIntermediateVariables elements, per the contract.
+        let Some(required) =
+            (unsafe { slice(requiredIntermediateVariables, nRequiredIntermediateVariables) })
+        else {
+            return refuse(log, env, FMI3.name(f), "requiredIntermediateVariables is NULL with nRequiredIntermediateVariables > 0");
+        };
+        let host = Fmi3Intermediate::new(intermediateUpdate, env);
+        if host.is_none() && !required.is_empty() {
+            return refuse(log, env, FMI3.name(f), &format!("requiredIntermediateVariables = {required:?} without an intermediateUpdate callback"));
         }
         // SAFETY: forwarded contract.
-        unsafe {
+        let instance = unsafe {
             create(
                 registry,
                 f,
@@ -142,6 +142,27 @@ pub unsafe fn instantiate_co_simulation(
                 env,
                 log,
             )
+        };
+        let Some(host) = host else {
+            return instance;
+        };
+        let mut refused = None;
+        // SAFETY: `instance` is NULL or the live instance just made; nothing else holds it.
+        unsafe {
+            call(instance, f, status, |s| {
+                if let Err(why) = s.take_intermediate(Rc::new(host), required) {
+                    refused = Some(why);
+                }
+                Status::Ok
+            })
+        };
+        match refused {
+            None => instance,
+            Some(why) => {
+                // SAFETY: the live instance made above, handed to no one.
+                unsafe { free_instance(instance) };
+                refuse(log, env, FMI3.name(f), &format!("requiredIntermediateVariables: {why}"))
+            }
         }
     })
     .unwrap_or(ptr::null_mut())
@@ -280,6 +301,10 @@ pub unsafe fn enter_initialization_mode(
     }
 }
 
+/// With an intermediateUpdate callback the step runs in parts (FMI 3.0.2, section 4.2.2): after
+/// each internal step that ends inside it, the host is called with no borrow of the instance
+/// live, since it calls the instance (fmi3GetFloat64, fmi3SetFloat64) from its callback.
+///
 /// # Safety
 /// `c` as for every instance function; each out-argument NULL (an error) or writable.
 #[allow(clippy::too_many_arguments)] // the standard's eight
@@ -294,35 +319,60 @@ pub unsafe fn do_step(
     lastSuccessfulTime: *mut c::fmi3Float64,
 ) -> c::fmi3Status {
     let f = Func::DoStep;
-    // SAFETY: each out-argument NULL or writable, per the contract; `c` per `call`'s.
-    unsafe {
-        let outs = (
-            eventHandlingNeeded.as_mut(),
-            terminateSimulation.as_mut(),
-            earlyReturn.as_mut(),
-            lastSuccessfulTime.as_mut(),
-        );
+    let outs = [eventHandlingNeeded, terminateSimulation, earlyReturn];
+    let null_out = outs.iter().any(|p| p.is_null()) || lastSuccessfulTime.is_null();
+    // No Event Mode, no early return, never a request to stop: after a discard the instance is
+    // at the last successful time, and the host may go on from there (a smaller step) or stop.
+    let finish = |s: &mut dyn Slave| {
+        // SAFETY: each out-argument non-null (checked) and writable, per the contract; written
+        // once the step is over, not held across the host's callback.
+        unsafe {
+            for p in outs {
+                p.write(false);
+            }
+            lastSuccessfulTime.write(s.time());
+        }
+    };
+    let mut pause = None;
+    // SAFETY: `c` per `call`'s contract.
+    let mut result = unsafe {
         call(c, f, status, |s| {
-            let (Some(event), Some(terminate), Some(early), Some(last)) = outs else {
+            if null_out {
                 return s.fail(
                     f,
                     "eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime is NULL",
                 );
-            };
-            let status = s.do_step(
+            }
+            let (done, paused) = s.step_in_parts(
                 currentCommunicationPoint,
                 communicationStepSize,
                 noSetFMUStatePriorToCurrentPoint,
             );
-            // No Event Mode, no early return, never a request to stop: after a discard the
-            // instance is as before the call, and the host may retry (a smaller step) or stop.
-            *event = false;
-            *early = false;
-            *terminate = false;
-            *last = s.time();
-            status
+            pause = paused;
+            if pause.is_none() {
+                finish(s);
+            }
+            done
         })
+    };
+    while let Some(Pause { time, host }) = pause.take() {
+        // The instance is in Intermediate Update Mode and not borrowed: the host's calls from
+        // its callback enter it through `call` like any other.
+        host.update(time);
+        drop(host);
+        // SAFETY: as above; the calling sequence kept the host from freeing it meanwhile.
+        result = unsafe {
+            call(c, f, status, |s| {
+                let (done, paused) = s.resume_step();
+                pause = paused;
+                if pause.is_none() {
+                    finish(s);
+                }
+                done
+            })
+        };
     }
+    result
 }
 
 /// # Safety

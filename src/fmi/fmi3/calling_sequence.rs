@@ -25,6 +25,7 @@ pub static FMI3: Standard = Standard {
         "Fatal",
         "Event Mode",
         "Continuous-Time Mode",
+        "Intermediate Update Mode",
     ],
     // No asynchronous step (FMI 2.0's stepInProgress and stepCanceled), and a discarded step
     // leaves the instance in Step Mode (FMI 2.0's stepFailed).
@@ -214,14 +215,21 @@ const fn allowed(f: Func) -> States {
         EnterInitializationMode => States::of(&[Instantiated]),
         ExitInitializationMode => States::of(&[InitializationMode]),
         Terminate => States::of(&[StepComplete, EventMode, ContinuousTimeMode]),
-        GetReal | GetInteger | GetBoolean | GetString | GetFloat32 | GetInt8 | GetUInt8
-        | GetInt16 | GetUInt16 | GetUInt32 | GetInt64 | GetUInt64 | GetBinary => GET,
-        SetReal | SetFloat32 => SET_FLOAT64,
+        // Intermediate Update Mode (section 4.2.2) allows fmi3Get/SetFloat64 and
+        // fmi3GetOutputDerivatives of the required intermediate variables (the instance checks
+        // which) and the dependency queries.
+        GetReal => GET.with(IntermediateUpdate),
+        SetReal => SET_FLOAT64.with(IntermediateUpdate),
+        GetInteger | GetBoolean | GetString | GetFloat32 | GetInt8 | GetUInt8 | GetInt16
+        | GetUInt16 | GetUInt32 | GetInt64 | GetUInt64 | GetBinary => GET,
+        SetFloat32 => SET_FLOAT64,
         SetInteger | SetBoolean | SetString | SetInt8 | SetUInt8 | SetInt16 | SetUInt16
         | SetUInt32 | SetInt64 | SetUInt64 | SetBinary => SET,
         GetDirectionalDerivative | GetAdjointDerivative => DERIVATIVES,
-        GetNumberOfVariableDependencies | GetVariableDependencies => ALIVE,
-        GetRealOutputDerivatives => States::of(&[StepComplete, Terminated, Error]),
+        GetNumberOfVariableDependencies | GetVariableDependencies => ALIVE.with(IntermediateUpdate),
+        GetRealOutputDerivatives => {
+            States::of(&[StepComplete, Terminated, Error]).with(IntermediateUpdate)
+        }
         DoStep => States::of(&[StepComplete]),
         EnterConfigurationMode => States::of(&[Instantiated, StepComplete, EventMode]),
         // Only reachable from Configuration Mode, which this FMU never enters.

@@ -24,9 +24,9 @@ pub const CO_SIMULATION_CAPABILITIES: &[(&str, &str)] = &[
     ("canSerializeFMUState", "true"),
     // providesDirectionalDerivatives, providesAdjointDerivatives: see `derivatives`.
     ("canHandleVariableCommunicationStepSize", "true"),
-    // maxOutputDerivativeOrder follows the model (fmi3GetOutputDerivatives): see `interface`.
-    // fmi3DoStep never calls intermediateUpdate and never returns early.
-    ("providesIntermediateUpdate", "false"),
+    // maxOutputDerivativeOrder and providesIntermediateUpdate follow the model
+    // (fmi3GetOutputDerivatives, FmuModel::step_part): see `interface`. fmi3DoStep never returns
+    // early, and its intermediate updates offer no early return.
     ("mightReturnEarlyFromDoStep", "false"),
     ("canReturnEarlyAfterIntermediateUpdate", "false"),
     // eventModeUsed = true is refused at instantiation; fmi3EnterStepMode returns fmi3Error.
@@ -64,8 +64,16 @@ fn interface<M: FmuModel>(element: &str, capabilities: &[(&str, &str)]) -> Strin
     let id = escape(M::MODEL_IDENTIFIER);
     let derivatives = derivatives::<M>();
     // Co-Simulation only (FMI 3.0.2, section 4.2.3); FMI 3.0 has no input derivatives.
+    let intermediate = if M::INTERMEDIATE_UPDATE {
+        "true"
+    } else {
+        "false"
+    };
     let outputs: &[(&str, &str)] = match element {
-        "CoSimulation" => &[("maxOutputDerivativeOrder", output_derivative_order::<M>())],
+        "CoSimulation" => &[
+            ("maxOutputDerivativeOrder", output_derivative_order::<M>()),
+            ("providesIntermediateUpdate", intermediate),
+        ],
         _ => &[],
     };
     let attributes = flags(capabilities.iter().chain(outputs).chain(&derivatives));
@@ -103,9 +111,14 @@ fn model_variables<M: FmuModel>() -> String {
             .derivative_of
             .and_then(state_vr::<M>)
             .map(|vr| vr as usize);
+        // Read and set in Intermediate Update Mode (Co-Simulation; ignored in Model Exchange).
+        let intermediate = match v.intermediate_update() {
+            true => " intermediateUpdate=\"true\"",
+            false => "",
+        };
         let _ = write!(
             s,
-            "    <{ty}{}{}",
+            "    <{ty}{}{intermediate}{}",
             variable_attributes(v),
             value_attributes(v, derivative)
         );

@@ -12,10 +12,16 @@
 //! # Behaviour where FMI 3.0 leaves a choice (beyond the layer's, in [`crate::fmi`], which hold
 //! here too)
 //!
-//! - Co-Simulation has no Event Mode, never returns early and never calls intermediateUpdate
-//!   (`hasEventMode`, `mightReturnEarlyFromDoStep`, `providesIntermediateUpdate` false):
-//!   fmi3InstantiateCoSimulation refuses `eventModeUsed = true` and required intermediate
-//!   variables with a log line; `earlyReturnAllowed` changes nothing.
+//! - Co-Simulation has no Event Mode and never returns early (`hasEventMode`,
+//!   `mightReturnEarlyFromDoStep` false): fmi3InstantiateCoSimulation refuses
+//!   `eventModeUsed = true` with a log line; `earlyReturnAllowed` changes nothing.
+//! - Intermediate update (`providesIntermediateUpdate`, section 4.2.2): with an
+//!   `intermediateUpdate` callback, fmi3DoStep calls it after each internal step that ends
+//!   inside the communication step ([`crate::fmi::core::instance::IntermediateUpdate`]), never
+//!   offering an early return; the continuous Real inputs and outputs have
+//!   `intermediateUpdate="true"`, and a required variable without it refuses the
+//!   instantiation. A step that fails after an intermediate update is discarded at the last
+//!   one, where the FMU's time then is.
 //! - A discarded fmi3DoStep leaves the instance as it was before the call (section 2.2.3,
 //!   fmi3Discard: "the FMU is in the same state as before the call"): in Step Mode at the
 //!   step's start (`lastSuccessfulTime`), its model and FMU state unchanged, and
@@ -44,6 +50,7 @@ pub mod bodies;
 pub mod calling_sequence;
 pub mod description;
 pub mod exports;
+pub mod intermediate;
 pub mod logger;
 pub(crate) mod shims;
 

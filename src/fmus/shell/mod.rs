@@ -20,7 +20,7 @@ use crate::fmi::model::{
     Context, ContinuousFns, DefaultExperiment, FmuModel, ModelError, SetResult, StepFailure, Unit,
     Variable,
 };
-use crate::integrator::{IntegratorError, OdeSystem, Options, Solver};
+use crate::integrator::{DenseCall, IntegratorError, OdeSystem, Options, Solver};
 use crate::physics::params::Range;
 use nalgebra::SVector;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -150,6 +150,10 @@ pub struct Shell<S: OdeFmu<N>, const N: usize> {
     changed: u32,
     /// The inputs' time derivatives (all zero: held over a step).
     input_rates: interpolation::InputRates,
+    /// The step in parts in flight ([`FmuModel::step_part`]): begun again by every first part,
+    /// so not part of the FMU state (never saved inside a step).
+    #[serde(skip)]
+    part: Option<DenseCall>,
 }
 
 /// Names the system type of an FMU type (for the table rows' macros).
@@ -297,6 +301,7 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
             conditions: 0,
             changed: 0,
             input_rates: Default::default(),
+            part: None,
         }
     }
 
@@ -342,6 +347,35 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
             self.log_condition_changes(now);
         }
         Ok(())
+    }
+
+    const INTERMEDIATE_UPDATE: bool = true;
+
+    fn step_part(&mut self, t: f64, h: f64, at: Option<f64>) -> Result<Option<f64>, StepFailure> {
+        if !self.input_rates.held() {
+            // Inputs on polynomials (FMI 2.0's input derivatives, which have no intermediate
+            // update): the whole step in one part.
+            return self.do_step(t, h).map(|()| None);
+        }
+        if at.is_none() {
+            self.part = None;
+        }
+        let mut y = self.state;
+        let from = at.unwrap_or(t);
+        let reached = self
+            .integrator
+            .advance_dense_part(&self.system, from, &mut y, t + h, &mut self.part)
+            .map_err(|e| StepFailure {
+                message: self.failure_message(&e),
+            })?;
+        self.state = y;
+        if reached.is_none() {
+            let now = self.system.conditions(&y);
+            if now != self.conditions {
+                self.log_condition_changes(now);
+            }
+        }
+        Ok(reached)
     }
 
     fn take_events(&mut self, event: &mut dyn FnMut(&str)) {

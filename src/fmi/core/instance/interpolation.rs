@@ -6,7 +6,7 @@
 //! checks every value reference, order and value before calling in.
 
 use super::{fmt_real, Instance};
-use crate::fmi::core::calling_sequence::{Func, Word};
+use crate::fmi::core::calling_sequence::{Func, State, Word};
 use crate::fmi::core::logging::{Category, Status};
 use crate::fmi::model::{Causality, FmuModel, VarType, Variability};
 
@@ -42,7 +42,12 @@ impl<M: FmuModel> Instance<M> {
     ) -> Result<(&'a [u32], &'a [i32], T), Status> {
         self.enter(f)?;
         match (vr, order, values) {
-            (Some(vr), Some(order), Some(values)) => Ok((vr, order, values)),
+            (Some(vr), Some(order), Some(values)) => {
+                if self.sim.state == State::IntermediateUpdate {
+                    self.check_intermediate(f, vr)?;
+                }
+                Ok((vr, order, values))
+            }
             _ => {
                 let vr = self.standard.word(Word::ValueReferences);
                 let values = self.standard.word(Word::Values);

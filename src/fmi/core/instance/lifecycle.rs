@@ -234,8 +234,7 @@ impl<M: FmuModel> Lifecycle for Instance<M> {
     }
 
     fn do_step(&mut self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> Status {
-        let f = Func::DoStep;
-        if let Err(s) = self.enter(f) {
+        if let Err(s) = self.enter_step(t, h) {
             return s;
         }
         // The arguments in registers to an out-of-line call: nothing is spilled for the trace
@@ -245,11 +244,6 @@ impl<M: FmuModel> Lifecycle for Instance<M> {
                 s.trace_step(t, h, no_set_fmu_state_prior);
             }
         };
-        if !self.step_fits(t, h) {
-            if let Err(message) = self.check_step(t, h) {
-                return self.error(f, &message);
-            }
-        }
         let end = t + h;
         // From the FMU's own time, which `t` matches within the tolerance (see `Clock`).
         let from = self.sim.clock.now();
@@ -275,10 +269,23 @@ impl<M: FmuModel> Lifecycle for Instance<M> {
 }
 
 impl<M: FmuModel> Instance<M> {
+    /// DoStep's entry: the calling sequence and the arguments ([`Self::step_fits`]).
+    #[inline(always)]
+    pub(super) fn enter_step(&mut self, t: f64, h: f64) -> Result<(), Status> {
+        let f = Func::DoStep;
+        self.enter(f)?;
+        if !self.step_fits(t, h) {
+            if let Err(message) = self.check_step(t, h) {
+                return Err(self.error(f, &message));
+            }
+        }
+        Ok(())
+    }
+
     /// The trace of a DoStep that succeeded.
     #[cold]
     #[inline(never)]
-    fn trace_step(&self, t: f64, h: f64, no_set_fmu_state_prior: bool) {
+    pub(super) fn trace_step(&self, t: f64, h: f64, no_set_fmu_state_prior: bool) {
         self.trace(Func::DoStep, || {
             format!(
                 "currentCommunicationPoint={t:?}, communicationStepSize={h:?}, noSetFMUStatePriorToCurrentPoint={no_set_fmu_state_prior}"
@@ -290,7 +297,7 @@ impl<M: FmuModel> Instance<M> {
     /// discard leaves.
     #[cold]
     #[inline(never)]
-    fn step_discarded(&mut self, t: f64, h: f64, why: &str) -> Status {
+    pub(super) fn step_discarded(&mut self, t: f64, h: f64, why: &str) -> Status {
         let message = format!(
             "{}: step from {} by {} failed: {why}; the state at {} is kept (the last successful time)",
             self.name(Func::DoStep),

@@ -3,7 +3,8 @@
 //! initialization, stepping, termination, reset), `values` ([`Values`]: get/set by value
 //! reference), `states` ([`FmuStates`]: FMU state), `model_exchange` ([`ModelExchange`]: the
 //! Model Exchange calls and the derivatives), `interpolation` ([`Interpolation`]: Co-Simulation
-//! input and output derivatives), `dependencies` ([`Dependencies`]) and `log` (the
+//! input and output derivatives), `intermediate` ([`IntermediateUpdate`]: a step in parts with
+//! the host called back between them), `dependencies` ([`Dependencies`]) and `log` (the
 //! rest of [`Slave`]: debug logging, poisoning, the status of the last step). An instance is of
 //! one interface, chosen at instantiation; the other interface's functions are refused. It
 //! follows the [`Standard`] it was made with: its names in every log line, its calling
@@ -18,6 +19,7 @@
 //! is one line, with its outcome.
 
 mod dependencies;
+mod intermediate;
 mod interpolation;
 mod lifecycle;
 mod log;
@@ -26,6 +28,7 @@ mod states;
 mod values;
 
 pub use dependencies::Dependencies;
+pub use intermediate::{IntermediateHost, IntermediateUpdate, Pause};
 pub use interpolation::Interpolation;
 pub use lifecycle::Lifecycle;
 pub use log::StepStatus;
@@ -45,7 +48,7 @@ use std::ffi::{CStr, CString};
 /// that one set of exported functions serves every model this library contains. The calls are
 /// grouped by concern into the supertraits, each implemented in its own file.
 pub trait Slave:
-    Lifecycle + Values + FmuStates + ModelExchange + Dependencies + Interpolation
+    Lifecycle + Values + FmuStates + ModelExchange + Dependencies + Interpolation + IntermediateUpdate
 {
     fn logger(&self) -> &Logger;
     fn state(&self) -> State;
@@ -106,6 +109,8 @@ pub struct Instance<M: FmuModel> {
     /// The standard the host instantiated (names in log lines, the calling sequence).
     standard: &'static Standard,
     guid: Cow<'static, str>,
+    /// The host's intermediate-update callback, if it gave one, and the step in parts.
+    hooked: Option<intermediate::Hooked>,
 }
 
 /// Shortest text that reads back as the same f64.
@@ -145,6 +150,7 @@ impl<M: FmuModel> Instance<M> {
             strings: Vec::new(),
             standard,
             guid,
+            hooked: None,
         }
     }
 

@@ -5,7 +5,7 @@
 //! computed when a calculated variable is read after a step or a set, once.
 
 use super::{fmt_real, Instance};
-use crate::fmi::core::calling_sequence::{Func, Word};
+use crate::fmi::core::calling_sequence::{Func, State, Word};
 use crate::fmi::core::logging::Status;
 use crate::fmi::core::slots::{refusal, RealRead, Slot, Var};
 use crate::fmi::model::{Access, FmuModel, ModelError, SetResult, VarType, Variable};
@@ -121,6 +121,9 @@ impl<M: FmuModel> Instance<M> {
         let (Some(vrs), Some(values)) = (vrs, values) else {
             return Err(self.null_arrays(f));
         };
+        if self.sim.state == State::IntermediateUpdate {
+            self.check_intermediate(f, vrs)?;
+        }
         Ok((vrs, values))
     }
 
