@@ -43,6 +43,9 @@ pub struct Params {
     pub track_model: u32,
     /// `K` of the shear-displacement law `1 - exp(-j / K)` [m].
     pub shear_modulus: f64,
+    /// The relative tolerance the shear law's continuous limit is computed to (below a tenth
+    /// of it): the integrator's, which the FMU sets at the end of initialization [1].
+    pub shear_tolerance: f64,
 }
 
 /// Most sections a track may have: 1000 are within 2e-6 of the continuous limit (`0`; the
@@ -74,6 +77,7 @@ impl Default for Params {
             mu_right_factor: 1.0,
             track_model: 0,
             shear_modulus: 0.025,
+            shear_tolerance: 1e-6,
         }
     }
 }

@@ -12,22 +12,32 @@
 //! builds up from the entry). The reference (python/tvfmu/reference_options.py) grades more
 //! finely, with 24 points a panel.
 use super::dual::Real;
+use super::gauss_legendre::{GL10, GL14, GL16, GL18, GL20, GL24, GL32, GL8};
 use super::load::{affine, triangular_contact, triangular_section_weight, weighted_sections};
 use super::track::{ForceCoefficients, Sliding, GL12};
 
-/// Panel cuts away from the sliding reversal, at these multiples of its width `A / |r|`: the
-/// integrand's nearest singularities are at `xs +- i A / |r|`, so beyond one width panels of
-/// ratio 10 keep them outside 12-point Gauss-Legendre's ellipse of convergence.
-const REVERSAL_GRADING: [f64; 11] = [1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
-/// Panel cuts from an end, at these multiples of the shear's build-up length
-/// `K |Rs omega| / |V_s|`: `exp(-j / K)` falls off on that length, and is below 1e-43 beyond
-/// the last cut.
-const END_GRADING: [f64; 5] = [1.0, 3.0, 10.0, 30.0, 100.0];
-/// Features narrower than this share of the half-length need no cut: their part of a
-/// coefficient is below it.
-const FINEST: f64 = 1e-10;
-/// The reversal, its grading both ways, the grading of both ends.
-const MAX_CUTS: usize = 1 + 2 * REVERSAL_GRADING.len() + 2 * END_GRADING.len();
+/// The rules [`rule_for`] chooses from, coarsest first, each with the least tolerance it is
+/// taken for: 20 times its worst error in `tests::the_quadrature_follows_the_tolerance`.
+const RULES: [(f64, &[(f64, f64)]); 9] = [
+    (1e-2, &GL8),
+    (6e-4, &GL10),
+    (3e-5, &GL12),
+    (3e-6, &GL14),
+    (3e-7, &GL16),
+    (6e-8, &GL18),
+    (3e-8, &GL20),
+    (4e-10, &GL24),
+    (0.0, &GL32),
+];
+
+/// The Gauss-Legendre rule of each of the continuous limit's four graded panels for the
+/// integrator's relative tolerance `rtol`: chosen once from the tolerance (not per call, so the
+/// right-hand side is one smooth function of the state), with the quadrature's error below
+/// `rtol / 10`. Anything else (NaN) takes the finest.
+pub fn rule_for(rtol: f64) -> &'static [(f64, f64)] {
+    let coarsest = RULES.iter().find(|(least, _)| rtol >= *least);
+    coarsest.map_or(RULES[RULES.len() - 1].1, |r| r.1)
+}
 
 /// `sqrt(a^2 + b^2)`: one square root where the squares neither overflow nor underflow (every
 /// ordinary state), else `hypot`.
@@ -58,10 +68,13 @@ pub struct Belt<T> {
     pub minor: T,
     /// `K` [m].
     pub modulus: f64,
+    /// The continuous limit's rule ([`rule_for`]).
+    pub rule: &'static [(f64, f64)],
 }
 
 impl<T: Real> Belt<T> {
-    pub fn new(rs_omega: T, eps: f64, modulus: f64) -> Self {
+    /// `rtol`: the integrator's relative tolerance, which the continuous limit's rule follows.
+    pub fn new(rs_omega: T, eps: f64, modulus: f64, rtol: f64) -> Self {
         let speed = rs_omega.hypot(T::cst(eps));
         Self {
             speed,
@@ -69,6 +82,9 @@ impl<T: Real> Belt<T> {
             // 1 - |Rs omega| / speed without the cancellation.
             minor: T::cst(0.5 * eps * eps) / (speed * (speed + rs_omega.abs())),
             modulus,
+            // Below 5 mm the layer at the entry outgrows the rules' measured range: a
+            // tolerance tighter by its square.
+            rule: rule_for(rtol * (modulus / 5e-3).min(1.0).powi(2)),
         }
     }
 
@@ -115,6 +131,7 @@ impl<T: Real> Belt<T> {
             entry_per_r: T::cst(self.entry) / k.r,
             keep: (T::cst(1.0) - self.minor * 2.0) * per_speed_k,
             base: self.minor * total * per_speed_k,
+            whole: (T::cst(1.0) - self.minor) * total * per_speed_k,
         }
     }
 }
@@ -130,6 +147,8 @@ struct Ends<T> {
     entry_per_r: T,
     keep: T,
     base: T,
+    /// `j / K` at the other end.
+    whole: T,
 }
 
 /// The antiderivative of `hypot(a, s)` in `s`, `h = hypot(a, s)`.
@@ -175,23 +194,41 @@ impl<T: Real, const K: usize> Sums<T, K> {
         Self([ForceCoefficients { x: z, y: z, m: z }; K])
     }
 
-    /// 12-point Gauss-Legendre over the panel `[lo, hi]`, load densities `dens(x)`.
+    /// The panel from `p` to `q` (either way), graded from `p` on the scale `scale`: the
+    /// rule on `theta` in `[0, ln(1 + |q - p| / scale)]`, `|x - p| = scale (exp(theta) - 1)`,
+    /// so the nodes' spacing grows as `|x - p| + scale`; load densities `dens(x)`.
     #[allow(clippy::too_many_arguments)]
-    fn panel(
+    fn graded(
         &mut self,
         k: Sliding<T>,
         belt: &Belt<T>,
         l: f64,
         ends: &Ends<T>,
         a_eps: T,
-        (lo, hi): (T, T),
+        (p, q, scale): (T, T, T),
         dens: &impl Fn(T) -> [T; K],
     ) {
-        let (mid, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
-        for &(t, w) in &GL12 {
-            for x in [mid - half * t, mid + half * t] {
+        let length = (q - p).abs();
+        if length.re() == 0.0 {
+            return;
+        }
+        let dir = if q.re() > p.re() { 1.0 } else { -1.0 };
+        let span = (length / scale).ln_1p();
+        let half = span * 0.5;
+        for &(t, w) in belt.rule {
+            for theta in [half * (1.0 - t), half * (1.0 + t)] {
+                // exp(theta) - 1, with expm1 only where exp would cancel (exp is the faster).
+                let grown = if theta.re() > 0.5 {
+                    let e = theta.re().exp();
+                    theta.chain(e, || e) - 1.0
+                } else {
+                    let m = theta.re().exp_m1();
+                    theta.chain(m, || m + 1.0)
+                };
+                let dist = scale * grown;
+                let x = p + dist * dir;
                 let f = belt.factor(k, l, ends, x);
-                let d = dens(x).map(|d| d * half * w);
+                let d = dens(x).map(|d| d * half * (dist + scale) * w);
                 self.add(k, a_eps, x, f, d);
             }
         }
@@ -209,7 +246,11 @@ impl<T: Real, const K: usize> Sums<T, K> {
     }
 }
 
-/// The continuous limit over the contact `[x0, x1]` with `K` load densities `dens(x)`.
+/// The continuous limit over the contact `[x0, x1]` with `K` load densities `dens(x)`: four
+/// panels `[x0, m0]`, `[m0, c]`, `[c, m1]`, `[m1, x1]`, `c` the sliding reversal `-v/r` held
+/// in the contact, each graded from its outer point (`x0`, `c`, `c`, `x1`) on that point's
+/// scale [`feature_scale`], `m0` and `m1` where the spacings from both sides meet. Every
+/// point and scale is a continuous function of the state and the node count is fixed.
 fn continuous<T: Real, const K: usize>(
     k: Sliding<T>,
     belt: &Belt<T>,
@@ -219,56 +260,61 @@ fn continuous<T: Real, const K: usize>(
     dens: impl Fn(T) -> [T; K],
 ) -> [ForceCoefficients<T>; K] {
     let ends = belt.ends(k, l);
-    let mut cuts = [T::cst(0.0); MAX_CUTS];
-    let mut n = 0;
-    let mut cut = |c: T| {
-        if c.re() > x0.re() && c.re() < x1.re() {
-            cuts[n] = c;
-            n += 1;
-        }
-    };
-    let finest = FINEST * l;
     let a_eps = k.u_s.hypot(T::cst(eps));
-    if k.r.re() != 0.0 {
-        // Where v + r x = 0, and outwards from it on the scale A / |r|.
-        let xs = -(k.v / k.r);
-        let width = a_eps / k.r.abs();
-        if width.re().is_finite() {
-            cut(xs);
-            for g in REVERSAL_GRADING {
-                let d = width * g;
-                if d.re() >= finest && d.re() < 2.0 * l {
-                    cut(xs - d);
-                    cut(xs + d);
-                }
-            }
-        }
-    }
-    // The shear builds up from the entry end over about K |Rs omega| / |V_s(entry)|. Both
-    // ends are graded, so the rule does not change where the belt reverses.
-    for end in [-l, l] {
-        let speed = norm(k.u_s, k.v + k.r * end);
-        if speed.re() > 0.0 {
-            let width = belt.speed * belt.modulus / speed;
-            for g in END_GRADING {
-                let d = width * g;
-                if d.re() >= finest && d.re() < 2.0 * l {
-                    cut(T::cst(end) - d * end.signum());
-                }
-            }
-        }
-    }
-    let inner = &mut cuts[..n];
-    inner.sort_unstable_by(|p, q| p.re().total_cmp(&q.re()));
+    // Where v + r x = 0, on the scale A / |r|; with r = 0, beyond the end it tends to.
+    let reversal = match (-(k.v / k.r), a_eps / k.r.abs()) {
+        (xs, w) if xs.re().is_finite() && w.re().is_finite() => Some((xs, w)),
+        _ => None,
+    };
+    let c = match reversal {
+        Some((xs, _)) => xs.clamp(x0, x1),
+        None if k.v.re() * k.r.re() >= 0.0 => x0,
+        None => x1,
+    };
+    let scale = |x: T| feature_scale(k, belt, l, &ends, reversal, x);
+    let (s0, sc, s1) = (scale(x0), scale(c), scale(x1));
+    // Where |x - p| + scale(p) is the same from both sides.
+    let meet = |p: T, q: T, sp: T, sq: T| ((p + q + sq - sp) * 0.5).clamp(p, q);
+    let (m0, m1) = (meet(x0, c, s0, sc), meet(c, x1, sc, s1));
     let mut sums = Sums::<T, K>::new();
-    let mut lo = x0;
-    for hi in inner.iter().copied().chain(std::iter::once(x1)) {
-        if hi.re() > lo.re() {
-            sums.panel(k, belt, l, &ends, a_eps, (lo, hi), &dens);
-        }
-        lo = hi;
+    for panel in [(x0, m0, s0), (c, m0, sc), (c, m1, sc), (x1, m1, s1)] {
+        sums.graded(k, belt, l, &ends, a_eps, panel, &dens);
     }
     sums.0
+}
+
+/// The length on which the integrand varies at `x`: the harmonic sum of the sliding reversal's
+/// distance `hypot(A / |r|, x - xs)` (the integrand's nearest singularities are at
+/// `xs +- i A / |r|`) and, for each end, the shear's build-up length there
+/// `K |Rs omega|_reg / |V_s(end)|` plus the distance to it, weighted by `exp(-j / K)` there
+/// (the shear builds up from the entry on that length, and has where `j` is already large;
+/// both ends, which count alike where the belt reverses).
+fn feature_scale<T: Real>(
+    k: Sliding<T>,
+    belt: &Belt<T>,
+    l: f64,
+    ends: &Ends<T>,
+    reversal: Option<(T, T)>,
+    x: T,
+) -> T {
+    // At most twice the contact: finite where nothing slides.
+    let mut inv = T::cst(0.25 / l);
+    if let Some((xs, w)) = reversal {
+        inv += T::cst(1.0) / norm(w, x - xs);
+    }
+    for end in [-l, l] {
+        let j = if end * belt.entry > 0.0 {
+            ends.base
+        } else {
+            ends.whole
+        };
+        // exp(-j / 5 K): a layer a thousandth as strong still matters at a tight tolerance.
+        let e = (-0.2 * j.re()).exp();
+        let weight = (j * -0.2).chain(e, || e);
+        let build_up = belt.speed * belt.modulus / norm(k.u_s, k.v + k.r * end);
+        inv += weight / (build_up + (T::cst(end) - x).abs());
+    }
+    T::cst(1.0) / inv
 }
 
 /// `(c0, c1)`: the coefficients are `c0 + x_p c1` while `|x_p| <= L / 3` (as
@@ -327,265 +373,5 @@ pub fn coefficients<T: Real>(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::physics::load;
-
-    const L: f64 = 1.31;
-    const EPS: f64 = 1e-3;
-
-    fn err(a: ForceCoefficients, b: ForceCoefficients) -> f64 {
-        (a.x - b.x).abs() + (a.y - b.y).abs() + (a.m - b.m).abs() / L
-    }
-
-    /// Turning, straight, reversing, a stopped sprocket, a pivot.
-    const CASES: [(f64, f64, f64, f64); 6] = [
-        (0.05, 0.1, 0.4, 3.0),
-        (-0.3, 0.02, -0.9, -2.0),
-        (0.2, 0.5, 1e-9, 1.0),
-        (0.01, -0.2, 0.8, 0.0),
-        (0.0, 0.0, 1.2, -0.5),
-        (0.4, 0.0, 0.0, 0.4),
-    ];
-
-    #[test]
-    fn the_continuous_limit_is_the_limit_of_the_sections() {
-        // Sections converge at second order: Richardson on 20000 and 40000 is the limit to
-        // about 1e-10; the graded rule must meet it for linear and triangular loads. (A stopped
-        // belt's boundary layer, K eps / |V_s| ~ 1e-4 m, is thinner than such sections: the
-        // reference's rule checks that case.)
-        let mut worst = 0.0f64;
-        for (u_s, v, r, belt) in CASES.into_iter().filter(|c| c.3 != 0.0) {
-            let k = Sliding { u_s, v, r };
-            let belt = Belt::new(belt, EPS, 0.025);
-            for x_p in [0.0, 0.3, -L / 3.0, 0.8, -1.1] {
-                let exact = coefficients(k, &belt, L, 0, EPS, x_p);
-                let s = |n| coefficients(k, &belt, L, n, EPS, x_p);
-                let (a, b) = (s(20000), s(40000));
-                let rich = ForceCoefficients {
-                    x: (4.0 * b.x - a.x) / 3.0,
-                    y: (4.0 * b.y - a.y) / 3.0,
-                    m: (4.0 * b.m - a.m) / 3.0,
-                };
-                let e = err(exact, rich);
-                worst = worst.max(e);
-                assert!(
-                    e < 1e-8,
-                    "{k:?} {belt:?} {x_p}: {e:e} ({exact:?} vs {rich:?})"
-                );
-            }
-        }
-        eprintln!("continuous shear vs extrapolated sections: worst {worst:e}");
-    }
-
-    #[test]
-    fn a_vanishing_shear_modulus_is_coulombs_law() {
-        for (u_s, v, r, belt) in CASES {
-            let k = Sliding { u_s, v, r };
-            for n in [0, 9] {
-                for x_p in [0.0, 0.3, 0.9] {
-                    let coulomb = load::coefficients(k, L, n, EPS, x_p);
-                    let errs = [1e-3, 1e-9].map(|m| {
-                        err(
-                            coefficients(k, &Belt::new(belt, EPS, m), L, n, EPS, x_p),
-                            coulomb,
-                        )
-                    });
-                    // Down with K (the sheared fraction near the entry is ~ K |Rs omega| / |V_s|)
-                    // to the quadrature's own error against the closed form (< 1e-8).
-                    assert!(
-                        errs[1] < 1e-8 && errs[1] <= errs[0] + 1e-10,
-                        "{k:?} {n} {x_p}: {errs:?}"
-                    );
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn the_law_is_finite_and_continuous_when_the_sprocket_stops_and_reverses() {
-        for (u_s, v, r, _) in CASES {
-            let k = Sliding { u_s, v, r };
-            for n in [0, 10] {
-                let at = |w: f64| coefficients(k, &Belt::new(w, EPS, 0.025), L, n, EPS, 0.2);
-                let (stop, ahead, back) = (at(0.0), at(1e-9), at(-1e-9));
-                for c in [stop, ahead, back] {
-                    assert!(c.x.is_finite() && c.y.is_finite() && c.m.is_finite());
-                    assert!(c.x.abs() <= 1.0 && c.y.abs() <= 1.0 && c.m.abs() <= L);
-                }
-                // Stopped, both ends count alike (Belt::minor = 1/2): no jump where the belt
-                // reverses.
-                assert!(err(ahead, back) < 1e-13, "{k:?} {n}: {ahead:?} {back:?}");
-                assert!(err(stop, ahead) < 1e-12);
-            }
-        }
-    }
-
-    /// The coefficients over `[x0, x1]` by adaptive bisection (12 points against its two
-    /// halves, to 1e-15 a panel), cut at the reversal, one width `A / |r|` either side of it
-    /// and one build-up length from each end (where bisection would not look): a reference
-    /// for the graded rule that knows nothing of its grading.
-    fn adaptive(k: Sliding, belt: &Belt<f64>, x_p: f64) -> ForceCoefficients {
-        let (front, x0, x1) = if x_p.abs() <= L / 3.0 {
-            (true, -L, L)
-        } else {
-            triangular_contact(x_p, L)
-        };
-        let dens = |x: f64| {
-            if x_p.abs() <= L / 3.0 {
-                0.5 / L + x * x_p * 1.5 / (L * L * L)
-            } else {
-                let d = if front { x - x0 } else { x1 - x };
-                d * 2.0 / ((x1 - x0) * (x1 - x0))
-            }
-        };
-        let ends = belt.ends(k, L);
-        let a_eps = k.u_s.hypot(EPS);
-        let rule = |lo: f64, hi: f64| {
-            let mut sums = Sums::<f64, 1>::new();
-            sums.panel(k, belt, L, &ends, a_eps, (lo, hi), &|x| [dens(x)]);
-            sums.0[0]
-        };
-        fn bisect(
-            rule: &dyn Fn(f64, f64) -> ForceCoefficients,
-            lo: f64,
-            hi: f64,
-            whole: ForceCoefficients,
-            depth: u32,
-        ) -> ForceCoefficients {
-            let mid = 0.5 * (lo + hi);
-            let (a, b) = (rule(lo, mid), rule(mid, hi));
-            if depth > 60 || err(affine(a, b, 1.0), whole) < 1e-15 {
-                return affine(a, b, 1.0);
-            }
-            affine(
-                bisect(rule, lo, mid, a, depth + 1),
-                bisect(rule, mid, hi, b, depth + 1),
-                1.0,
-            )
-        }
-        let (xs, w) = (-k.v / k.r, a_eps / k.r.abs());
-        let mut cuts = vec![x0, x1, xs - w, xs, xs + w];
-        for end in [-L, L] {
-            let width = belt.speed * belt.modulus / k.u_s.hypot(k.v + k.r * end);
-            cuts.push(end - width * end.signum());
-        }
-        cuts.retain(|&c| c >= x0 && c <= x1);
-        cuts.sort_by(f64::total_cmp);
-        cuts.windows(2)
-            .map(|w| bisect(&rule, w[0], w[1], rule(w[0], w[1]), 0))
-            .fold(ForceCoefficients::default(), |t, c| affine(t, c, 1.0))
-    }
-
-    #[test]
-    fn the_graded_rule_agrees_with_adaptive_quadrature_over_random_states() {
-        // Slidings and belt speeds over decades, both signs; shear moduli 5 mm to 0.2 m.
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut uniform = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let decade = |(a, b): (f64, f64), lo: f64, hi: f64| {
-            let sign = if a < 0.5 { -1.0 } else { 1.0 };
-            sign * 10f64.powf(lo + (hi - lo) * b)
-        };
-        let mut worst = (0.0f64, String::new());
-        for _ in 0..400 {
-            let mut pair = || (uniform(), uniform());
-            let k = Sliding {
-                u_s: decade(pair(), -5.0, 0.5),
-                v: decade(pair(), -4.0, 0.5),
-                r: decade(pair(), -6.0, 0.7),
-            };
-            let rs_omega = decade(pair(), -4.0, 1.0);
-            let belt = Belt::new(rs_omega, EPS, 10f64.powf(-2.3 + 1.5 * uniform()));
-            let x_p = [0.0, 0.3, -L / 3.0, 0.8, -1.1][(uniform() * 5.0) as usize];
-            let e = err(
-                coefficients(k, &belt, L, 0, EPS, x_p),
-                adaptive(k, &belt, x_p),
-            );
-            if e > worst.0 {
-                worst = (e, format!("{k:?} {belt:?} {x_p}"));
-            }
-        }
-        eprintln!(
-            "graded rule vs adaptive quadrature: worst {:e} at {}",
-            worst.0, worst.1
-        );
-        assert!(worst.0 < 1e-8, "{worst:?}");
-    }
-
-    /// `(u_s, v, r, Rs omega, x_p, [x, y, m])`.
-    type Case = (f64, f64, f64, f64, f64, [f64; 3]);
-
-    /// The reference's graded continuous limit
-    /// (24-point Gauss-Legendre), printed by tests/reference/shear_coefficients.py.
-    #[rustfmt::skip]
-    #[allow(clippy::excessive_precision)]
-    const REFERENCE: &[Case] = &[
-        (0.05, 0.1, 0.4, 3.0, 0.0, [-0.283985828545627, -0.13976703728144602, -0.5578712207340875]),
-        (0.05, 0.1, 0.4, 3.0, 0.3, [-0.2559146090778784, -0.4323397886716207, -0.5269309922908798]),
-        (0.05, 0.1, 0.4, 3.0, -0.4366666666666667, [-0.3248450479931278, 0.28608885640869713, -0.6029064421347565]),
-        (0.05, 0.1, 0.4, 3.0, 0.8, [-0.13007364466435484, -0.8292675655572025, -0.6117445141351038]),
-        (0.05, 0.1, 0.4, 3.0, -1.1, [-0.15044698562697217, 0.987940458310286, -1.087493495544028]),
-        (-0.3, 0.02, -0.9, -2.0, 0.0, [0.5246236908249493, -0.0010232649299205532, 0.5680601856173283]),
-        (-0.3, 0.02, -0.9, -2.0, 0.3, [0.5305589477083028, 0.2968930377654907, 0.5799566824973964]),
-        (-0.3, 0.02, -0.9, -2.0, -0.4366666666666667, [0.5159845946947349, -0.4346569944087971, 0.5507441734918955]),
-        (-0.3, 0.02, -0.9, -2.0, 0.8, [0.45018099365504666, 0.8345942981164345, 0.7379324536471156]),
-        (-0.3, 0.02, -0.9, -2.0, -1.1, [0.25829802356739534, -0.8369729042205287, 0.9021440114906286]),
-        (0.2, 0.5, 1e-09, 1.0, 0.0, [-0.36480945454172636, -0.9120236363127405, 0.020787663942989015]),
-        (0.2, 0.5, 1e-09, 1.0, 0.3, [-0.36044866007581877, -0.9011216506774686, -0.2439607796698565]),
-        (0.2, 0.5, 1e-09, 1.0, -0.4366666666666667, [-0.37115683315321396, -0.9278920820707474, 0.4061437318683532]),
-        (0.2, 0.5, 1e-09, 1.0, 0.8, [-0.34953645861800603, -0.8738411478923481, -0.6736665611648527]),
-        (0.2, 0.5, 1e-09, 1.0, -1.1, [-0.3713900367313654, -0.9284750897857683, 1.0213225987586978]),
-        (0.01, -0.2, 0.8, 0.0, 0.0, [-0.05077959614376705, 0.19083058887963655, -0.6308568845279781]),
-        (0.01, -0.2, 0.8, 0.0, 0.3, [-0.056186370228873794, -0.14001912621574258, -0.628703820031434]),
-        (0.01, -0.2, 0.8, 0.0, -0.4366666666666667, [-0.04290973608655613, 0.6724007297406884, -0.6339907895173924]),
-        (0.01, -0.2, 0.8, 0.0, 0.8, [-0.05370284406909219, -0.8106624048866282, -0.7819261170150751]),
-        (0.01, -0.2, 0.8, 0.0, -1.1, [-0.009381741220157554, 0.9999549098371355, -1.0999520516746277]),
-        (0.0, 0.0, 1.2, -0.5, 0.0, [-0.0, -0.0030532593802012897, -0.6510228108563768]),
-        (0.0, 0.0, 1.2, -0.5, 0.3, [-0.0, -0.34447889295093664, -0.6537371755135566]),
-        (0.0, 0.0, 1.2, -0.5, -0.4366666666666667, [-0.0, 0.493910718372758, -0.6470719022998151]),
-        (0.0, 0.0, 1.2, -0.5, 0.8, [-0.0, -0.9586441840951283, -0.8030312590730527]),
-        (0.0, 0.0, 1.2, -0.5, -1.1, [-0.0, 0.9749288787283336, -1.0673561153084759]),
-        (0.4, 0.0, 0.0, 0.4, 0.0, [-0.9904564228279228, -0.0, -0.0]),
-        (0.4, 0.0, 0.0, 0.4, 0.3, [-0.9840270005260048, -0.0, -0.0]),
-        (0.4, 0.0, 0.0, 0.4, -0.4366666666666667, [-0.9998148041784928, -0.0, -0.0]),
-        (0.4, 0.0, 0.0, 0.4, 0.8, [-0.9678562854022302, -0.0, -0.0]),
-        (0.4, 0.0, 0.0, 0.4, -1.1, [-0.9999968750146484, -0.0, -0.0]),
-        (0.0001, 0.3, -2.0, 0.05, 0.0, [-0.0003264246806227482, -0.11465967249910042, 0.6462073409033514]),
-        (0.0001, 0.3, -2.0, 0.05, 0.3, [-0.00034909681314510205, 0.22424051211311102, 0.6456166820419317]),
-        (0.0001, 0.3, -2.0, 0.05, -0.4366666666666667, [-0.0002934241321735442, -0.6079477189902083, 0.647067077690529]),
-        (0.0001, 0.3, -2.0, 0.05, 0.8, [-0.0002823879041616424, 0.882501155098541, 0.7961812930029746]),
-        (0.0001, 0.3, -2.0, 0.05, -1.1, [-4.062589929254314e-05, -0.9999999152231431, 1.0999999101361375]),
-        (0.5, -0.01, 0.02, -4.0, 0.0, [-0.9233264758246189, 0.015072451782746696, -0.017291519416223863]),
-        (0.5, -0.01, 0.02, -4.0, 0.3, [-0.9678266500622964, 0.0060040015324107805, -0.014691059468099139]),
-        (0.5, -0.01, 0.02, -4.0, -0.4366666666666667, [-0.8585539999897778, 0.028272084924902317, -0.021076633340716515]),
-        (0.5, -0.01, 0.02, -4.0, 0.8, [-0.999676978960641, -0.011998107026509301, -0.014797214880954153]),
-        (0.5, -0.01, 0.02, -4.0, -1.1, [-0.5575859941277272, 0.03418467984740623, -0.03574106673073642]),
-    ];
-
-    #[test]
-    fn the_continuous_limit_agrees_with_the_references_graded_rule() {
-        let mut worst = 0.0f64;
-        for &(u_s, v, r, belt, x_p, [x, y, m]) in REFERENCE {
-            let c = coefficients(
-                Sliding { u_s, v, r },
-                &Belt::new(belt, EPS, 0.025),
-                L,
-                0,
-                EPS,
-                x_p,
-            );
-            let e = err(c, ForceCoefficients { x, y, m });
-            worst = worst.max(e);
-            assert!(
-                e < 1e-8,
-                "{u_s} {v} {r} {belt} {x_p}: {e:e} {c:?} vs {x} {y} {m}"
-            );
-        }
-        eprintln!("continuous shear vs the reference: worst {worst:e}");
-    }
-}
+#[path = "shear_tests.rs"]
+mod tests;

@@ -42,7 +42,7 @@ impl Vehicle {
         // Running resistance per unit load, at each track's forward speed u_t.
         let u_t = [u + r * p.half_gauge(), u - r * p.half_gauge()];
         let rho = u_t.map(|u_t| -(u_t * p.rolling_resistance) / u_t.hypot(T::cst(eps)));
-        let belt = omega.map(|w| shear::Belt::new(w * rs, eps, p.shear_modulus));
+        let belt = omega.map(|w| shear::Belt::new(w * rs, eps, p.shear_modulus, p.shear_tolerance));
         let coeffs = |x_p: T| {
             [0, 1].map(|i| match p.is_shear() {
                 true => shear::coefficients(patch[i], &belt[i], l, p.n_sections, eps, x_p),
