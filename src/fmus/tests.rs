@@ -236,3 +236,32 @@ fn the_value_reference_tables_follow_every_table() {
     slots_follow_the_table::<Drivetrain>();
     slots_follow_the_table::<DrivetrainTorque>();
 }
+
+#[test]
+fn the_integrators_tolerance_reaches_the_shear_law() {
+    // The experiment's tolerance (clamped), or relativeTolerance when set explicitly, is what
+    // the shear law's quadrature is computed to, in both FMUs of the vehicle.
+    fn check<M: FmuModel>(law: impl Fn(&M) -> f64) {
+        let at = |experiment: Option<f64>, explicit: Option<f64>| {
+            let mut m = M::instantiate(&Context::default());
+            m.setup_experiment(experiment);
+            if let Some(x) = explicit {
+                let set = M::variables()
+                    .iter()
+                    .find(|v| v.name == "relativeTolerance");
+                match &set.unwrap().access {
+                    Access::Real { set: Some(set), .. } => set(&mut m, x).unwrap(),
+                    _ => unreachable!(),
+                }
+            }
+            m.exit_initialization().unwrap();
+            law(&m)
+        };
+        assert_eq!(at(None, None), 1e-6);
+        assert_eq!(at(Some(1e-9), None), 1e-9);
+        assert_eq!(at(Some(1.0), None), 1e-2);
+        assert_eq!(at(Some(1e-9), Some(1e-4)), 1e-4);
+    }
+    check::<TrackedVehicle>(|m| m.system.params.shear_tolerance);
+    check::<TrackedVehicleTorque>(|m| m.system.params.shear_tolerance);
+}

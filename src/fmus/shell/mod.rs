@@ -84,6 +84,9 @@ pub trait OdeFmu<const N: usize>:
     /// The `k`-th continuous input (of the table's `input` rows, in table order: `du[k]` of
     /// [`OdeFmu::outputs_tangent`]), for the integrator to move it along its polynomial.
     fn input_mut(&mut self, k: usize) -> &mut f64;
+    /// The integrator's relative tolerance, at the end of initialization: for a system that
+    /// computes part of its right-hand side to a tolerance (a quadrature). Default: nothing.
+    fn set_tolerance(&mut self, _rtol: f64) {}
     fn outputs(&self, y: &SVector<f64, N>) -> Self::Outputs;
     /// The outputs at `y` and their directional derivative along the states' seed `dy` and the
     /// continuous inputs' seed `du` (`du[k]` seeds the k-th `input` row of the FMU's variable
@@ -307,6 +310,7 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
     fn exit_initialization(&mut self) -> Result<(), ModelError> {
         self.system.validate()?;
         let rtol = self.tolerance.effective();
+        self.system.set_tolerance(rtol);
         let options = Self::options(rtol, self.system.max_steps());
         self.integrator.set_options(options);
         self.integrator.reset();

@@ -39,6 +39,9 @@ impl OdeFmu<N_STATES> for Vehicle {
     fn max_steps(&self) -> u64 {
         max_steps(self.params.n_sections)
     }
+    fn set_tolerance(&mut self, rtol: f64) {
+        self.params.shear_tolerance = rtol;
+    }
     fn cost_advice(&self) -> Option<String> {
         sections_advice(&self.params)
     }

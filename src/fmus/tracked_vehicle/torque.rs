@@ -57,6 +57,9 @@ impl OdeFmu<N_TORQUE_STATES> for TorqueVehicle {
     fn max_steps(&self) -> u64 {
         max_steps(self.params.n_sections)
     }
+    fn set_tolerance(&mut self, rtol: f64) {
+        self.params.shear_tolerance = rtol;
+    }
     fn cost_advice(&self) -> Option<String> {
         sections_advice(&self.params)
     }
