@@ -9,8 +9,8 @@ Stated tolerances:
   by graded Gauss-Legendre quadrature and solves the pitch balance by Brent's method, the FMU
   by closed forms and a quadratic; with the shear-displacement law in the continuous limit
   (trackModel 1, nSections 0) within 5e-8: both integrate by graded Gauss-Legendre, the FMU
-  with 12 points a panel, the reference with 24 (src/physics/shear.rs: 5e-9 of mu Fz in the
-  forces, times the sliding speed in the powers);
+  to a tenth of its relative tolerance (1e-6 here: src/physics/shear.rs, 3e-8 of mu Fz in the
+  forces at worst, times the sliding speed in the powers), the reference with 24 points a panel;
 * the energy balance: within 1e-6 of the sprocket power (plus 1e-6 W);
 * the climb: sprocket torques within 1e-6 (relative) of Rs m g (sin theta + f_r cos theta);
 * mirror symmetry: within 1e-9 of each output's scale.
