@@ -2,6 +2,7 @@
 //! No FFI, no logging, no I/O.
 pub mod drive;
 pub mod dual;
+mod elementary;
 mod gauss_legendre;
 pub mod load;
 pub mod monolithic;

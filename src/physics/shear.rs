@@ -6,12 +6,11 @@
 //! the patch centre's; the load (linear or triangular) is the same.
 //!
 //! Sections take `j` at each centre from the closed-form integral of `|V_s|`. The continuous
-//! limit is composite 12-point Gauss-Legendre on panels cut at the contact's ends, at the point
-//! where the lateral sliding reverses and outwards from it in decades of its width `A / |r|`,
-//! and from both ends in steps of the shear's build-up length `K |Rs omega| / |V_s|` (the shear
-//! builds up from the entry). The reference (python/tvfmu/reference_options.py) grades more
-//! finely, with 24 points a panel.
+//! limit is Gauss-Legendre on four panels graded from the contact's ends and the sliding
+//! reversal ([`continuous`]), the rule fixed by the tolerance ([`rule_for`]). The reference
+//! (python/tvfmu/reference_options.py) grades more finely, with 24 points a panel.
 use super::dual::Real;
+use super::elementary::{exp, ln};
 use super::gauss_legendre::{GL10, GL14, GL16, GL18, GL20, GL24, GL32, GL8};
 use super::load::{affine, triangular_contact, triangular_section_weight, weighted_sections};
 use super::track::{ForceCoefficients, Sliding, GL12};
@@ -90,6 +89,7 @@ impl<T: Real> Belt<T> {
 
     /// `1 - exp(-j(x) / K)` for the track with patch sliding `k`, half-length `l`; `ends` from
     /// [`Belt::ends`].
+    #[inline(always)]
     fn factor(&self, k: Sliding<T>, l: f64, ends: &Ends<T>, x: T) -> T {
         // int |V_s| from x to the entry end, as speed_integral with the entry's terms kept.
         let a = k.u_s.abs();
@@ -99,7 +99,7 @@ impl<T: Real> Belt<T> {
         let from_entry = if (k.r * dx).abs().re() <= 1e-4 * (h + ends.h).re() {
             dx * (h + norm(a, (s + ends.s) * 0.5) * 4.0 + ends.h) * (1.0 / 6.0)
         } else {
-            (ends.f - antiderivative(a, s, h)) * ends.entry_per_r
+            (ends.f - antiderivative(a, ends.ln_a, s, h)) * ends.entry_per_r
         };
         // -j / K, with the track's divisions done once in `ends`.
         let z = -(from_entry * ends.keep + ends.base);
@@ -109,7 +109,7 @@ impl<T: Real> Belt<T> {
         }
         // 1 - exp(z), with expm1 only where exp would cancel (exp is the faster).
         if z.re() < -0.5 {
-            let e = z.re().exp();
+            let e = exp(z.re());
             T::cst(1.0) - z.chain(e, || e)
         } else {
             let m = z.re().exp_m1();
@@ -122,12 +122,14 @@ impl<T: Real> Belt<T> {
         let a = k.u_s.abs();
         let s = k.v + k.r * (self.entry * l);
         let h = norm(a, s);
+        let ln_a = log(a);
         let total = speed_integral(a, k.v - k.r * l, k.r, T::cst(2.0 * l));
         let per_speed_k = T::cst(1.0) / (self.speed * self.modulus);
         Ends {
             s,
             h,
-            f: antiderivative(a, s, h),
+            f: antiderivative(a, ln_a, s, h),
+            ln_a,
             entry_per_r: T::cst(self.entry) / k.r,
             keep: (T::cst(1.0) - self.minor * 2.0) * per_speed_k,
             base: self.minor * total * per_speed_k,
@@ -142,6 +144,8 @@ struct Ends<T> {
     s: T,
     h: T,
     f: T,
+    /// `ln |u_s|`.
+    ln_a: T,
     /// `entry / r`, `(1 - 2 minor) / (speed K)` and `minor total / (speed K)`: `j / K` is
     /// `keep * (the integral from the entry) + base`.
     entry_per_r: T,
@@ -151,20 +155,29 @@ struct Ends<T> {
     whole: T,
 }
 
-/// The antiderivative of `hypot(a, s)` in `s`, `h = hypot(a, s)`.
-fn antiderivative<T: Real>(a: T, s: T, h: T) -> T {
-    // a^2 asinh(s / a), from h: asinh(q) = ln1p(q + q |s| / (a + h)) for q = |s| / a, one
-    // logarithm and nothing that overflows.
+/// `exp(x) - 1` to its own size: [`exp`] where nothing cancels.
+#[inline]
+fn exp_m1(x: f64) -> f64 {
+    if x > 0.5 {
+        exp(x) - 1.0
+    } else {
+        x.exp_m1()
+    }
+}
+
+/// `ln x` ([`super::elementary::ln`]).
+#[inline]
+fn log<T: Real>(x: T) -> T {
+    let v = ln(x.re());
+    x.chain(v, || 1.0 / x.re())
+}
+
+/// The antiderivative of `hypot(a, s)` in `s`, `h = hypot(a, s)`, `ln_a = ln a`.
+fn antiderivative<T: Real>(a: T, ln_a: T, s: T, h: T) -> T {
+    // a^2 asinh(|s| / a) = a^2 ln((|s| + h) / a), one logarithm: to the absolute accuracy of a
+    // sum over the contact (ln's 4e-16 (1 + |ln|) of a^2), which is all j needs.
     let asinh = if a.re() > 0.0 {
-        let inv_a = T::cst(1.0) / a;
-        let q = s.abs() * inv_a;
-        // ln where nothing cancels (log is several times faster than log1p).
-        let asinh = if q.re() >= 0.5 && q.re() < 1e300 {
-            ((s.abs() + h) * inv_a).ln()
-        } else {
-            (q + q * (s.abs() / (a + h))).ln_1p()
-        };
-        (a * a * asinh).copysign(s)
+        (a * a * (log(s.abs() + h) - ln_a)).copysign(s)
     } else {
         T::cst(0.0)
     };
@@ -181,7 +194,8 @@ fn speed_integral<T: Real>(a: T, s_a: T, r: T, dx: T) -> T {
     if (r * dx).abs().re() <= 1e-4 * (ha + hb).re() {
         return dx * (ha + a.hypot((s_a + s_b) * 0.5) * 4.0 + hb) / 6.0;
     }
-    (antiderivative(a, s_b, hb) - antiderivative(a, s_a, ha)) / r
+    let ln_a = log(a);
+    (antiderivative(a, ln_a, s_b, hb) - antiderivative(a, ln_a, s_a, ha)) / r
 }
 
 /// Sums over nodes `x` with per-node weights `w(x)` (each already the quadrature's or the
@@ -213,18 +227,18 @@ impl<T: Real, const K: usize> Sums<T, K> {
             return;
         }
         let dir = if q.re() > p.re() { 1.0 } else { -1.0 };
-        let span = (length / scale).ln_1p();
-        let half = span * 0.5;
+        let ratio = length / scale;
+        let half = ratio.ln_1p() * 0.5;
+        // The pair of nodes half (1 -+ t) takes one exponential: with A = exp(half) - 1 =
+        // ratio / (sqrt(1 + ratio) + 1) and B = exp(half t) - 1, exp(theta) - 1 is
+        // A + B + A B and (A - B) / (1 + B), each to its own size (the contact may be
+        // shorter than the rounding of 1 + anything; A - B loses at most 1 / (1 - t)).
+        let a = ratio.re() / ((ratio.re() + 1.0).sqrt() + 1.0);
         for &(t, w) in belt.rule {
-            for theta in [half * (1.0 - t), half * (1.0 + t)] {
-                // exp(theta) - 1, with expm1 only where exp would cancel (exp is the faster).
-                let grown = if theta.re() > 0.5 {
-                    let e = theta.re().exp();
-                    theta.chain(e, || e) - 1.0
-                } else {
-                    let m = theta.re().exp_m1();
-                    theta.chain(m, || m + 1.0)
-                };
+            let b = exp_m1(half.re() * t);
+            let (down, up) = ((a - b) / (1.0 + b), a + b + a * b);
+            for (theta, g) in [(half * (1.0 - t), down), (half * (1.0 + t), up)] {
+                let grown = theta.chain(g, || g + 1.0);
                 let dist = scale * grown;
                 let x = p + dist * dir;
                 let f = belt.factor(k, l, ends, x);
@@ -309,7 +323,7 @@ fn feature_scale<T: Real>(
             ends.whole
         };
         // exp(-j / 5 K): a layer a thousandth as strong still matters at a tight tolerance.
-        let e = (-0.2 * j.re()).exp();
+        let e = exp(-0.2 * j.re());
         let weight = (j * -0.2).chain(e, || e);
         let build_up = belt.speed * belt.modulus / norm(k.u_s, k.v + k.r * end);
         inv += weight / (build_up + (T::cst(end) - x).abs());

@@ -346,3 +346,23 @@ fn the_continuous_limit_agrees_with_the_references_graded_rule() {
     }
     eprintln!("continuous shear vs the reference: worst {worst:e}");
 }
+
+#[test]
+fn a_contact_collapsed_to_an_end_keeps_its_nodes_in_it() {
+    // The centre of pressure at an end (a track lifting): a triangular contact some 1e-12 m
+    // long, shorter than the rounding of 1 + anything, where the nodes' places must still be
+    // right relative to it: within a tenth of the finest rule's tolerance 1e-10 (the nodes'
+    // coordinates near the end resolve such a contact only to about 1e-4 of its length).
+    for (u_s, v, r, belt) in CASES {
+        let k = Sliding { u_s, v, r };
+        let belt = Belt::new(belt, EPS, 0.025, RTOL);
+        for x_p in [-(L - 1.3e-12), L - 1.3e-12] {
+            let (got, want) = (
+                coefficients(k, &belt, L, 0, EPS, x_p),
+                adaptive(k, &belt, x_p),
+            );
+            let e = err(got, want);
+            assert!(e < 1e-11, "{k:?} {x_p}: {e:e} ({got:?} vs {want:?})");
+        }
+    }
+}

@@ -74,7 +74,9 @@ def fmu_params(params):
     dict(SHEAR, nSections=10),
     dict(SHEAR, nSections=1),
     dict(SHEAR, cgOffset=-0.6),  # triangular load
-    dict(SHEAR, shearModulus=1e-6),  # K -> 0: Coulomb
+    # K -> 0: the entry's layer a micrometre thin, against the reference's shear law at the
+    # same K (Coulomb's law differs from it physically, by ~ K |Rs omega| / |V_s| L).
+    dict(SHEAR, shearModulus=1e-6),
 ])
 def test_instantaneous_outputs_match_the_reference(slave, params):
     rng = np.random.default_rng(23)
