@@ -31,6 +31,15 @@ def built(model_identifier="TrackedVehicle"):
     return str(path)
 
 
+def built_fmi3(model_identifier="TrackedVehicle"):
+    """The FMI 3.0 FMU, in fmi3/ beside the FMI 2.0 ones (where scripts/build-fmu writes it),
+    built if it is missing."""
+    path = _fmu_path(model_identifier).parent / "fmi3" / f"{model_identifier}.fmu"
+    if not path.exists():
+        built(model_identifier)  # scripts/build-fmu writes both standards
+    return str(path)
+
+
 @pytest.fixture(scope="session")
 def fmu_path():
     """The TrackedVehicle FMU under test."""

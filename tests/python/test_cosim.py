@@ -17,7 +17,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT, built
+from conftest import ROOT, built, built_fmi3
 
 SCHEDULE = [(0.0, 3.0, 1.0), (4.0, 3.0, 1.69)]
 T_END = 8.0
@@ -281,10 +281,7 @@ def fmi3_dir():
 
 
 def fmi3(model):
-    path = fmi3_dir() / f"{model}.fmu"
-    if not path.exists():
-        built(model)  # scripts/build-fmu writes both standards
-    return str(path)
+    return built_fmi3(model)
 
 
 # -- what the systems check before a run ---------------------------------------------------------

@@ -11,7 +11,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from conftest import ROOT, built
+from conftest import ROOT, built, built_fmi3
 
 PYTHON = ROOT / "python"
 WRONG = ["TrackedVehicleTorque", "Drivetrain", "DrivetrainTorque"]
@@ -31,10 +31,7 @@ def one_line(p):
 
 
 def fmi3(model="TrackedVehicle"):
-    path = ROOT / "target" / "fmu" / "fmi3" / f"{model}.fmu"
-    if not path.exists():
-        built(model)  # scripts/build-fmu writes both standards
-    return str(path)
+    return built_fmi3(model)
 
 
 # -- the vehicle runners -----------------------------------------------------------------------
