@@ -335,13 +335,27 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             self.start(sys, t, y)?;
         }
         let mut budget = self.options.max_steps();
-        while let Some(s) = self.state.segment.filter(|s| s.t1 < t_end) {
-            // In a stiff layer the interpolant overshoots: steps land on t_end there.
-            self.state.stop_time = (fresh || !s.smooth).then_some(t_end);
-            self.step_within(sys, &mut budget, Some(t_end))?;
-        }
+        while self.dense_step(sys, fresh, &mut budget, t_end)? {}
         *y = self.interpolate(t_end)?;
         Ok(())
+    }
+
+    /// One step of [`advance_dense`](Self::advance_dense) towards `t_end`, if the step in
+    /// flight ends before it; whether it took one. In a stiff layer (or a fresh call) the
+    /// interpolant overshoots: steps land on `t_end` there.
+    fn dense_step<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        fresh: bool,
+        budget: &mut u64,
+        t_end: f64,
+    ) -> Result<bool, IntegratorError> {
+        let Some(s) = self.state.segment.filter(|s| s.t1 < t_end) else {
+            return Ok(false);
+        };
+        self.state.stop_time = (fresh || !s.smooth).then_some(t_end);
+        self.step_within(sys, budget, Some(t_end))?;
+        Ok(true)
     }
 
     /// `step()` spending attempts from `budget`; a step past `rough_end` whose interpolant

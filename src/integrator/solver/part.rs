@@ -61,9 +61,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         if !inside {
             self.start(sys, t, y)?;
         }
-        if let Some(s) = self.state.segment.filter(|s| s.t1 < t_end) {
-            self.state.stop_time = (carried.fresh || !s.smooth).then_some(t_end);
-            self.step_within(sys, &mut carried.budget, Some(t_end))?;
+        if self.dense_step(sys, carried.fresh, &mut carried.budget, t_end)? {
             if let Some(s) = self.state.segment.filter(|s| s.t1 < t_end) {
                 *y = s.y1;
                 return Ok(Some(s.t1));
