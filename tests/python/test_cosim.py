@@ -112,6 +112,20 @@ def test_the_derivative_master_is_second_order_where_the_signals_are_smooth(cosi
     assert moving < held / 10, (held, moving)
 
 
+def test_the_derivative_master_at_10_ms_beats_zero_order_hold_tenfold(cosim, reference):
+    """At 10 ms the drive follows the chord of the sprocket speeds over the vehicle's step:
+    measured 7.7e-4 against holding's 1.5e-2 (the issue's target: 2e-3). Passing it the
+    vehicle's derivative at the step's end instead oscillates (7.7e-2)."""
+    from tvfmu.cosim import fmpy_master
+
+    def error(**kw):
+        r = fmpy_master.run(cosim.System("torque"), T_END, 0.01, SCHEDULE, **kw)
+        return cosim.coupling_error(r, reference)[0]
+
+    held, moving = error(), error(derivatives=True)
+    assert moving < 2e-3 and moving < held / 10, (held, moving)
+
+
 def test_the_derivative_master_needs_fmi2_fmus_that_declare_both_flags(cosim, monkeypatch):
     from tvfmu.cosim import fmpy_master
     from tvfmu.cosim.systems import fmu_path

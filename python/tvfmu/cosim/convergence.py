@@ -1,5 +1,5 @@
 """Measures the coupling error against the communication step, per causality and master (our
-fmpy master: Gauss-Seidel and Jacobi with zero-order hold, Gauss-Seidel passing first
+fmpy master: Gauss-Seidel and Jacobi with zero-order hold, Gauss-Seidel and Jacobi passing first
 derivatives, Newton on the interface through FMU state), with the monolithic solution as
 reference, on the tests' manoeuvre and a second one; checks the Model Exchange reference (both
 FMUs' ME interfaces as one ODE) against the monolithic one; writes a JSON table and a log-log
@@ -22,7 +22,9 @@ MANOEUVRES = {"tests": SCHEDULE, "second": [(0.0, 4.0, 1.0), (3.0, 4.0, 1.45)]}
 SECOND_STEPS = (0.01, 0.001)
 # master -> the keywords of fmpy_master.run
 MASTERS = {"gauss-seidel": {}, "jacobi": {"algorithm": "jacobi"},
-           "derivatives": {"derivatives": True}, "newton": {"newton": True, "tolerance": 1e-9}}
+           "derivatives": {"derivatives": True},
+           "derivatives-jacobi": {"algorithm": "jacobi", "derivatives": True},
+           "newton": {"newton": True, "tolerance": 1e-9}}
 # Newton with the macro steps at the start and at each command change split (tests' manoeuvre,
 # torque causality, 10 and 1 ms).
 REFINED = {**MASTERS["newton"], "refine": 10}
@@ -86,7 +88,7 @@ def main(argv=None):
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for caus, color in (("speed", "C3"), ("torque", "C0")):
         for alg, style in (("gauss-seidel", "-o"), ("jacobi", "--s"), ("derivatives", ":^"),
-                           ("newton", "-.D")):
+                           ("derivatives-jacobi", ":v"), ("newton", "-.D")):
             pts = [(r["h"], r["error"]) for r in rows
                    if r["causality"] == caus and r["algorithm"] == alg]
             ax.loglog(*zip(*pts), style, color=color, label=f"{caus} causality, {alg}")

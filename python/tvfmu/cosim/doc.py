@@ -42,8 +42,8 @@ def convergence(data):
     rows, targets = data["rows"], data["targets"]
     at = {(r["manoeuvre"], r["causality"], r["algorithm"], r["h"]): r for r in rows}
     err = {k[1:]: r["error"] for k, r in at.items() if k[0] == "tests"}
-    masters = [("gauss-seidel", "GS"), ("jacobi", "Jacobi"), ("derivatives", "derivatives"),
-               ("newton", "Newton (passes)")]
+    masters = [("gauss-seidel", "GS"), ("jacobi", "Jacobi"), ("derivatives", "GS derivatives"),
+               ("derivatives-jacobi", "Jacobi derivatives"), ("newton", "Newton (passes)")]
     steps = sorted({r["h"] for r in rows if r["h"] and r["manoeuvre"] == "tests"}, reverse=True)
 
     def cell(c, a, h, m="tests"):
@@ -78,7 +78,7 @@ def convergence(data):
                 "torque causality, against it: "
                 f"{_num(at[('tests', 'torque', 'newton', 0.01)]['error_vs_me'])}.",
             "", "Second manoeuvre (from rest, 4 m/s, steerRatio 1.45 from 3 s, 8 s), 10 ms / 1 ms: "
-                + "; ".join(f"{c} {name.split(' ')[0]} {cell(c, a, 0.01, 'second')} / "
+                + "; ".join(f"{c} {name.removesuffix(' (passes)')} {cell(c, a, 0.01, 'second')} / "
                             f"{cell(c, a, 0.001, 'second')}"
                             for c in ("torque", "speed") for a, name in masters) + "."]
     return "\n".join(out)

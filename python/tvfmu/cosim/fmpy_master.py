@@ -13,11 +13,15 @@ iterate without it instead of silently not iterating.
 With ``derivatives=True`` (second order; FMI 2.0 FMUs with ``canInterpolateInputs`` and
 ``maxOutputDerivativeOrder >= 1``, which :func:`can_interpolate` reads) each coupling signal
 passes with its first time derivative, so that an input is a line over the step instead of a
-constant: the FMU stepped first extrapolates from the start of the step (``y(t) + y'(t) (s - t)``),
-in Gauss-Seidel the one stepped second follows the first's new outputs backwards from the end
-(``y(t + h) + y'(t + h) (s - t - h)``). The extrapolation is explicit: where a loop through both
-FMUs is about as fast as the step (the speed loop's time constant, the drive inertia over
-``speedGain``), it can oscillate from step to step where holding does not.
+constant: the FMU stepped first extrapolates the other's outputs from the start of the step
+(``y(t) + y'(t) (s - t)``, ``y'`` from ``fmi2GetRealOutputDerivatives``); in Gauss-Seidel the one
+stepped second interpolates the first's, along the chord from their values at the start to those
+at the end (``y(t) + (y(t + h) - y(t)) (s - t) / h``). The chord is what makes the 10 ms step
+stable in torque causality: the vehicle's derivative at the end of its step is that of its own
+extrapolated input, and passed on it sets the drive's torque slope off by a term that grows from
+step to step. The extrapolation stays explicit: where a loop through both FMUs is faster than
+the step (20 ms; speed causality, the load torque's stiffness), it oscillates where holding
+does not.
 
 With ``newton=True`` each macro step is solved for the interface values at its end by Newton's
 method through FMU state, the inputs lines between the start and the iterated end values
@@ -120,18 +124,28 @@ def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, rec
 
     latest = {}  # (destination, value reference) -> (value, derivative) last passed on
 
-    def propagate(src_key, back=0.0, rates=True):
+    def propagate(src_key, rates=True):
         """Passes `src_key`'s outputs on; with derivatives (not in Initialization Mode, where
-        the standard has none), as a line through them whose value `back` before their time
-        is what the destination starts its step from."""
+        the standard has none), with their time derivatives."""
         for s, svr, d, dvr, key in conns:
             if key == src_key:
                 x = s.get_reals([svr])
                 dx = s.get_output_derivatives([svr]) if derivatives and rates else None
-                pass_on(d, dvr, x, dx, back)
-                latest[(d, dvr)] = (x, dx, back)
+                pass_on(d, dvr, x, dx, 0.0)
+                latest[(d, dvr)] = (x, dx, 0.0)
+
+    def chord(start, h):
+        """Passes the first FMU's outputs on as the line from their values `start` at the
+        step's start to their values now, at its end."""
+        for (s, svr, d, dvr, _), x0 in zip(firsts, start):
+            x = s.get_reals([svr])
+            dx = [(x[0] - x0) / h]
+            pass_on(d, dvr, x, dx, h)
+            latest[(d, dvr)] = (x, dx, h)
 
     def pass_on(d, dvr, x, dx, back):
+        """Sets `d`'s input to `x`, with `dx` to the line through `x` whose value `back`
+        before its time is what `d` starts its step from."""
         if dx is None:
             d.set_reals([dvr], x)
             return
@@ -169,6 +183,7 @@ def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, rec
 
     record(0.0)
     first, second = ("drive", "vehicle") if system.causality == "speed" else ("vehicle", "drive")
+    firsts = [c for c in conns if c[4] == first]
     if newton:
         iface = _newton.Interface([(s, svr, d, dvr) for s, svr, d, dvr, _ in conns],
                                   [_newton.scale(s.var(c.src_var)) for (s, *_), c in
@@ -191,8 +206,12 @@ def _run(system, inst, t_end, h, schedule, algorithm, iterations, tolerance, rec
                     pass_on(d, dvr, x, dx, back)
                 command(t)
             if algorithm == "gauss-seidel":
+                start = [c[0].get_reals([c[1]])[0] for c in firsts] if derivatives else None
                 inst[first].step(t, h)
-                propagate(first, back=h)
+                if derivatives:
+                    chord(start, h)
+                else:
+                    propagate(first)
                 inst[second].step(t, h)
                 propagate(second)
             else:
