@@ -1,7 +1,9 @@
-//! `exp` and `ln` from a table and a short polynomial each, in IEEE arithmetic alone (no fused
-//! operations, no platform library): the same bits on every platform and cheaper
-//! than the `libm` crate's, for the shear law's quadrature, which takes one of each or more a
-//! node.
+//! `exp`, `exp_m1` and `ln` from a table and a short polynomial each, in IEEE arithmetic alone
+//! (no fused operations, no platform library): the same bits on every platform and cheaper
+//! than the `libm` crate's, for the shear law's quadrature, which takes one `ln` and one
+//! `exp_m1` a node. The `_lanes` forms take several nodes at once, each lane's operations
+//! those of the one-value form (which is the one-lane case), without a branch until the
+//! lanes out of range are redone: the nodes' long chains of dependent operations overlap.
 
 /// `2^(j / 64)` for `j` in `0..64`, each correctly rounded (from 60-digit decimals).
 #[allow(clippy::excessive_precision, clippy::approx_constant)]
@@ -96,6 +98,122 @@ pub fn exp(x: f64) -> f64 {
                 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0))))));
     let scale = f64::from_bits((((k >> 6) + 1023) as u64) << 52);
     TWO_J_64[(k & 63) as usize] * p * scale
+}
+
+/// `(2^(j / 64), 2^(j / 64) - 1)` for `j` in `-32..32` (at `j + 32`), each correctly rounded
+/// (from 60-digit decimals): [`exp_m1`]'s reduction about 0, so that the part that cancels
+/// is known to its own size.
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
+const TWO_J_64_SYM: [(f64, f64); 64] = [
+    (0.7071067811865476, -0.2928932188134525),
+    (0.714806669195985, -0.285193330804015),
+    (0.7225904034885233, -0.2774095965114767),
+    (0.7304588970903235, -0.26954110290967653),
+    (0.7384130729697497, -0.2615869270302503),
+    (0.7464538641456324, -0.2535461358543676),
+    (0.7545822137967114, -0.24541778620328863),
+    (0.7627990753722692, -0.23720092462773085),
+    (0.7711054127039704, -0.2288945872960296),
+    (0.7795022001189185, -0.2204977998810815),
+    (0.7879904225539432, -0.21200957744605675),
+    (0.7965710756711335, -0.20342892432886656),
+    (0.8052451659746271, -0.19475483402537286),
+    (0.8140137109286739, -0.1859862890713261),
+    (0.8228777390769825, -0.17712226092301758),
+    (0.8318382901633682, -0.16816170983663178),
+    (0.8408964152537145, -0.15910358474628547),
+    (0.8500531768592617, -0.14994682314073826),
+    (0.859309649061239, -0.14069035093876103),
+    (0.8686669176368531, -0.13133308236314686),
+    (0.8781260801866497, -0.12187391981335026),
+    (0.8876882462632606, -0.11231175373673938),
+    (0.8973545375015536, -0.1026454624984464),
+    (0.9071260877501994, -0.09287391224980063),
+    (0.9170040432046712, -0.08299595679532877),
+    (0.9269895625416927, -0.07301043745830721),
+    (0.93708381705515, -0.06291618294485005),
+    (0.9472879907934828, -0.05271200920651718),
+    (0.9576032806985737, -0.042396719301426355),
+    (0.9680308967461472, -0.03196910325385278),
+    (0.9785720620877001, -0.021427937912299865),
+    (0.9892280131939755, -0.010771986806024515),
+    (1.0, 0.0),
+    (1.0108892860517005, 0.01088928605170046),
+    (1.0218971486541166, 0.02189714865411668),
+    (1.0330248790212284, 0.03302487902122842),
+    (1.0442737824274138, 0.04427378242741384),
+    (1.0556451783605572, 0.05564517836055716),
+    (1.0671404006768237, 0.06714040067682361),
+    (1.0787607977571199, 0.07876079775711979),
+    (1.0905077326652577, 0.09050773266525766),
+    (1.102382583307841, 0.10238258330784095),
+    (1.1143867425958924, 0.11438674259589254),
+    (1.1265216186082418, 0.1265216186082419),
+    (1.1387886347566916, 0.13878863475669165),
+    (1.1511892299529827, 0.1511892299529827),
+    (1.1637248587775775, 0.1637248587775775),
+    (1.1763969916502812, 0.17639699165028128),
+    (1.189207115002721, 0.18920711500272105),
+    (1.202156731452703, 0.20215673145270313),
+    (1.215247359980469, 0.21524735998046887),
+    (1.22848053610687, 0.22848053610687),
+    (1.241857812073484, 0.24185781207348406),
+    (1.255380757024691, 0.2553807570246911),
+    (1.2690509571917332, 0.2690509571917332),
+    (1.2828700160787783, 0.28287001607877826),
+    (1.2968395546510096, 0.29683955465100964),
+    (1.3109612115247644, 0.31096121152476436),
+    (1.3252366431597413, 0.32523664315974127),
+    (1.339667524053303, 0.339667524053303),
+    (1.3542555469368927, 0.3542555469368927),
+    (1.3690024229745905, 0.3690024229745906),
+    (1.383909881963832, 0.38390988196383197),
+    (1.3989796725383112, 0.3989796725383111),
+];
+
+/// `e^x - 1` within `4 eps` of its own size; outside `(-708, 709)` the `libm` crate's.
+#[inline]
+pub fn exp_m1(x: f64) -> f64 {
+    exp_m1_lanes([x])[0]
+}
+
+/// [`exp_m1`] of each lane: every lane's reduction and series first, without a branch, so
+/// that the lanes' chains of dependent operations overlap; then the lanes out of range.
+#[inline(always)]
+pub fn exp_m1_lanes<const N: usize>(x: [f64; N]) -> [f64; N] {
+    let mut y = [0.0; N];
+    for i in 0..N {
+        y[i] = exp_m1_in_range(x[i]);
+    }
+    for i in 0..N {
+        if !(x[i] > -708.0 && x[i] < 709.0) {
+            y[i] = f64::exp_m1(x[i]);
+        }
+    }
+    y
+}
+
+/// [`exp_m1`] for `x` in `(-708, 709)`; elsewhere a value of no use (and no panic).
+#[inline(always)]
+fn exp_m1_in_range(x: f64) -> f64 {
+    const LN2_64_HI: f64 = 0.01083042469326756;
+    const LN2_64_LO: f64 = 2.9815858269852933e-12;
+    const INV_LN2_64: f64 = 92.33248261689366;
+    const SHIFT: f64 = 6755399441055744.0;
+    // k = x / (ln 2 / 64) rounded: the shifted sum's low bits (its mantissa is 2^51 + k).
+    let shifted = x * INV_LN2_64 + SHIFT;
+    let (kf, k) = (shifted - SHIFT, shifted.to_bits() as i32 as i64);
+    // As in exp; with k = 0 (|x| < ln 2 / 128) r is x itself, q to its own size. The series
+    // in powers of r^2 and r^4 (Estrin's): half the dependent operations of Horner's.
+    let r = (x - kf * LN2_64_HI) - kf * LN2_64_LO;
+    let (r2, c) = (r * r, 1.0 / 24.0 + r * (1.0 / 120.0));
+    let r4 = r2 * r2;
+    let q = r + r2 * (0.5 + r * (1.0 / 6.0)) + r4 * (c + r2 * (1.0 / 720.0));
+    // e^x - 1 = (s - 1) + s q, s = 2^(k / 64) = scale 2^(j / 64), |j| <= 32; s - 1 =
+    // (scale - 1) + scale (2^(j / 64) - 1), each part exact: nothing cancels but the sum.
+    let scale = f64::from_bits(((((k + 32) >> 6) + 1023) as u64) << 52);
+    let (two_j, two_j_m1) = TWO_J_64_SYM[((k + 32) & 63) as usize];
+    ((scale - 1.0) + scale * two_j_m1) + (two_j * scale) * q
 }
 
 /// For `j` in `0..128`: `1 / c` rounded, `c = 1 + (j + 1/2) / 128`, and `-ln` of that rounded
@@ -236,22 +354,42 @@ const INV_C_LN_C: [(f64, f64); 128] = [
 /// more); outside the normal positive numbers the `libm` crate's.
 #[inline]
 pub fn ln(x: f64) -> f64 {
+    ln_lanes([x])[0]
+}
+
+/// [`ln`] of each lane, as [`exp_m1_lanes`].
+#[inline(always)]
+pub fn ln_lanes<const N: usize>(x: [f64; N]) -> [f64; N] {
+    let mut y = [0.0; N];
+    for i in 0..N {
+        y[i] = ln_normal(x[i]);
+    }
+    for i in 0..N {
+        if !(x[i] >= f64::MIN_POSITIVE && x[i] < f64::INFINITY) {
+            y[i] = f64::ln(x[i]);
+        }
+    }
+    y
+}
+
+/// [`ln`] for the normal positive numbers; elsewhere a value of no use (and no panic).
+#[inline(always)]
+fn ln_normal(x: f64) -> f64 {
     // ln 2 in two parts, the first with 42 significant bits so that `e * LN2_HI` is exact.
     const LN2_HI: f64 = 0.6931471805598903;
     const LN2_LO: f64 = 5.497923018708371e-14;
-    if !(f64::MIN_POSITIVE..f64::INFINITY).contains(&x) {
-        return f64::ln(x);
-    }
     // x = 2^e m, m in [1, 2), m within 1/256 of the table's c (the top 7 bits of m).
     let bits = x.to_bits();
     let e = ((bits >> 52) as i64 - 1023) as f64;
     let mantissa = bits & ((1u64 << 52) - 1);
     let m = f64::from_bits(mantissa | 0x3ff0_0000_0000_0000);
     let (inv_c, ln_c) = INV_C_LN_C[(mantissa >> 45) as usize];
-    // ln(m) = ln(c) + ln(1 + r), |r| <= 1/256: the series to r^6 is within 3e-18 there.
+    // ln(m) = ln(c) + ln(1 + r), |r| <= 1/256: the series to r^6 is within 3e-18 there,
+    // in powers of r^2 and r^4 (Estrin's) for a short chain of dependent operations.
     let r = m * inv_c - 1.0;
-    let r2 = r * r;
-    let series = r - r2 * (0.5 - r * (1.0 / 3.0 - r * (0.25 - r * (0.2 - r * (1.0 / 6.0)))));
+    let (r2, c) = (r * r, r * 0.2 - 0.25);
+    let r4 = r2 * r2;
+    let series = r + r2 * (r * (1.0 / 3.0) - 0.5) + r4 * (c - r2 * (1.0 / 6.0));
     (e * LN2_HI + ln_c) + (series + e * LN2_LO)
 }
 
@@ -297,5 +435,29 @@ mod tests {
         assert_eq!(super::ln(f64::INFINITY), f64::INFINITY);
         assert!(super::ln(-1.0).is_nan() && super::ln(f64::NAN).is_nan());
         assert_eq!(super::ln(5e-324), libm::log(5e-324));
+    }
+
+    #[test]
+    fn exp_m1_within_four_epsilon_of_the_libm_crates_to_its_own_size() {
+        let mut worst = 0.0f64;
+        for i in -200_000..=200_000 {
+            for x in [
+                i as f64 * 3.5449e-3 + 1e-7 * (i % 7) as f64,
+                i as f64 * 3.1e-8,
+            ] {
+                let want = libm::expm1(x);
+                if want.is_finite() && want != 0.0 {
+                    worst =
+                        worst.max((super::exp_m1(x) - want).abs() / (want.abs() * f64::EPSILON));
+                }
+            }
+        }
+        assert!(worst <= 4.0, "{worst} eps");
+        for x in [0.0, 1e-300, -1e-300, 5e-324] {
+            assert_eq!(super::exp_m1(x), x);
+        }
+        assert_eq!(super::exp_m1(-800.0), -1.0);
+        assert_eq!(super::exp_m1(800.0), f64::INFINITY);
+        assert!(super::exp_m1(f64::NAN).is_nan());
     }
 }

@@ -10,7 +10,7 @@
 //! reversal ([`continuous`]), the rule fixed by the tolerance ([`rule_for`]). The reference
 //! (python/tvfmu/reference_options.py) grades more finely, with 24 points a panel.
 use super::dual::Real;
-use super::elementary::{exp, ln};
+use super::elementary::{exp, exp_m1, exp_m1_lanes, ln, ln_lanes};
 use super::gauss_legendre::{GL10, GL14, GL16, GL18, GL20, GL24, GL32, GL8};
 use super::load::{affine, triangular_contact, triangular_section_weight, weighted_sections};
 use super::track::{ForceCoefficients, Sliding, GL12};
@@ -38,13 +38,13 @@ pub fn rule_for(rtol: f64) -> &'static [(f64, f64)] {
     coarsest.map_or(RULES[RULES.len() - 1].1, |r| r.1)
 }
 
-/// `sqrt(a^2 + b^2)`: one square root where the squares neither overflow nor underflow (every
-/// ordinary state), else `hypot`.
+/// `sqrt(a^2 + b^2)`: one square root where the sum of the squares is normal and finite (every
+/// ordinary state: then the smaller square's underflow is below its rounding), else `hypot`.
 #[inline]
 fn norm<T: Real>(a: T, b: T) -> T {
-    let m = a.re().abs().max(b.re().abs());
-    if m > 1e-150 && m < 1e150 {
-        (a * a + b * b).sqrt()
+    let q = a * a + b * b;
+    if q.re() > 1e-300 && q.re() < 1e300 {
+        q.sqrt()
     } else {
         a.hypot(b)
     }
@@ -91,30 +91,51 @@ impl<T: Real> Belt<T> {
     /// [`Belt::ends`].
     #[inline(always)]
     fn factor(&self, k: Sliding<T>, l: f64, ends: &Ends<T>, x: T) -> T {
+        self.factors(k, l, ends, [x])[0]
+    }
+
+    /// [`Belt::factor`] at `N` points at once: each step (the logarithm, the exponential) in
+    /// every lane before the next, so that the points' chains of dependent operations overlap.
+    #[inline(always)]
+    fn factors<const N: usize>(&self, k: Sliding<T>, l: f64, ends: &Ends<T>, x: [T; N]) -> [T; N] {
+        // Loops over the lanes (array::map is not always inlined).
         // int |V_s| from x to the entry end, as speed_integral with the entry's terms kept.
         let a = k.u_s.abs();
-        let s = k.v + k.r * x;
-        let h = norm(a, s);
-        let dx = (T::cst(self.entry * l) - x) * self.entry;
-        let from_entry = if (k.r * dx).abs().re() <= 1e-4 * (h + ends.h).re() {
-            dx * (h + norm(a, (s + ends.s) * 0.5) * 4.0 + ends.h) * (1.0 / 6.0)
-        } else {
-            (ends.f - antiderivative(a, ends.ln_a, s, h)) * ends.entry_per_r
-        };
-        // -j / K, with the track's divisions done once in `ends`.
-        let z = -(from_entry * ends.keep + ends.base);
-        if !z.re().is_finite() {
-            // j beyond every bound (or 0 * inf at an extreme state): fully sheared.
-            return T::cst(1.0);
+        let zero = T::cst(0.0);
+        let (mut s, mut h, mut sum, mut sum_re) = ([zero; N], [zero; N], [zero; N], [0.0; N]);
+        for i in 0..N {
+            s[i] = k.v + k.r * x[i];
+            h[i] = norm(a, s[i]);
+            sum[i] = s[i].abs() + h[i];
+            sum_re[i] = sum[i].re();
         }
-        // 1 - exp(z), with expm1 only where exp would cancel (exp is the faster).
-        if z.re() < -0.5 {
-            let e = exp(z.re());
-            T::cst(1.0) - z.chain(e, || e)
-        } else {
-            let m = z.re().exp_m1();
-            -z.chain(m, || m + 1.0)
+        let ln_sum = ln_lanes(sum_re);
+        let (mut z, mut z_re) = ([zero; N], [0.0; N]);
+        for i in 0..N {
+            let (s, h) = (s[i], h[i]);
+            let dx = (T::cst(self.entry * l) - x[i]) * self.entry;
+            let from_entry = if (k.r * dx).abs().re() <= 1e-4 * (h + ends.h).re() {
+                dx * (h + norm(a, (s + ends.s) * 0.5) * 4.0 + ends.h) * (1.0 / 6.0)
+            } else {
+                let log_sum = sum[i].chain(ln_sum[i], || 1.0 / sum[i].re());
+                (ends.f - antiderivative_from(a, log_sum - ends.ln_a, s, h)) * ends.entry_per_r
+            };
+            // -j / K, with the track's divisions done once in `ends`.
+            z[i] = -(from_entry * ends.keep + ends.base);
+            z_re[i] = z[i].re();
         }
+        // 1 - exp(z) = -expm1(z), to its own size near the entry.
+        let m = exp_m1_lanes(z_re);
+        let mut f = [zero; N];
+        for i in 0..N {
+            f[i] = if z_re[i].is_finite() {
+                -z[i].chain(m[i], || m[i] + 1.0)
+            } else {
+                // j beyond every bound (or 0 * inf at an extreme state): fully sheared.
+                T::cst(1.0)
+            };
+        }
+        f
     }
 
     /// What [`Belt::factor`] needs of the whole track, once.
@@ -155,16 +176,6 @@ struct Ends<T> {
     whole: T,
 }
 
-/// `exp(x) - 1` to its own size: [`exp`] where nothing cancels.
-#[inline]
-fn exp_m1(x: f64) -> f64 {
-    if x > 0.5 {
-        exp(x) - 1.0
-    } else {
-        x.exp_m1()
-    }
-}
-
 /// `ln x` ([`super::elementary::ln`]).
 #[inline]
 fn log<T: Real>(x: T) -> T {
@@ -174,10 +185,16 @@ fn log<T: Real>(x: T) -> T {
 
 /// The antiderivative of `hypot(a, s)` in `s`, `h = hypot(a, s)`, `ln_a = ln a`.
 fn antiderivative<T: Real>(a: T, ln_a: T, s: T, h: T) -> T {
+    antiderivative_from(a, log(s.abs() + h) - ln_a, s, h)
+}
+
+/// [`antiderivative`] with `asinh(|s| / a)` given.
+#[inline(always)]
+fn antiderivative_from<T: Real>(a: T, asinh_abs: T, s: T, h: T) -> T {
     // a^2 asinh(|s| / a) = a^2 ln((|s| + h) / a), one logarithm: to the absolute accuracy of a
     // sum over the contact (ln's 4e-16 (1 + |ln|) of a^2), which is all j needs.
     let asinh = if a.re() > 0.0 {
-        (a * a * (log(s.abs() + h) - ln_a)).copysign(s)
+        (a * a * asinh_abs).copysign(s)
     } else {
         T::cst(0.0)
     };
@@ -234,17 +251,68 @@ impl<T: Real, const K: usize> Sums<T, K> {
         // A + B + A B and (A - B) / (1 + B), each to its own size (the contact may be
         // shorter than the rounding of 1 + anything; A - B loses at most 1 / (1 - t)).
         let a = ratio.re() / ((ratio.re() + 1.0).sqrt() + 1.0);
-        for &(t, w) in belt.rule {
-            let b = exp_m1(half.re() * t);
+        // The nodes at half (1 -+ t) with their weights, B = exp(half t) - 1 given.
+        let pair = |(t, w): (f64, f64), b: f64| {
             let (down, up) = ((a - b) / (1.0 + b), a + b + a * b);
-            for (theta, g) in [(half * (1.0 - t), down), (half * (1.0 + t), up)] {
-                let grown = theta.chain(g, || g + 1.0);
-                let dist = scale * grown;
-                let x = p + dist * dir;
-                let f = belt.factor(k, l, ends, x);
-                let d = dens(x).map(|d| d * half * (dist + scale) * w);
-                self.add(k, a_eps, x, f, d);
+            let node = |theta: T, g: f64| {
+                let dist = scale * theta.chain(g, || g + 1.0);
+                (p + dist * dir, half * (dist + scale) * w)
+            };
+            [node(half * (1.0 - t), down), node(half * (1.0 + t), up)]
+        };
+        // Four pairs at a time: eight points' factors at once ([`Belt::factors`]).
+        let mut octs = belt.rule.chunks_exact(4);
+        for q in &mut octs {
+            let b = exp_m1_lanes([0, 1, 2, 3].map(|i| half.re() * q[i].0));
+            let ([n0, n1], [n2, n3]) = (pair(q[0], b[0]), pair(q[1], b[1]));
+            let ([n4, n5], [n6, n7]) = (pair(q[2], b[2]), pair(q[3], b[3]));
+            self.nodes(
+                k,
+                belt,
+                l,
+                ends,
+                a_eps,
+                [n0, n1, n2, n3, n4, n5, n6, n7],
+                dens,
+            );
+        }
+        let mut quads = octs.remainder().chunks_exact(2);
+        for q in &mut quads {
+            let [b0, b1] = exp_m1_lanes([half.re() * q[0].0, half.re() * q[1].0]);
+            let ([n0, n1], [n2, n3]) = (pair(q[0], b0), pair(q[1], b1));
+            self.nodes(k, belt, l, ends, a_eps, [n0, n1, n2, n3], dens);
+        }
+        for &(t, w) in quads.remainder() {
+            let nodes = pair((t, w), exp_m1(half.re() * t));
+            self.nodes(k, belt, l, ends, a_eps, nodes, dens);
+        }
+    }
+
+    /// The nodes `(x, weight)`, their factors at once.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn nodes<const N: usize>(
+        &mut self,
+        k: Sliding<T>,
+        belt: &Belt<T>,
+        l: f64,
+        ends: &Ends<T>,
+        a_eps: T,
+        nodes: [(T, T); N],
+        dens: &impl Fn(T) -> [T; K],
+    ) {
+        let mut x = [T::cst(0.0); N];
+        for i in 0..N {
+            x[i] = nodes[i].0;
+        }
+        let f = belt.factors(k, l, ends, x);
+        for i in 0..N {
+            let d = dens(x[i]);
+            let mut w = d;
+            for j in 0..K {
+                w[j] = d[j] * nodes[i].1;
             }
+            self.add(k, a_eps, x[i], f[i], w);
         }
     }
 
@@ -340,13 +408,13 @@ pub fn linear_parts<T: Real>(
     n: u32,
     eps: f64,
 ) -> (ForceCoefficients<T>, ForceCoefficients<T>) {
-    let ends = belt.ends(k, l);
     let [c0, c1] = if n == 0 {
         let contact = (T::cst(-l), T::cst(l));
         continuous(k, belt, l, eps, contact, |x| {
             [T::cst(0.5 / l), x * (1.5 / (l * l * l))]
         })
     } else {
+        let ends = belt.ends(k, l);
         weighted_sections(k, l, n, eps, |x, dx| {
             let f = belt.factor(k, l, &ends, T::cst(x));
             let w = dx / (2.0 * l);
@@ -370,8 +438,8 @@ pub fn coefficients<T: Real>(
         return affine(c0, c1, x_p);
     }
     let (front, x0, x1) = triangular_contact(x_p, l);
-    let ends = belt.ends(k, l);
     let [c] = if n > 0 {
+        let ends = belt.ends(k, l);
         weighted_sections(k, l, n, eps, |x, dx| {
             let f = belt.factor(k, l, &ends, T::cst(x));
             [f * triangular_section_weight(x, dx, x0, x1, front, l)]
