@@ -460,4 +460,14 @@ mod tests {
         assert_eq!(super::exp_m1(800.0), f64::INFINITY);
         assert!(super::exp_m1(f64::NAN).is_nan());
     }
+
+    #[test]
+    fn each_lane_is_the_one_value_form_bit_for_bit_in_range_or_not() {
+        let x = [-1e3, -3.7, -1e-3, 0.0, 2.5e-3, 0.4, 1e3, f64::NAN];
+        let (e, l) = (super::exp_m1_lanes(x), super::ln_lanes(x.map(f64::abs)));
+        for i in 0..x.len() {
+            assert_eq!(e[i].to_bits(), super::exp_m1(x[i]).to_bits(), "{}", x[i]);
+            assert_eq!(l[i].to_bits(), super::ln(x[i].abs()).to_bits(), "{}", x[i]);
+        }
+    }
 }

@@ -366,3 +366,22 @@ fn a_contact_collapsed_to_an_end_keeps_its_nodes_in_it() {
         }
     }
 }
+
+#[test]
+fn the_factors_at_once_are_each_points_bit_for_bit() {
+    // Eight points across the contact, the entry end among them (its Simpson branch).
+    for (u_s, v, r, belt) in CASES {
+        let k = Sliding { u_s, v, r };
+        let belt = Belt::new(belt, EPS, 0.025, 1e-6);
+        let ends = belt.ends(k, L);
+        let x = [-L, -0.9, -0.3, 0.0, 1e-9, 0.5, 1.2, L];
+        let f = belt.factors(k, L, &ends, x);
+        for (x, f) in x.into_iter().zip(f) {
+            assert_eq!(
+                f.to_bits(),
+                belt.factor(k, L, &ends, x).to_bits(),
+                "{k:?} {x}"
+            );
+        }
+    }
+}
