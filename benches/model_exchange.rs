@@ -12,8 +12,8 @@ use tracked_vehicle::ffi::*;
 use tracked_vehicle::fmi::model::{Access, Causality, Context, ContinuousModel, FmuModel};
 use tracked_vehicle::fmus::shell::{OdeFmu, Shell};
 use tracked_vehicle::physics::drive::{SpeedDrive, TorqueDrive};
+use tracked_vehicle::physics::final_drive::SpeedVehicle;
 use tracked_vehicle::physics::torque_vehicle::TorqueVehicle;
-use tracked_vehicle::physics::Vehicle;
 
 /// Median over `reps` runs of `f` (which makes `n` calls), in ns per call.
 fn median_ns(reps: usize, n: usize, mut f: impl FnMut()) -> f64 {
@@ -151,7 +151,7 @@ fn main() {
         return;
     }
     println!("one call, median of medians (ratio to the bare right-hand side in the same run)");
-    bench::<Vehicle, 6>();
+    bench::<SpeedVehicle, 10>();
     bench::<TorqueVehicle, 8>();
     bench::<SpeedDrive, 4>();
     bench::<TorqueDrive, 2>();

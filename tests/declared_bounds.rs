@@ -75,6 +75,20 @@ fn bounds(v: &Var) -> Vec<(Value, Value)> {
     out
 }
 
+/// The parameters that a bound of `name` is consistent only with (TrackedVehicle's compliant
+/// final drive: a stiff shaft needs a sprocket inertia, damping and inertia need a shaft).
+fn companions(id: &str, name: &str, bound: Value) -> &'static [(&'static str, f64)] {
+    let nonzero = matches!(bound, Value::Real(x) if x != 0.0);
+    match (id, name, nonzero) {
+        ("TrackedVehicle", "shaftStiffness", true) => &[("sprocketInertia", 1.0)],
+        ("TrackedVehicle", "shaftDamping", true) => {
+            &[("shaftStiffness", 1e5), ("sprocketInertia", 1.0)]
+        }
+        ("TrackedVehicle", "sprocketInertia", true) => &[("shaftStiffness", 1e5)],
+        _ => &[],
+    }
+}
+
 #[test]
 fn every_parameter_accepts_its_declared_min_and_max_and_refuses_the_value_beyond() {
     let mut wrong = Vec::new();
@@ -85,6 +99,10 @@ fn every_parameter_accepts_its_declared_min_and_max_and_refuses_the_value_beyond
                 checked += 1;
                 let what = format!("{}.{} = {}", m.id, v.name, bound.text());
                 let h = in_initialization_mode(m);
+                for &(name, x) in companions(m.id, &v.name, bound) {
+                    let c = m.parameters().find(|p| p.name == name).expect(name);
+                    assert_eq!(set(&h, c, Value::Real(x)), OK, "{what}: {name}");
+                }
                 let s = set(&h, v, bound);
                 // SAFETY: a live instance.
                 let exit = unsafe { fmi2ExitInitializationMode(h.c) };

@@ -146,7 +146,7 @@ fn a_rejected_set_changes_nothing() {
     let (mut s, _log) = initialised(false);
     let ok = s.set_real(Some(&[vr("omegaLeft"), vr("mass")]), Some(&[7.0, 1.0]));
     assert_eq!(ok, Status::Error);
-    assert_eq!(s.model().system.inputs.omega_left, 0.0);
+    assert_eq!(s.model().system.vehicle.inputs.omega_left, 0.0);
 }
 
 #[test]
@@ -154,9 +154,9 @@ fn any_nonzero_boolean_is_true() {
     let (mut s, _log) = new::<TrackedVehicle>(false);
     let wt = vr("weightTransfer");
     assert_eq!(s.set_boolean(Some(&[wt]), Some(&[0])), Status::Ok);
-    assert!(!s.model().system.params.weight_transfer);
+    assert!(!s.model().system.vehicle.params.weight_transfer);
     assert_eq!(s.set_boolean(Some(&[wt]), Some(&[-7])), Status::Ok);
-    assert!(s.model().system.params.weight_transfer);
+    assert!(s.model().system.vehicle.params.weight_transfer);
     assert_eq!(s.enter_initialization_mode(), Status::Ok);
     let mut out = [5];
     assert_eq!(s.get_boolean(Some(&[wt]), Some(&mut out)), Status::Ok);
@@ -181,7 +181,7 @@ fn parameters_are_checked_when_set_and_at_exit_initialisation() {
     one_error(&log, &["fmi2SetReal", "mass = 0.0", "[0.001, 1e9]"]);
     // ... and fmi2ExitInitializationMode runs model-core's validate() on the whole set.
     let mut m = TrackedVehicle::instantiate(&Context::default());
-    m.system.params.contact_length = -1.0;
+    m.system.vehicle.params.contact_length = -1.0;
     let e = m.exit_initialization().unwrap_err().to_string();
     assert!(e.contains("contact_length") && e.contains("-1"), "{e}");
 }

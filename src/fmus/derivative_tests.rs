@@ -7,6 +7,7 @@ use super::shell::{OdeFmu, Shell};
 use crate::fmi::model::{Access, Causality, Context, FmuModel, Initial};
 use crate::physics::derivative_tests::{drive_cases, drive_params, param_sets, xorshift, COMMAND};
 use crate::physics::drive::{SpeedDrive, TorqueDrive};
+use crate::physics::final_drive::{FinalDrive, SpeedVehicle, N_SPEED_STATES};
 use crate::physics::torque_vehicle::TorqueVehicle;
 use crate::physics::{Inputs, Params, Vehicle};
 use nalgebra::SVector;
@@ -201,6 +202,17 @@ fn body_seed(r: f64, rnd: &mut impl FnMut() -> f64) -> [f64; 6] {
     ]
 }
 
+/// TrackedVehicle's system: `vehicle` through `drive`.
+fn speed(vehicle: Vehicle, drive: FinalDrive) -> SpeedVehicle {
+    SpeedVehicle { vehicle, drive }
+}
+
+/// A TrackedVehicle state: the body's `y` and, behind a compliant drive, sprocket speeds and
+/// twists `rest`.
+fn speed_state(y: [f64; 6], rest: [f64; 4]) -> SVector<f64, N_SPEED_STATES> {
+    SVector::from_iterator(y.into_iter().chain(rest))
+}
+
 #[test]
 fn the_tracked_vehicle_tangent_is_exact() {
     let mut rnd = xorshift(0x5851_f42d_4c95_7f2d);
@@ -214,8 +226,37 @@ fn the_tracked_vehicle_tangent_is_exact() {
                         omega_right: or,
                     },
                 );
-                let y = SVector::from([10.0, -3.0, 0.7, u, v, r]);
-                let dy = SVector::from(body_seed(r, &mut rnd));
+                let y = speed_state([10.0, -3.0, 0.7, u, v, r], [0.0; 4]);
+                let dy = speed_state(body_seed(r, &mut rnd), [0.0; 4]);
+                let du = [signed(&mut rnd), signed(&mut rnd)];
+                check_tangent(speed(sys, FinalDrive::default()), y, dy, &du, 1e-5, what);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_tracked_vehicle_tangent_is_exact_with_a_compliant_final_drive() {
+    // The shaft's states seeded too: the sprocket speeds at the drive's (where body_states
+    // keeps the slips off the forces' kinks), the twists loaded.
+    let drive = FinalDrive {
+        stiffness: 2e5,
+        damping: 800.0,
+        sprocket_inertia: 1.0,
+    };
+    let mut rnd = xorshift(0x7c3a_91d2_0b5e_44f1);
+    for (p, what) in param_sets() {
+        for (ol, or) in [(20.0, 11.0), (-4.0, 9.0)] {
+            for (u, v, r) in body_states(&p, ol, &mut rnd) {
+                let inputs = Inputs {
+                    omega_left: ol,
+                    omega_right: or,
+                };
+                let sys = speed(Vehicle::new(p, inputs), drive);
+                let rest = [ol, or, 0.05 * signed(&mut rnd), 0.05 * signed(&mut rnd)];
+                let y = speed_state([10.0, -3.0, 0.7, u, v, r], rest);
+                let seed = [0.0, 0.0, 0.0, 0.0].map(|_: f64| signed(&mut rnd));
+                let dy = speed_state(body_seed(r, &mut rnd), seed);
                 let du = [signed(&mut rnd), signed(&mut rnd)];
                 check_tangent(sys, y, dy, &du, 1e-5, what);
             }
@@ -251,8 +292,9 @@ fn the_tracked_vehicle_tangent_is_exact_next_to_and_past_lift_off() {
             "{s}: too near the clamp for the reference"
         );
         lifted[(fz_r < 0.0) as usize] = true;
-        let y = SVector::from([0.0, 0.0, 0.0, u, v, r]);
-        let dy = SVector::from(body_seed(r, &mut rnd)) * 0.1;
+        let y = speed_state([0.0, 0.0, 0.0, u, v, r], [0.0; 4]);
+        let dy = speed_state(body_seed(r, &mut rnd), [0.0; 4]) * 0.1;
+        let sys = speed(sys, FinalDrive::default());
         check_tangent(sys, y, dy, &[0.3, -0.2], 1e-5, "near lift-off");
     }
     assert_eq!(lifted, [true; 2], "both sides of the clamp");
@@ -331,8 +373,9 @@ fn the_check_rejects_a_tangent_off_by_1e_5() {
             omega_right: 11.0,
         },
     );
-    let y = SVector::from([0.0, 0.0, 0.2, 3.0, -0.5, 0.8]);
-    let dy = SVector::from([0.0, 0.0, 0.3, 1.0, -0.4, 0.2]);
+    let sys = speed(sys, FinalDrive::default());
+    let y = speed_state([0.0, 0.0, 0.2, 3.0, -0.5, 0.8], [0.0; 4]);
+    let dy = speed_state([0.0, 0.0, 0.3, 1.0, -0.4, 0.2], [0.0; 4]);
     let du = [0.5, -0.5];
     assert!(worst_error(sys, y, dy, dy, &du, 1e-5).0 <= 1.0);
     assert!(worst_error(sys, y, dy * (1.0 + 1e-5), dy, &du, 1e-5).0 > 1.0);

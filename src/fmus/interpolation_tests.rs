@@ -64,7 +64,7 @@ fn input_mut_is_the_kth_input_row_of_every_table() {
             assert_eq!(*m.system.input_mut(k), x, "{}", v.name);
         }
     }
-    check::<crate::physics::Vehicle, 6>();
+    check::<crate::physics::final_drive::SpeedVehicle, 10>();
     check::<crate::physics::torque_vehicle::TorqueVehicle, 8>();
     check::<crate::physics::drive::SpeedDrive, 4>();
     check::<crate::physics::drive::TorqueDrive, 2>();

@@ -22,7 +22,7 @@ pub use tracked_vehicle::{TrackedVehicle, TrackedVehicleTorque};
 // its GUID (a hash of its interface: tests/platforms_guid.rs says when it must change).
 crate::fmi::registry::fmi_models! {
     pub static REGISTRY, PACKAGING = [
-        tracked_vehicle::TrackedVehicle = "{432363b8-ff7c-6be6-84ed-06df801eab61}",
+        tracked_vehicle::TrackedVehicle = "{f2ae3c34-2602-568e-418c-b9d04cdc4e0f}",
         tracked_vehicle::TrackedVehicleTorque = "{58ed3dda-b371-88fc-e5e2-06a2ed81cf51}",
         drivetrain::Drivetrain = "{b8827c76-837e-ea88-9c45-4f330e03a4b4}",
         drivetrain::DrivetrainTorque = "{2f99fd6e-c81f-9a19-f9af-2c02890369c4}",

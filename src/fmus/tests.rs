@@ -87,7 +87,9 @@ fn declared_dependencies_are_the_actual_ones<M: FmuModel>(
             }
         }
         for v in vars {
-            let generic = v.causality == Causality::Input || v.causality == Causality::Output;
+            let generic = v.causality == Causality::Input
+                || v.causality == Causality::Output
+                || v.state.is_some();
             if let (true, Access::Real { set: Some(set), .. }) = (generic, &v.access) {
                 set(&mut m, scale * (0.3 + 2.0 * rnd())).unwrap();
             }
@@ -139,7 +141,16 @@ fn every_declared_dependency_is_the_actual_one() {
     let shear = &[options, &[("trackModel", 1.0), ("shearModulus", 0.03)]].concat();
     let alone: &[(&str, f64)] = &[("trackModel", 1.0)];
     let setups = [options, shear, alone];
-    declared_dependencies_are_the_actual_ones::<TrackedVehicle>(&[1.0], &setups);
+    // TrackedVehicle's compliant final drive, alone and with every option.
+    let drive: &[(&str, f64)] = &[
+        ("shaftStiffness", 2e5),
+        ("shaftDamping", 800.0),
+        ("sprocketInertia", 1.0),
+    ];
+    let drive_options = &[options, drive].concat();
+    let drive_shear = &[shear, drive].concat();
+    let speed_setups = [options, shear, alone, drive, drive_options, drive_shear];
+    declared_dependencies_are_the_actual_ones::<TrackedVehicle>(&[1.0], &speed_setups);
     declared_dependencies_are_the_actual_ones::<TrackedVehicleTorque>(&[1.0], &setups);
     declared_dependencies_are_the_actual_ones::<Drivetrain>(&[1e-3, 1.0, 10.0], &[]);
     declared_dependencies_are_the_actual_ones::<DrivetrainTorque>(&[1e-3, 1.0, 10.0], &[]);

@@ -328,6 +328,43 @@ fn the_torque_vehicle_jacobian_is_exact() {
     }
 }
 
+#[test]
+fn the_compliant_speed_vehicle_jacobian_is_exact() {
+    use super::final_drive::{FinalDrive, SpeedVehicle, N_SPEED_STATES, TWIST_L, TWIST_R};
+    let mut rnd = xorshift(0x61c8_8646_80b5_83eb);
+    let mut steps = [VEL_STEP; N_SPEED_STATES];
+    steps[..6].copy_from_slice(&vehicle_steps());
+    steps[OMEGA_L] = VEL_STEP / 0.3;
+    steps[OMEGA_R] = steps[OMEGA_L];
+    (steps[TWIST_L], steps[TWIST_R]) = (1e-6, 1e-6);
+    let drive = FinalDrive {
+        stiffness: 2e5,
+        damping: 800.0,
+        sprocket_inertia: 1.0,
+    };
+    for (p, what) in param_sets() {
+        for (ol, or) in [(20.0, 11.0), (10.0, 10.0)] {
+            let inputs = Inputs {
+                omega_left: ol,
+                omega_right: or,
+            };
+            let sv = SpeedVehicle {
+                vehicle: Vehicle::new(p, inputs),
+                drive,
+            };
+            for (u, v, r) in vehicle_states(&p, &mut rnd, ol) {
+                let rest = [ol - 0.5, or + 0.3, 0.03, -0.01];
+                let y = SVector::from_iterator([1.0, 2.0, 0.4, u, v, r].into_iter().chain(rest));
+                // The sprocket rows at J_s = 1 kg.m2, not SPROCKET_TERM's 33.
+                let mut terms = [33.0 * SPROCKET_TERM; N_SPEED_STATES];
+                terms[..6].copy_from_slice(&vehicle_terms(&p));
+                (terms[TWIST_L], terms[TWIST_R]) = (ol.abs(), or.abs());
+                check_jacobian(&sv, &y, steps, terms, what);
+            }
+        }
+    }
+}
+
 /// Drive states that are unsaturated, torque-limited and power-limited (each side).
 pub(crate) fn drive_cases() -> Vec<([f64; 2], [f64; 2], &'static str)> {
     vec![

@@ -2,6 +2,7 @@
 //! No FFI, no logging, no I/O.
 pub mod drive;
 pub mod dual;
+pub mod final_drive;
 pub mod load;
 pub mod monolithic;
 pub mod params;

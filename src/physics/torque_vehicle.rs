@@ -105,14 +105,16 @@ impl TorqueVehicle {
 
     /// Every output at state `y` and drive torques `torque`, the sprocket speeds' derivatives
     /// and the drives' kinetic energy included.
-    pub fn outputs_at<T: Real>(
+    /// For a system of `N >= 8` states whose first eight are these: the derivatives beyond
+    /// them are left zero.
+    pub fn outputs_at<T: Real, const N: usize>(
         &self,
         y: &[T; N_TORQUE_STATES],
         torque: [T; 2],
-    ) -> Outputs<N_TORQUE_STATES, T> {
+    ) -> Outputs<N, T> {
         let body = std::array::from_fn(|i| y[i]);
         let omega = [y[OMEGA_L], y[OMEGA_R]];
-        let mut o: Outputs<N_TORQUE_STATES, T> =
+        let mut o: Outputs<N, T> =
             Vehicle::new(self.params, Inputs::default()).outputs_at(&body, omega);
         let f = &o.forces;
         o.derivatives[OMEGA_L] = (torque[0] - f.left.sprocket_torque) / self.sprocket_inertia;

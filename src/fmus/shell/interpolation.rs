@@ -136,6 +136,10 @@ impl<'a, S: OdeFmu<N>, const N: usize> Moving<'a, S, N> {
 impl<S: OdeFmu<N>, const N: usize> OdeSystem<N> for Moving<'_, S, N> {
     const POSE: Option<Pose> = S::POSE;
 
+    fn constant_states(&self) -> u64 {
+        self.system.constant_states()
+    }
+
     fn rhs(&self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>) {
         self.at(t).0.rhs(t, y, dy);
     }

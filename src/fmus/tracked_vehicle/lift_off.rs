@@ -4,8 +4,9 @@
 //! flags.
 
 use super::super::shell::Switches;
+use crate::physics::final_drive::{SpeedState, SpeedVehicle, N_SPEED_STATES};
 use crate::physics::torque_vehicle::{TorqueState, TorqueVehicle, N_TORQUE_STATES};
-use crate::physics::{idx, Forces, Params, State, Vehicle, N_STATES};
+use crate::physics::{idx, Forces, Params, Vehicle};
 use nalgebra::SVector;
 
 /// The event indicators, in the order of [`indicators`].
@@ -61,14 +62,14 @@ fn indicators<const N: usize>(v: &Vehicle, y: &SVector<f64, N>, z: &mut [f64]) {
     (z[0], z[1]) = v.unclamped_loads(y[idx::U], y[idx::V], y[idx::R]);
 }
 
-impl Switches<N_STATES> for Vehicle {
+impl Switches<N_SPEED_STATES> for SpeedVehicle {
     const INDICATORS: &'static [&'static str] = INDICATORS;
     const CONDITIONS: &'static [(&'static str, &'static str)] = CONDITIONS;
-    fn indicators(&self, y: &State, z: &mut [f64]) {
-        indicators(self, y, z);
+    fn indicators(&self, y: &SpeedState, z: &mut [f64]) {
+        indicators(&self.vehicle_at(y), y, z);
     }
-    fn conditions(&self, y: &State) -> u32 {
-        conditions(self, y)
+    fn conditions(&self, y: &SpeedState) -> u32 {
+        conditions(&self.vehicle_at(y), y)
     }
 }
 

@@ -65,4 +65,4 @@ pub trait VehicleSystem<const N: usize>:
     fn vehicle(&self, y: &SVector<f64, N>) -> Vehicle;
 }
 
-with_params!(Vehicle => Params, TorqueVehicle => Params);
+with_params!(TorqueVehicle => Params);

@@ -21,27 +21,15 @@ macro_rules! force_deps {
 pub(super) use force_deps;
 
 /// What the centre of pressure depends on: the forces per unit load (not the weight's size).
-const PRESSURE_CENTRE_DEPS: &[&str] = &[
-    "omegaLeft",
-    "omegaRight",
-    "u",
-    "v",
-    "r",
-    "trackGauge",
-    "contactLength",
-    "cgHeight",
-    "mu",
-    "sprocketRadius",
-    "nSections",
-    "weightTransfer",
-    "slipRegularization",
-    "rollingResistance",
-    "cgOffset",
-    "longitudinalWeightTransfer",
-    "muRightFactor",
-    "trackModel",
-    "shearModulus",
-];
+macro_rules! pressure_centre_deps {
+    ($($extra:literal),*) => {
+        &["omegaLeft", "omegaRight", "u", "v", "r", "trackGauge", "contactLength", "cgHeight",
+          "mu", "sprocketRadius", "nSections", "weightTransfer", "slipRegularization",
+          "rollingResistance", "cgOffset", "longitudinalWeightTransfer", "muRightFactor",
+          "trackModel", "shearModulus" $(, $extra)*]
+    };
+}
+pub(super) use pressure_centre_deps;
 
 /// `X, Y, psi, u, v, r`: the first six states of every vehicle FMU.
 pub fn body_states<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
@@ -405,7 +393,7 @@ pub fn option_rows<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<
             "m",
             None,
             "Left track: centre of pressure of its normal load, along x from the patch centre (0 when lifted off)",
-            PRESSURE_CENTRE_DEPS,
+            pressure_centre_deps!(),
             |_, o| o.forces.left.pressure_centre,
         ),
         output::<Fmu<S, N>>(
@@ -413,7 +401,7 @@ pub fn option_rows<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<
             "m",
             None,
             "Right track: centre of pressure of its normal load, along x from the patch centre (0 when lifted off)",
-            PRESSURE_CENTRE_DEPS,
+            pressure_centre_deps!(),
             |_, o| o.forces.right.pressure_centre,
         ),
         tunable(param!(

@@ -229,7 +229,10 @@ impl<const N: usize> Rosenbrock<N> {
             y_new += ui * m.m[i];
             e += ui * m.e[i];
         }
-        (y_new, opts.error_norm(y, &y_new, e, Sys::POSE))
+        (
+            y_new,
+            opts.error_norm(y, &y_new, e, Sys::POSE, sys.constant_states()),
+        )
     }
 }
 
