@@ -56,6 +56,21 @@ def states(md):
     return [v.derivative for v in md.modelVariables if v.derivative is not None]
 
 
+# The parameters a bound is consistent only with (TrackedVehicle's compliant final drive: a stiff
+# shaft needs a sprocket inertia, damping and inertia need a shaft).
+COMPANIONS = {
+    "shaftStiffness": {"sprocketInertia": 1.0},
+    "shaftDamping": {"shaftStiffness": 2e5, "sprocketInertia": 1.0},
+    "sprocketInertia": {"shaftStiffness": 2e5},
+}
+
+
+def companions(md, name, x):
+    names = {v.name for v in md.modelVariables}
+    c = COMPANIONS.get(name, {}) if x != 0 else {}
+    return c if "shaftStiffness" in names else {}
+
+
 def bounds(md):
     """(name, value) for every parameter and state at its declared min and max."""
     out = []
@@ -114,8 +129,9 @@ def test_default_tolerance_agrees_with_a_tight_one_at_every_declared_bound(model
     nominal = np.array([float(v.nominal or 0.0) for v in states(md)])
     wrong = []
     for name, x in bounds(md):
-        default, ended = run(path, md, {name: x}, None)
-        tight, ended_tight = run(path, md, {name: x}, TIGHT)
+        settings = {**companions(md, name, x), name: x}
+        default, ended = run(path, md, settings, None)
+        tight, ended_tight = run(path, md, settings, TIGHT)
         if (ended, ended_tight) != ("ok", "ok"):
             wrong.append(f"{name} = {x}: default {ended}, tight {ended_tight}")
             continue

@@ -56,10 +56,11 @@ def input_signal(names, rows):
 
 
 def states(model):
-    """The continuous states: outputs with initial="exact"."""
+    """The continuous states: continuous outputs and locals with initial="exact"."""
     from fmpy import read_model_description
     md = read_model_description(fmi3_path(model))
-    return [v.name for v in md.modelVariables if v.causality == "output" and v.initial == "exact"]
+    return [v.name for v in md.modelVariables if v.causality in ("output", "local")
+            and v.variability == "continuous" and v.initial == "exact"]
 
 
 def run(model, path, fmi_type, **kw):

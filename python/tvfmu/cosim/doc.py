@@ -60,12 +60,28 @@ def stability(rows):
     steps = sorted({r["h"] for r in rows})
     out = ["| eps, J \\ h | " + " | ".join(_ms(h) for h in steps) + " |",
            "|---" * (len(steps) + 1) + "|"]
-    for eps in sorted({r["eps"] for r in rows}):
-        for J in sorted({r["J"] for r in rows}):
-            cells = {r["h"]: r for r in rows if r["eps"] == eps and r["J"] == J}
-            out.append(f"| {eps * 1e3:g} mm/s, J = {J:g} kg.m2 | " + " | ".join(
-                "ok" if cells[h]["stable"] else "**chatter**" for h in steps) + " |")
+    for compliant in (False, True):
+        for eps in sorted({r["eps"] for r in rows}):
+            for J in sorted({r["J"] for r in rows}):
+                cells = {r["h"]: r for r in rows if r["eps"] == eps and r["J"] == J
+                         and bool(r.get("drive")) == compliant}
+                if not cells:
+                    continue
+                name = ", compliant final drive" if compliant else ""
+                out.append(f"| {eps * 1e3:g} mm/s, J = {J:g} kg.m2{name} | " + " | ".join(
+                    _cell(cells[h]) for h in steps) + " |")
     return "\n".join(out)
+
+
+def _cell(r):
+    """ok or chatter; with the compliant drive's coupling error against the monolithic
+    reference and against its own 0.1 ms run."""
+    if not r["stable"]:
+        return "**chatter**"
+    if "error" not in r:
+        return "ok"
+    fine = "ref." if r["error_fine"] is None else _num(r["error_fine"])
+    return f"ok ({_num(r['error'])} / {fine})"
 
 
 def generated(data=DATA):

@@ -123,7 +123,10 @@ class System:
         names = parameters(model_identifier)
         p = {k: v for k, v in self.params.items() if k in names}
         for alias, target in ALIASES.items():
-            if alias in self.params and target in names and alias not in names:
+            # Only where the drive does not integrate J itself (torque causality): in speed
+            # causality the vehicle's sprocketInertia is its compliant final drive's own.
+            if (alias in self.params and target in names and alias not in names
+                    and alias not in parameters(self.drive_id)):
                 p[target] = self.params[alias]
         return p
 
