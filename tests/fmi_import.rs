@@ -157,8 +157,22 @@ fn model_exchange_through_the_fmi_crate_agrees_with_co_simulation() {
     let md = import.model_description();
     let vr = |name: &str| md.model_variable_by_name(name).unwrap().value_reference;
     let (nx, nz) = (md.num_states(), md.num_event_indicators());
-    assert_eq!(nx, 6);
-    let states: Vec<u32> = ["X", "Y", "psi", "u", "v", "r"].map(vr).to_vec();
+    // The body's six, then the compliant final drive's four (constant with the rigid default).
+    assert_eq!(nx, 10);
+    let states: Vec<u32> = [
+        "X",
+        "Y",
+        "psi",
+        "u",
+        "v",
+        "r",
+        "sprocketSpeedLeft",
+        "sprocketSpeedRight",
+        "shaftTwistLeft",
+        "shaftTwistRight",
+    ]
+    .map(vr)
+    .to_vec();
     let (wl, wr) = tracked_vehicle::physics::sprocket_speeds(1.69, 2.0, 0.3);
     let (t_end, h) = (3.0, 1e-3);
 
@@ -221,6 +235,11 @@ fn model_exchange_through_the_fmi_crate_agrees_with_co_simulation() {
     let mut got = vec![0.0; nx];
     me.get_real(&states, &mut got).unwrap();
     assert_eq!(got, x, "fmi2GetReal reads the states the host set");
+    assert_eq!(
+        got[6..],
+        [0.0; 4],
+        "the rigid drive holds its compliant states"
+    );
     // The FMU's absolute-tolerance scales (m, m, rad, m/s, m/s, rad/s).
     let scale = tracked_vehicle::physics::vehicle::ATOL_SCALE;
     let mut worst = 0.0f64;

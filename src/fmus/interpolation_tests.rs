@@ -175,6 +175,20 @@ fn output_derivatives_are_the_outputs_rates_along_a_step_with_moving_inputs() {
         &[("omegaLeft", 14.0), ("omegaRight", 9.0)],
         &[("omegaLeft", 2.0), ("omegaRight", -1.0)],
     );
+    // With the compliant final drive (damped so that its modes have settled by then), whose
+    // sprocket speeds start at the drive's.
+    output_derivatives_match_differences::<TrackedVehicle>(
+        &[
+            ("omegaLeft", 14.0),
+            ("omegaRight", 9.0),
+            ("shaftStiffness", 2e5),
+            ("shaftDamping", 3000.0),
+            ("sprocketInertia", 1.0),
+            ("sprocketSpeedLeft", 14.0),
+            ("sprocketSpeedRight", 9.0),
+        ],
+        &[("omegaLeft", 2.0), ("omegaRight", -1.0)],
+    );
     output_derivatives_match_differences::<TrackedVehicleTorque>(
         &[("driveTorqueLeft", 3000.0), ("driveTorqueRight", 1000.0)],
         &[("driveTorqueLeft", 500.0), ("driveTorqueRight", -200.0)],
