@@ -111,10 +111,12 @@ def test_model_description_matches_spec(md):
     assert float(de.stopTime) == 20.0 and float(de.stepSize) == 0.01
     # Direct feedthrough: latac depends on both inputs, slipLeft on omegaLeft only, states on none;
     # the Knowns of <Outputs> are the inputs and (Model Exchange) the continuous states. On a
-    # slope gravity acts by the heading, so latac depends on psi too.
+    # slope gravity acts by the heading, so latac depends on psi too; with the compliant final drive
+    # the forces are those at the sprocket-speed states.
     deps = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
-    assert deps["latac"] == {"omegaLeft", "omegaRight", "psi", "u", "v", "r"}
-    assert deps["slipLeft"] == {"omegaLeft", "u", "r"}
+    assert deps["latac"] == {"omegaLeft", "omegaRight", "psi", "u", "v", "r", "sprocketSpeedLeft",
+                             "sprocketSpeedRight"}
+    assert deps["slipLeft"] == {"omegaLeft", "u", "r", "sprocketSpeedLeft"}
     assert deps["X"] == {"X"} and deps["speed"] == {"u", "v"}
 
 
