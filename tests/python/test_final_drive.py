@@ -114,3 +114,19 @@ def test_a_plain_gauss_seidel_master_is_stable_with_the_compliant_drive():
         c = stability.classify(h, 1e-3, 33.0, stability.COMPLIANT)
         assert c["stable"], (h, c.get("ptp"), c.get("why"))
     assert not stability.classify(1e-2, 1e-3, 33.0)["stable"], "the rigid vehicle chatters"
+
+
+def test_model_exchange_with_the_compliant_drive_agrees_with_co_simulation():
+    # fmpy's CVode integrating all ten states against the FMU's own integrator.
+    import numpy as np
+    from fmpy import simulate_fmu
+
+    path = built("TrackedVehicle")
+    sig = np.array([(0.0, 20.0, 14.0), (3.0, 20.0, 14.0)],
+                   dtype=[("time", float), ("omegaLeft", float), ("omegaRight", float)])
+    out = ["u", "v", "r", "sprocketTorqueLeft"]
+    runs = [simulate_fmu(path, fmi_type=t, stop_time=3.0, output_interval=0.01, input=sig,
+                         output=out, start_values=DRIVE) for t in ("ModelExchange", "CoSimulation")]
+    me, cs = (np.array([r[k] for k in out]).T for r in runs)
+    assert np.max(np.abs(me - cs).max(axis=0) / np.abs(cs).max(axis=0)) < 1e-4
+    assert cs[-1, 2] > 0.3, "the vehicle turned"
