@@ -64,7 +64,7 @@ fn input_mut_is_the_kth_input_row_of_every_table() {
             assert_eq!(*m.system.input_mut(k), x, "{}", v.name);
         }
     }
-    check::<crate::physics::Vehicle, 6>();
+    check::<crate::physics::final_drive::SpeedVehicle, 10>();
     check::<crate::physics::torque_vehicle::TorqueVehicle, 8>();
     check::<crate::physics::drive::SpeedDrive, 4>();
     check::<crate::physics::drive::TorqueDrive, 2>();
@@ -173,6 +173,20 @@ fn output_derivatives_match_differences<M: FmuModel>(set: &[(&str, f64)], rates:
 fn output_derivatives_are_the_outputs_rates_along_a_step_with_moving_inputs() {
     output_derivatives_match_differences::<TrackedVehicle>(
         &[("omegaLeft", 14.0), ("omegaRight", 9.0)],
+        &[("omegaLeft", 2.0), ("omegaRight", -1.0)],
+    );
+    // With the compliant final drive (damped so that its modes have settled by then), whose
+    // sprocket speeds start at the drive's.
+    output_derivatives_match_differences::<TrackedVehicle>(
+        &[
+            ("omegaLeft", 14.0),
+            ("omegaRight", 9.0),
+            ("shaftStiffness", 2e5),
+            ("shaftDamping", 3000.0),
+            ("sprocketInertia", 1.0),
+            ("sprocketSpeedLeft", 14.0),
+            ("sprocketSpeedRight", 9.0),
+        ],
         &[("omegaLeft", 2.0), ("omegaRight", -1.0)],
     );
     output_derivatives_match_differences::<TrackedVehicleTorque>(

@@ -3,6 +3,7 @@
 pub mod drive;
 pub mod dual;
 mod elementary;
+pub mod final_drive;
 mod gauss_legendre;
 pub mod load;
 pub mod monolithic;
