@@ -16,6 +16,7 @@ use super::shell::{
 };
 use super::table::{flag, numbered, output};
 use crate::fmi::model::Variable;
+use crate::integrator::Solver;
 use crate::physics::drive::{
     ranges, torque_bound, Command, DriveOutputs, DriveParams, SideOutput, SpeedDrive,
     SpeedDriveState, TorqueDrive, TorqueDriveState, N_SPEED_DRIVE_STATES, N_TORQUE_DRIVE_STATES,
@@ -180,6 +181,7 @@ fn validate_drive<S: DriveSystem<N>, const N: usize>(
 
 impl OdeFmu<N_SPEED_DRIVE_STATES> for SpeedDrive {
     type Outputs = DriveOutputs<N_SPEED_DRIVE_STATES>;
+    type Integrator = Solver<N_SPEED_DRIVE_STATES>;
     const MODEL_IDENTIFIER: &'static str = "Drivetrain";
     const DESCRIPTION: &'static str = "Example electric drivetrain for TrackedVehicle (speed causality): per side a speed-controlled motor with torque and power limits that integrates the shaft and sprocket inertia; load torques in, sprocket speeds out";
     const ATOL_SCALE: [f64; N_SPEED_DRIVE_STATES] = [1e-2; N_SPEED_DRIVE_STATES];
@@ -214,6 +216,7 @@ impl OdeFmu<N_SPEED_DRIVE_STATES> for SpeedDrive {
 
 impl OdeFmu<N_TORQUE_DRIVE_STATES> for TorqueDrive {
     type Outputs = DriveOutputs<N_TORQUE_DRIVE_STATES>;
+    type Integrator = Solver<N_TORQUE_DRIVE_STATES>;
     const MODEL_IDENTIFIER: &'static str = "DrivetrainTorque";
     const DESCRIPTION: &'static str = "Example electric drivetrain for TrackedVehicleTorque (torque causality): per side a speed-controlled motor with torque and power limits; sprocket speeds in, drive torques out";
     const ATOL_SCALE: [f64; N_TORQUE_DRIVE_STATES] = [1e-2; N_TORQUE_DRIVE_STATES];

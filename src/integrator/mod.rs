@@ -18,6 +18,7 @@
 //! | `iteration_matrix.rs` | `I/(h gamma) - J`: `J`, `df/dt`, their LU and when to reuse them |
 //! | `dense.rs` | the dense output of the last step (cubic Hermite), whichever method took it |
 //! | `pose.rs` | [`Pose`]: a planar pose by quadrature of the velocities' dense output |
+//! | `head.rs` | [`Integrate`], what an FMU steps with: a [`Solver`], or a [`HeadSolver`] of the states a system does not hold constant |
 //! | `options.rs` | [`Options`], and the error norm the tolerances define |
 //! | `stats.rs`, `error.rs` | [`Stats`], [`IntegratorError`] |
 //! | `start.rs`, `lu.rs` | the first step size; the LU (kept as the inverse) |
@@ -29,6 +30,7 @@
 
 mod dense;
 mod error;
+mod head;
 mod iteration_matrix;
 pub mod jacobian;
 /// Public for the benchmark that compares it with nalgebra's LU (benches/model.rs).
@@ -46,10 +48,11 @@ mod system;
 mod tests;
 
 pub use error::IntegratorError;
+pub use head::{HeadSolver, Integrate};
 pub use method::{Bound, Limit, Method, Point, Step, Work};
 pub use options::Options;
 pub use pose::Pose;
 pub use rosenbrock::Rosenbrock;
 pub use solver::{DenseCall, Solver, SolverState, StopReason};
 pub use stats::Stats;
-pub use system::OdeSystem;
+pub use system::{of_head, OdeSystem};

@@ -172,3 +172,17 @@ impl<const N: usize> Options<N> {
         Ok(())
     }
 }
+
+impl<const N: usize> Options<N> {
+    /// The same options for the first `M` states (`M <= N`).
+    pub fn head<const M: usize>(&self) -> Options<M> {
+        Options {
+            rtol: self.rtol,
+            atol: self.atol.fixed_rows::<M>(0).into_owned(),
+            max_steps: self.max_steps,
+            fixed_step: self.fixed_step,
+            jacobian_max_age: self.jacobian_max_age,
+            max_step: self.max_step,
+        }
+    }
+}

@@ -28,6 +28,30 @@ pub trait OdeSystem<const N: usize> {
         self.rhs(t, y, dy);
     }
 
+    /// [`rhs`](Self::rhs) of the first `M` states, the others at `held`'s (states this system
+    /// holds constant): what a [`HeadSolver`](super::HeadSolver) steps. Default: `rhs` of the
+    /// whole state; a system that has an `M`-state one inside may call that instead.
+    fn head_rhs<const M: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, M>,
+        held: &SVector<f64, N>,
+        dy: &mut SVector<f64, M>,
+    ) {
+        of_head(y, held, dy, |y, d| self.rhs(t, y, d));
+    }
+
+    /// [`rhs_dynamics`](Self::rhs_dynamics) as [`head_rhs`](Self::head_rhs).
+    fn head_rhs_dynamics<const M: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, M>,
+        held: &SVector<f64, N>,
+        dy: &mut SVector<f64, M>,
+    ) {
+        of_head(y, held, dy, |y, d| self.rhs_dynamics(t, y, d));
+    }
+
     /// Writes `df/dy` at `(t, y)` into `jac`; `f0 = f(t, y)` is given. Returns the number of
     /// `rhs` evaluations it spent (for honest statistics). Default: forward differences.
     fn jacobian(
@@ -68,4 +92,19 @@ pub trait OdeSystem<const N: usize> {
         *dfdt = (fp - f0) / dt;
         1
     }
+}
+
+/// `f` of the whole state (`y` over the first `M` of `held`), the first `M` rows into `dy`:
+/// [`OdeSystem::head_rhs`]'s default.
+pub fn of_head<const N: usize, const M: usize>(
+    y: &SVector<f64, M>,
+    held: &SVector<f64, N>,
+    dy: &mut SVector<f64, M>,
+    f: impl FnOnce(&SVector<f64, N>, &mut SVector<f64, N>),
+) {
+    let mut full = *held;
+    full.fixed_rows_mut::<M>(0).copy_from(y);
+    let mut d = SVector::<f64, N>::zeros();
+    f(&full, &mut d);
+    dy.copy_from(&d.fixed_rows::<M>(0));
 }

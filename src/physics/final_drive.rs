@@ -20,8 +20,8 @@ use super::dual::{seeded, tangent_columns, Real};
 use super::params::Range;
 use super::torque_vehicle::{TorqueVehicle, N_TORQUE_STATES, OMEGA_L, OMEGA_R};
 use super::vehicle::{kinematic_jacobian, POSE};
-use super::{idx, Forces, Inputs, Outputs, Vehicle, N_STATES};
-use crate::integrator::{OdeSystem, Pose};
+use super::{idx, Forces, Inputs, Outputs, State, Vehicle, N_STATES};
+use crate::integrator::{of_head, OdeSystem, Pose};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -137,6 +137,12 @@ impl SpeedVehicle {
         )
     }
 
+    /// Rigid, the vehicle's own state: `y` when it is the first six states.
+    fn body<const M: usize>(&self, y: &SVector<f64, M>) -> Option<State> {
+        (M == N_STATES && !self.drive.is_compliant())
+            .then(|| State::from_column_slice(y.as_slice()))
+    }
+
     /// The drive's speeds as constants of type `T`.
     pub fn omegas<T: Real>(&self) -> [T; 2] {
         self.vehicle.inputs.omegas()
@@ -242,6 +248,41 @@ impl OdeSystem<N_SPEED_STATES> for SpeedVehicle {
 
     fn rhs_dynamics(&self, _t: f64, y: &SpeedState, dy: &mut SpeedState) {
         *dy = self.rates_at(&(*y).into(), self.omegas(), false).0.into();
+    }
+
+    /// Rigid, the first six states are [`Vehicle`]'s: its own right-hand side.
+    fn head_rhs<const M: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, M>,
+        held: &SpeedState,
+        dy: &mut SVector<f64, M>,
+    ) {
+        match self.body(y) {
+            Some(body) => {
+                let mut d = State::zeros();
+                self.vehicle.rhs(t, &body, &mut d);
+                dy.copy_from_slice(d.as_slice());
+            }
+            None => of_head(y, held, dy, |y, d| self.rhs(t, y, d)),
+        }
+    }
+
+    fn head_rhs_dynamics<const M: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, M>,
+        held: &SpeedState,
+        dy: &mut SVector<f64, M>,
+    ) {
+        match self.body(y) {
+            Some(body) => {
+                let mut d = State::zeros();
+                self.vehicle.rhs_dynamics(t, &body, &mut d);
+                dy.copy_from_slice(d.as_slice());
+            }
+            None => of_head(y, held, dy, |y, d| self.rhs_dynamics(t, y, d)),
+        }
     }
 
     /// Exact: rigid, the vehicle's own Jacobian in the first six rows and columns (zeros

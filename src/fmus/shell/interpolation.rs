@@ -14,7 +14,7 @@
 use super::model_exchange::MAX_INPUTS;
 use super::{OdeFmu, Shell};
 use crate::fmi::model::{Access, Causality, FmuModel, ModelError, SetResult, Variable};
-use crate::integrator::{OdeSystem, Pose};
+use crate::integrator::{Integrate, OdeSystem, Pose};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::marker::PhantomData;
@@ -146,6 +146,26 @@ impl<S: OdeFmu<N>, const N: usize> OdeSystem<N> for Moving<'_, S, N> {
 
     fn rhs_dynamics(&self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>) {
         self.at(t).0.rhs_dynamics(t, y, dy);
+    }
+
+    fn head_rhs<const M: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, M>,
+        held: &SVector<f64, N>,
+        dy: &mut SVector<f64, M>,
+    ) {
+        self.at(t).0.head_rhs(t, y, held, dy);
+    }
+
+    fn head_rhs_dynamics<const M: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, M>,
+        held: &SVector<f64, N>,
+        dy: &mut SVector<f64, M>,
+    ) {
+        self.at(t).0.head_rhs_dynamics(t, y, held, dy);
     }
 
     fn jacobian(

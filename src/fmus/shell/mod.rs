@@ -20,7 +20,7 @@ use crate::fmi::model::{
     Context, ContinuousFns, DefaultExperiment, FmuModel, ModelError, SetResult, StepFailure, Unit,
     Variable,
 };
-use crate::integrator::{DenseCall, IntegratorError, OdeSystem, Options, Solver};
+use crate::integrator::{DenseCall, Integrate, IntegratorError, OdeSystem, Options};
 use crate::physics::params::Range;
 use nalgebra::SVector;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -55,6 +55,9 @@ pub trait OdeFmu<const N: usize>:
 {
     /// Everything computed from the system at a state (outputs, forces), recomputed lazily.
     type Outputs: Default;
+    /// What steps it in Co-Simulation: a [`Solver`](crate::integrator::Solver), or a
+    /// [`HeadSolver`](crate::integrator::HeadSolver) for states an option holds constant.
+    type Integrator: Integrate<N>;
 
     const MODEL_IDENTIFIER: &'static str;
     const DESCRIPTION: &'static str;
@@ -145,7 +148,7 @@ impl Tolerance {
 pub struct Shell<S: OdeFmu<N>, const N: usize> {
     pub system: S,
     pub state: SVector<f64, N>,
-    integrator: Solver<N>,
+    integrator: S::Integrator,
     pub tolerance: Tolerance,
     /// [`Switches::conditions`] at the last communication point.
     conditions: u32,
@@ -295,7 +298,7 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
         Shell {
             system,
             state: SVector::zeros(),
-            integrator: Solver::new(options),
+            integrator: S::Integrator::new(options),
             tolerance: Tolerance {
                 relative: DEFAULT_TOLERANCE,
                 set_explicitly: false,

@@ -66,10 +66,19 @@ impl Switches<N_SPEED_STATES> for SpeedVehicle {
     const INDICATORS: &'static [&'static str] = INDICATORS;
     const CONDITIONS: &'static [(&'static str, &'static str)] = CONDITIONS;
     fn indicators(&self, y: &SpeedState, z: &mut [f64]) {
-        indicators(&self.vehicle_at(y), y, z);
+        if self.drive.is_compliant() {
+            indicators(&self.vehicle_at(y), y, z)
+        } else {
+            indicators(&self.vehicle, y, z)
+        }
     }
+    /// Rigid, the vehicle's own (no copy: this runs after every fmi2DoStep).
     fn conditions(&self, y: &SpeedState) -> u32 {
-        conditions(&self.vehicle_at(y), y)
+        if self.drive.is_compliant() {
+            conditions(&self.vehicle_at(y), y)
+        } else {
+            conditions(&self.vehicle, y)
+        }
     }
 }
 

@@ -9,6 +9,7 @@ use super::rows::{
 };
 use super::{max_steps, sections_advice, VehicleSystem, SPROCKET_SPEED};
 use crate::fmi::model::{Causality, Variable};
+use crate::integrator::HeadSolver;
 use crate::physics::dual::{along, along_inputs};
 use crate::physics::final_drive::{
     SpeedState, SpeedVehicle, N_SPEED_STATES, SHAFT_DAMPING, SHAFT_STIFFNESS, SPROCKET_INERTIA,
@@ -16,7 +17,7 @@ use crate::physics::final_drive::{
 };
 use crate::physics::params::Range;
 use crate::physics::vehicle::ATOL_SCALE;
-use crate::physics::{Outputs, Params, Vehicle};
+use crate::physics::{Outputs, Params, Vehicle, N_STATES};
 use std::sync::LazyLock;
 
 /// The FMU: the vehicle (with its optional compliant final drive) in the integration shell.
@@ -36,6 +37,8 @@ impl VehicleSystem<N_SPEED_STATES> for SpeedVehicle {
 
 impl OdeFmu<N_SPEED_STATES> for SpeedVehicle {
     type Outputs = SpeedOutputs;
+    /// Rigid, the six states of the vehicle alone are stepped, as [`Vehicle`] would be.
+    type Integrator = HeadSolver<N_SPEED_STATES, N_STATES>;
     const MODEL_IDENTIFIER: &'static str = "TrackedVehicle";
     const DESCRIPTION: &'static str = "Handling of a skid-steered tracked vehicle (Purdy and Wormell 2003): 3-DOF plan motion with Coulomb track-ground friction and lateral weight transfer; sprocket speeds in, motion and track forces out; optionally a compliant final drive per side";
     /// The vehicle's scales, 1e-2 rad/s for the sprocket speeds and 1e-3 rad for the twists.

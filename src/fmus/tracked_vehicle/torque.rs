@@ -12,6 +12,7 @@ use super::rows::{
 };
 use super::{max_steps, sections_advice, VehicleSystem, SPROCKET_SPEED};
 use crate::fmi::model::Variable;
+use crate::integrator::Solver;
 use crate::physics::dual::{along, along_inputs};
 use crate::physics::params::Range;
 use crate::physics::torque_vehicle::{
@@ -32,6 +33,7 @@ pub const SPROCKET_INERTIA: Range = Range::new(1e-6, 1e6);
 
 impl OdeFmu<N_TORQUE_STATES> for TorqueVehicle {
     type Outputs = Outputs<N_TORQUE_STATES>;
+    type Integrator = Solver<N_TORQUE_STATES>;
     const MODEL_IDENTIFIER: &'static str = "TrackedVehicleTorque";
     const DESCRIPTION: &'static str = "Skid-steered tracked vehicle (Purdy and Wormell 2003) in torque causality: drive torques in, sprocket speeds out; integrates the sprocket and track inertias itself";
     /// The vehicle's scales, and 1e-2 rad/s for the sprocket speeds.
