@@ -3,11 +3,13 @@
 //! integrates exactly as: Fig. 11, 60 s in 10 ms points, rtol 1e-6, ROS34PW2; medians of
 //! interleaved runs, so the ratios are read within one run of a shared machine.
 //!
-//! - six-state vehicle: what the shell's do_step does around a six-state [`Solver`] of
-//!   [`Vehicle`] (the state copied in and out, the lift-off conditions after the step): the
-//!   baseline;
-//! - the FMU: `fmi2DoStep`'s work (the shell and its
-//!   [`HeadSolver`](tracked_vehicle::integrator::HeadSolver));
+//! - six-state vehicle: a six-state [`Solver`] of [`Vehicle`] in a bare loop (the state
+//!   copied in and out, the lift-off conditions after each point): the baseline;
+//! - the FMU: `fmi2DoStep`'s work below the C API (the shell and its
+//!   [`HeadSolver`](tracked_vehicle::integrator::HeadSolver)), instantiation included. The
+//!   shell's own work per call, which a six-state FMU pays as well, is in this row alone, so
+//!   its ratio bounds the rigid default's cost from above (main's six-state FMU measured
+//!   beside this one through the C API is the exact comparison);
 //! - ten states, masked: the same around a ten-state [`Solver`] of the rigid system, which leaves the
 //!   four held states out of its norms but still pays for ten-state LUs and products.
 use nalgebra::SVector;
@@ -124,7 +126,7 @@ fn main() {
     let (s6, sf, s10) = (median(six), median(shell), median(masked));
     println!("Fig. 11, 60 s, 10 ms points, dense, rtol 1e-6 (medians of {RUNS}, interleaved)");
     println!(
-        "  six-state vehicle, do_step's work   : {:8.3} ms",
+        "  six-state vehicle, bare loop        : {:8.3} ms",
         s6 * 1e3
     );
     println!(
@@ -132,7 +134,7 @@ fn main() {
         sf * 1e3
     );
     println!(
-        "  ten states masked, do_step's work   : {:8.3} ms",
+        "  ten states masked, bare loop        : {:8.3} ms",
         s10 * 1e3
     );
     println!("  ratio FMU / six                     : {:8.3}", sf / s6);

@@ -125,6 +125,14 @@ fn saved_states_continue_bit_for_bit_rigid_and_compliant() {
         let a = steps(&mut m, 150, 300);
         assert_eq!(bits(&a), bits(&steps(&mut copy, 150, 300)), "{drive:?}");
         assert_eq!(bits(&a), bits(&steps(&mut clone, 150, 300)), "{drive:?}");
+        // A state whose integrator does not fit its drive is refused.
+        let mut other: TrackedVehicle = postcard::from_bytes(&bytes).unwrap();
+        other.system.drive = if drive.is_compliant() {
+            FinalDrive::default()
+        } else {
+            compliant()
+        };
+        assert!(other.check_restored().is_err(), "{drive:?}");
         // Compliant, the sprockets move; rigid, they stay.
         assert_eq!(a[149][6] != 0.0, drive.is_compliant());
     }

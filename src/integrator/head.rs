@@ -21,7 +21,11 @@ pub trait Integrate<const N: usize>: Clone + Debug + Serialize + DeserializeOwne
     fn reset(&mut self);
     fn system_changed(&mut self);
     fn inputs_changed(&mut self);
-    fn check_restored(&self, max_steps_limit: u64) -> Result<(), String>;
+    /// The states the system now holds constant ([`OdeSystem::constant_states`]): told at
+    /// every change of the system, before it is stepped. Default: nothing.
+    fn system_is(&mut self, _constant: u64) {}
+    /// [`Solver::check_restored`], for a system that holds `constant` constant.
+    fn check_restored(&self, max_steps_limit: u64, constant: u64) -> Result<(), String>;
     fn advance_dense<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
@@ -58,7 +62,7 @@ impl<const N: usize> Integrate<N> for Solver<N> {
     fn inputs_changed(&mut self) {
         Solver::inputs_changed(self)
     }
-    fn check_restored(&self, max_steps_limit: u64) -> Result<(), String> {
+    fn check_restored(&self, max_steps_limit: u64, _constant: u64) -> Result<(), String> {
         Solver::check_restored(self, max_steps_limit)
     }
     fn advance_dense<S: OdeSystem<N>>(
@@ -83,9 +87,9 @@ impl<const N: usize> Integrate<N> for Solver<N> {
 }
 
 /// An `N`-state solver that steps only the first `M` states (`M <= N`) whenever the system
-/// holds states `M..N` constant, and all `N` otherwise. Which one is chosen at each call from
-/// the system; a change starts the new one afresh (as [`Solver::reset`] would: it comes with
-/// a changed system, which the caller resets anyway).
+/// holds states `M..N` constant, and all `N` otherwise: which one is chosen when the system
+/// changes ([`Integrate::system_is`]), not at each step; a change starts the new one afresh
+/// (as [`Solver::reset`] would).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct HeadSolver<const N: usize, const M: usize> {
     options: Options<N>,
@@ -116,16 +120,14 @@ impl<const N: usize, const M: usize> HeadSolver<N, M> {
         matches!(self.solver, Which::Head(_))
     }
 
-    /// The solver for `sys`, started afresh if `sys` wants the other one.
-    fn choose<S: OdeSystem<N>>(&mut self, sys: &S) -> &mut Which<N, M> {
-        let head = sys.constant_states() & Self::TAIL == Self::TAIL;
-        if head != self.steps_head() {
-            self.solver = if head {
-                Which::Head(Solver::new(self.options.head()))
-            } else {
-                Which::All(Solver::new(self.options))
-            };
-        }
+    /// Whether a system that holds `constant` constant is stepped by its first `M` states.
+    fn head_of(constant: u64) -> bool {
+        constant & Self::TAIL == Self::TAIL
+    }
+
+    /// The solver for `sys` (told by [`Integrate::system_is`]).
+    fn solver_for<S: OdeSystem<N>>(&mut self, sys: &S) -> &mut Which<N, M> {
+        debug_assert_eq!(Self::head_of(sys.constant_states()), self.steps_head());
         &mut self.solver
     }
 }
@@ -165,8 +167,21 @@ impl<const N: usize, const M: usize> Integrate<N> for HeadSolver<N, M> {
             Which::Head(s) => s.inputs_changed(),
         }
     }
-    fn check_restored(&self, max_steps_limit: u64) -> Result<(), String> {
+    fn system_is(&mut self, constant: u64) {
+        let head = Self::head_of(constant);
+        if head != self.steps_head() {
+            self.solver = if head {
+                Which::Head(Solver::new(self.options.head()))
+            } else {
+                Which::All(Solver::new(self.options))
+            };
+        }
+    }
+    fn check_restored(&self, max_steps_limit: u64, constant: u64) -> Result<(), String> {
         self.options.check(max_steps_limit)?;
+        if Self::head_of(constant) != self.steps_head() {
+            return Err("integrator of the wrong size for the model's constant states".to_string());
+        }
         match &self.solver {
             Which::All(s) if *s.options() == self.options => s.check_restored(max_steps_limit),
             Which::Head(s) if *s.options() == self.options.head() => {
@@ -182,7 +197,7 @@ impl<const N: usize, const M: usize> Integrate<N> for HeadSolver<N, M> {
         y: &mut SVector<f64, N>,
         t_end: f64,
     ) -> Result<(), IntegratorError> {
-        match self.choose(sys) {
+        match self.solver_for(sys) {
             Which::All(s) => s.advance_dense(sys, t, y, t_end),
             Which::Head(s) => Head::along(sys, y, |head, yh| s.advance_dense(head, t, yh, t_end)),
         }
@@ -195,7 +210,7 @@ impl<const N: usize, const M: usize> Integrate<N> for HeadSolver<N, M> {
         t_end: f64,
         call: &mut Option<DenseCall>,
     ) -> Result<Option<f64>, IntegratorError> {
-        match self.choose(sys) {
+        match self.solver_for(sys) {
             Which::All(s) => s.advance_dense_part(sys, t, y, t_end, call),
             Which::Head(s) => Head::along(sys, y, |head, yh| {
                 s.advance_dense_part(head, t, yh, t_end, call)

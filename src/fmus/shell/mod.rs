@@ -185,6 +185,7 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
     /// The system changed: the Jacobian is stale and the work bound may have changed.
     fn system_changed(&mut self) {
         self.integrator.system_changed();
+        self.integrator.system_is(self.system.constant_states());
         // Keeps max_steps a function of the system at all times (check_restored relies on it).
         let options = self
             .integrator
@@ -295,10 +296,12 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
     fn instantiate(_ctx: &Context) -> Self {
         let system = S::default();
         let options = Self::options(DEFAULT_TOLERANCE, system.max_steps());
+        let mut integrator = S::Integrator::new(options);
+        integrator.system_is(system.constant_states());
         Shell {
             system,
             state: SVector::zeros(),
-            integrator: S::Integrator::new(options),
+            integrator,
             tolerance: Tolerance {
                 relative: DEFAULT_TOLERANCE,
                 set_explicitly: false,
@@ -320,6 +323,7 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
         let rtol = self.tolerance.effective();
         self.system.set_tolerance(rtol);
         let options = Self::options(rtol, self.system.max_steps());
+        self.integrator.system_is(self.system.constant_states());
         self.integrator.set_options(options);
         self.integrator.reset();
         self.conditions = self.system.conditions(&self.state);
@@ -430,6 +434,9 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
         {
             return Err("a tolerance is out of range".into());
         }
-        Ok(self.integrator.check_restored(self.system.max_steps())?)
+        let constant = self.system.constant_states();
+        Ok(self
+            .integrator
+            .check_restored(self.system.max_steps(), constant)?)
     }
 }
