@@ -9,8 +9,10 @@
 //! `k = 0` is the rigid drive of the paper ([`Vehicle`]): `omega_s = omega_in`, the sprocket
 //! torque `Rs Fx`. The state vector is the same either way, `[X, Y, psi, u, v, r, omega_s_l,
 //! omega_s_r, theta_l, theta_r]` (a Model Exchange interface has a fixed number of states);
-//! rigid, the last four are held constant and left out of the integrator's norms
-//! ([`OdeSystem::constant_states`]), so the vehicle is integrated exactly as [`Vehicle`] alone.
+//! rigid, the last four are held constant ([`OdeSystem::constant_states`]): a
+//! [`HeadSolver`](crate::integrator::HeadSolver) then steps the first six by [`Vehicle`]'s own
+//! right-hand side ([`OdeSystem::head_rhs`]), and a ten-state solver leaves the four out of its
+//! norms; either way the vehicle is integrated exactly as [`Vehicle`] alone.
 //!
 //! Why: in speed causality the rigid vehicle's sprocket torque answers a sprocket speed at
 //! once, with a stiffness `Rs^2 mu Fz / eps`, and explicit co-simulation chatters
