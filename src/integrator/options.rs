@@ -109,18 +109,19 @@ impl<const N: usize> Options<N> {
     }
 
     /// Scaled RMS norm of `e` over a step `y -> y_new` ([`scale`](Self::scale)), a pose's own
-    /// states left out.
+    /// states and the `constant` ones ([`OdeSystem::constant_states`]) left out.
     pub(crate) fn norm(
         &self,
         y: &SVector<f64, N>,
         y_new: &SVector<f64, N>,
         e: &SVector<f64, N>,
         pose: Option<Pose>,
+        constant: u64,
     ) -> f64 {
         let mut acc = 0.0;
         let mut n = 0;
         for i in 0..N {
-            if pose.is_some_and(|p| p.is_pose(i)) {
+            if pose.is_some_and(|p| p.is_pose(i)) || constant >> i & 1 != 0 {
                 continue;
             }
             n += 1;
@@ -138,11 +139,12 @@ impl<const N: usize> Options<N> {
         y_new: &SVector<f64, N>,
         mut e: SVector<f64, N>,
         pose: Option<Pose>,
+        constant: u64,
     ) -> f64 {
         if let Some(p) = pose {
             p.tighten(&mut e);
         }
-        self.norm(y, y_new, &e, pose)
+        self.norm(y, y_new, &e, pose, constant)
     }
 
     /// Checks options read back from a serialized state: in range, and at most
@@ -168,5 +170,19 @@ impl<const N: usize> Options<N> {
             return Err("integrator options invalid".to_string());
         }
         Ok(())
+    }
+}
+
+impl<const N: usize> Options<N> {
+    /// The same options for the first `M` states (`M <= N`).
+    pub fn head<const M: usize>(&self) -> Options<M> {
+        Options {
+            rtol: self.rtol,
+            atol: self.atol.fixed_rows::<M>(0).into_owned(),
+            max_steps: self.max_steps,
+            fixed_step: self.fixed_step,
+            jacobian_max_age: self.jacobian_max_age,
+            max_step: self.max_step,
+        }
     }
 }

@@ -10,6 +10,14 @@ pub trait OdeSystem<const N: usize> {
     /// norm (see [`Pose`]). Default: none.
     const POSE: Option<Pose> = None;
 
+    /// The states this system holds constant (bit `i`: `f_i` is identically 0 and no other
+    /// derivative reads `y_i`), which the error norms then leave out: the other states are
+    /// integrated exactly as without them. For a model whose state vector is fixed (a Model
+    /// Exchange interface) but some of whose states exist only with an option on. Default: none.
+    fn constant_states(&self) -> u64 {
+        0
+    }
+
     /// Writes `f(t, y)` into `dy`.
     fn rhs(&self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>);
 
@@ -18,6 +26,30 @@ pub trait OdeSystem<const N: usize> {
     /// no derivative depends on `X, Y`, and the quadrature replaces them). Default: `rhs`.
     fn rhs_dynamics(&self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>) {
         self.rhs(t, y, dy);
+    }
+
+    /// [`rhs`](Self::rhs) of the first `M` states, the others at `held`'s (states this system
+    /// holds constant): what a [`HeadSolver`](super::HeadSolver) steps. Default: `rhs` of the
+    /// whole state; a system that has an `M`-state one inside may call that instead.
+    fn head_rhs<const M: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, M>,
+        held: &SVector<f64, N>,
+        dy: &mut SVector<f64, M>,
+    ) {
+        of_head(y, held, dy, |y, d| self.rhs(t, y, d));
+    }
+
+    /// [`rhs_dynamics`](Self::rhs_dynamics) as [`head_rhs`](Self::head_rhs).
+    fn head_rhs_dynamics<const M: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, M>,
+        held: &SVector<f64, N>,
+        dy: &mut SVector<f64, M>,
+    ) {
+        of_head(y, held, dy, |y, d| self.rhs_dynamics(t, y, d));
     }
 
     /// Writes `df/dy` at `(t, y)` into `jac`; `f0 = f(t, y)` is given. Returns the number of
@@ -60,4 +92,19 @@ pub trait OdeSystem<const N: usize> {
         *dfdt = (fp - f0) / dt;
         1
     }
+}
+
+/// `f` of the whole state (`y` over the first `M` of `held`), the first `M` rows into `dy`:
+/// [`OdeSystem::head_rhs`]'s default.
+pub fn of_head<const N: usize, const M: usize>(
+    y: &SVector<f64, M>,
+    held: &SVector<f64, N>,
+    dy: &mut SVector<f64, M>,
+    f: impl FnOnce(&SVector<f64, N>, &mut SVector<f64, N>),
+) {
+    let mut full = *held;
+    full.fixed_rows_mut::<M>(0).copy_from(y);
+    let mut d = SVector::<f64, N>::zeros();
+    f(&full, &mut d);
+    dy.copy_from(&d.fixed_rows::<M>(0));
 }

@@ -20,7 +20,7 @@ use crate::fmi::model::{
     Context, ContinuousFns, DefaultExperiment, FmuModel, ModelError, SetResult, StepFailure, Unit,
     Variable,
 };
-use crate::integrator::{DenseCall, IntegratorError, OdeSystem, Options, Solver};
+use crate::integrator::{DenseCall, Integrate, IntegratorError, OdeSystem, Options};
 use crate::physics::params::Range;
 use nalgebra::SVector;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -55,6 +55,9 @@ pub trait OdeFmu<const N: usize>:
 {
     /// Everything computed from the system at a state (outputs, forces), recomputed lazily.
     type Outputs: Default;
+    /// What steps it in Co-Simulation: a [`Solver`](crate::integrator::Solver), or a
+    /// [`HeadSolver`](crate::integrator::HeadSolver) for states an option holds constant.
+    type Integrator: Integrate<N>;
 
     const MODEL_IDENTIFIER: &'static str;
     const DESCRIPTION: &'static str;
@@ -145,7 +148,7 @@ impl Tolerance {
 pub struct Shell<S: OdeFmu<N>, const N: usize> {
     pub system: S,
     pub state: SVector<f64, N>,
-    integrator: Solver<N>,
+    integrator: S::Integrator,
     pub tolerance: Tolerance,
     /// [`Switches::conditions`] at the last communication point.
     conditions: u32,
@@ -182,6 +185,7 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
     /// The system changed: the Jacobian is stale and the work bound may have changed.
     fn system_changed(&mut self) {
         self.integrator.system_changed();
+        self.integrator.system_is(self.system.constant_states());
         // Keeps max_steps a function of the system at all times (check_restored relies on it).
         let options = self
             .integrator
@@ -292,10 +296,12 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
     fn instantiate(_ctx: &Context) -> Self {
         let system = S::default();
         let options = Self::options(DEFAULT_TOLERANCE, system.max_steps());
+        let mut integrator = S::Integrator::new(options);
+        integrator.system_is(system.constant_states());
         Shell {
             system,
             state: SVector::zeros(),
-            integrator: Solver::new(options),
+            integrator,
             tolerance: Tolerance {
                 relative: DEFAULT_TOLERANCE,
                 set_explicitly: false,
@@ -317,6 +323,7 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
         let rtol = self.tolerance.effective();
         self.system.set_tolerance(rtol);
         let options = Self::options(rtol, self.system.max_steps());
+        self.integrator.system_is(self.system.constant_states());
         self.integrator.set_options(options);
         self.integrator.reset();
         self.conditions = self.system.conditions(&self.state);
@@ -427,6 +434,9 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
         {
             return Err("a tolerance is out of range".into());
         }
-        Ok(self.integrator.check_restored(self.system.max_steps())?)
+        let constant = self.system.constant_states();
+        Ok(self
+            .integrator
+            .check_restored(self.system.max_steps(), constant)?)
     }
 }
