@@ -9,9 +9,7 @@
 //!   [`HeadSolver`](tracked_vehicle::integrator::HeadSolver)), instantiation included. The
 //!   shell's own work per call, which a six-state FMU pays as well, is in this row alone, so
 //!   its ratio bounds the rigid default's cost from above (main's six-state FMU measured
-//!   beside this one through the C API is the exact comparison);
-//! - ten states, masked: the same around a ten-state [`Solver`] of the rigid system, which leaves the
-//!   four held states out of its norms but still pays for ten-state LUs and products.
+//!   beside this one through the C API is the exact comparison).
 use nalgebra::SVector;
 use std::hint::black_box;
 use std::time::Instant;
@@ -21,7 +19,7 @@ use tracked_vehicle::fmus::tracked_vehicle::lift_off::{can_lift_off, lift_flags}
 use tracked_vehicle::fmus::tracked_vehicle::max_steps;
 use tracked_vehicle::fmus::TrackedVehicle;
 use tracked_vehicle::integrator::{OdeSystem, Options, Solver};
-use tracked_vehicle::physics::final_drive::{SpeedVehicle, N_SPEED_STATES};
+use tracked_vehicle::physics::final_drive::N_SPEED_STATES;
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, Vehicle};
 
@@ -99,14 +97,8 @@ fn main() {
         omega_right: r,
     };
     let vehicle = Vehicle::new(p, inputs);
-    let rigid = SpeedVehicle {
-        vehicle,
-        drive: Default::default(),
-    };
-    let mut atol10 = [1e-2; N_SPEED_STATES];
-    atol10[..ATOL_SCALE.len()].copy_from_slice(&ATOL_SCALE);
-    let (mut six, mut shell, mut masked) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut y6, mut yf, mut y10) = Default::default();
+    let (mut six, mut shell) = (Vec::new(), Vec::new());
+    let (mut y6, mut yf) = Default::default();
     for _ in 0..RUNS {
         let (s, y) = bare(&vehicle, ATOL_SCALE, |y| conditions(&vehicle, y));
         six.push(s);
@@ -114,16 +106,13 @@ fn main() {
         let (s, y) = fmu(inputs);
         shell.push(s);
         yf = y;
-        let (s, y) = bare(&rigid, atol10, |y| conditions(&vehicle, y));
-        masked.push(s);
-        y10 = y;
     }
     let head_equal = |y: &SVector<f64, N_SPEED_STATES>| {
         y6.iter()
             .zip(y.iter())
             .all(|(a, b)| a.to_bits() == b.to_bits())
     };
-    let (s6, sf, s10) = (median(six), median(shell), median(masked));
+    let (s6, sf) = (median(six), median(shell));
     println!("Fig. 11, 60 s, 10 ms points, dense, rtol 1e-6 (medians of {RUNS}, interleaved)");
     println!(
         "  six-state vehicle, bare loop        : {:8.3} ms",
@@ -133,15 +122,9 @@ fn main() {
         "  TrackedVehicle FMU (rigid), do_step : {:8.3} ms",
         sf * 1e3
     );
-    println!(
-        "  ten states masked, bare loop        : {:8.3} ms",
-        s10 * 1e3
-    );
     println!("  ratio FMU / six                     : {:8.3}", sf / s6);
-    println!("  ratio masked / six                  : {:8.3}", s10 / s6);
     println!(
-        "  final states bit-equal to the six   : FMU {}, masked {}",
-        head_equal(&yf),
-        head_equal(&y10)
+        "  final states bit-equal to the six   : {}",
+        head_equal(&yf)
     );
 }

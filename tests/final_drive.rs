@@ -1,14 +1,14 @@
 //! TrackedVehicle's compliant final drive (src/physics/final_drive.rs) along whole
 //! manoeuvres: the energy the drives deliver, `int T_shaft omega_in dt`, equals the hull's
 //! and the sprockets' kinetic energy, the shafts' strain energy and what sliding and the
-//! shafts' damping dissipate; a stiff shaft approaches the rigid vehicle; and the rigid
-//! default integrates the vehicle bit for bit as the 6-state vehicle alone.
+//! shafts' damping dissipate; and a stiff shaft approaches the rigid vehicle (tests/rigid_head.rs:
+//! the rigid default steps the 6-state vehicle bit for bit).
 use nalgebra::SVector;
 use tracked_vehicle::integrator::{OdeSystem, Options, Solver};
 use tracked_vehicle::physics::final_drive::{
     FinalDrive, SpeedVehicle, N_SPEED_STATES, SPROCKET_L, SPROCKET_R,
 };
-use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
+use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, Vehicle};
 
 const N: usize = N_SPEED_STATES + 1;
 /// The delivered energy's index.
@@ -110,34 +110,4 @@ fn a_stiffer_shaft_approaches_the_rigid_vehicle() {
     let (soft, stiff) = (error(1e5), error(1e6));
     assert!(stiff < 0.2 * soft, "{soft:e} -> {stiff:e}");
     assert!(stiff < 1e-2, "{stiff:e}");
-}
-
-#[test]
-fn the_rigid_default_integrates_the_vehicle_bit_for_bit_as_the_vehicle_alone() {
-    // The four compliant states are held constant and left out of the norms: the same steps,
-    // the same bits (what keeps the FMU's outputs those of the 6-state vehicle).
-    let rtol = 1e-6;
-    let atol6 = SVector::<f64, 6>::from_element(rtol * 1e-2);
-    let atol10 = SVector::<f64, N_SPEED_STATES>::from_element(rtol * 1e-2);
-    let mut s6 = Solver::new(Options::new(rtol, atol6));
-    let mut s10 = Solver::new(Options::new(rtol, atol10));
-    let (mut y6, mut y10) = (State::zeros(), SVector::<f64, N_SPEED_STATES>::zeros());
-    for k in 0..300 {
-        let t = k as f64 * 0.01;
-        let v = Vehicle::new(Params::default(), omegas(t));
-        let sv = SpeedVehicle {
-            vehicle: v,
-            drive: FinalDrive::default(),
-        };
-        // As the FMU after a new input: the step in flight dropped.
-        s6.inputs_changed();
-        s10.inputs_changed();
-        s6.advance_dense(&v, t, &mut y6, t + 0.01).unwrap();
-        s10.advance_dense(&sv, t, &mut y10, t + 0.01).unwrap();
-        for i in 0..6 {
-            assert_eq!(y6[i].to_bits(), y10[i].to_bits(), "state {i} at {t}");
-        }
-    }
-    assert_eq!(s6.stats().n_rhs, s10.stats().n_rhs);
-    assert!(y6[idx::R] > 0.3);
 }

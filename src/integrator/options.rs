@@ -109,19 +109,18 @@ impl<const N: usize> Options<N> {
     }
 
     /// Scaled RMS norm of `e` over a step `y -> y_new` ([`scale`](Self::scale)), a pose's own
-    /// states and the `constant` ones ([`OdeSystem::constant_states`]) left out.
+    /// states left out.
     pub(crate) fn norm(
         &self,
         y: &SVector<f64, N>,
         y_new: &SVector<f64, N>,
         e: &SVector<f64, N>,
         pose: Option<Pose>,
-        constant: u64,
     ) -> f64 {
         let mut acc = 0.0;
         let mut n = 0;
         for i in 0..N {
-            if pose.is_some_and(|p| p.is_pose(i)) || constant >> i & 1 != 0 {
+            if pose.is_some_and(|p| p.is_pose(i)) {
                 continue;
             }
             n += 1;
@@ -139,12 +138,11 @@ impl<const N: usize> Options<N> {
         y_new: &SVector<f64, N>,
         mut e: SVector<f64, N>,
         pose: Option<Pose>,
-        constant: u64,
     ) -> f64 {
         if let Some(p) = pose {
             p.tighten(&mut e);
         }
-        self.norm(y, y_new, &e, pose, constant)
+        self.norm(y, y_new, &e, pose)
     }
 
     /// Checks options read back from a serialized state: in range, and at most

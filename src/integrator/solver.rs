@@ -518,17 +518,13 @@ fn finish<S: OdeSystem<N>, const N: usize>(
         None => {
             sys.rhs(step.t_new, &step.y_new, &mut f1);
             let spread = slope_spread(h, y, &step.y_new, f0, &f1);
-            (
-                None,
-                options.norm(y, &step.y_new, &spread, None, sys.constant_states()) <= 1.0,
-            )
+            (None, options.norm(y, &step.y_new, &spread, None) <= 1.0)
         }
         Some(p) => {
             sys.rhs_dynamics(step.t_new, &step.y_new, &mut f1);
             // The velocities' derivatives do not depend on the pose: f1's are final.
             let spread = slope_spread(h, y, &step.y_new, f0, &f1);
-            let smooth =
-                options.norm(y, &step.y_new, &spread, S::POSE, sys.constant_states()) <= 1.0;
+            let smooth = options.norm(y, &step.y_new, &spread, S::POSE) <= 1.0;
             // Where not smooth, a velocity whose slopes do not fit its own change (a stiff mode)
             // moves along its chord: its cubic overshoots, and the pose would integrate that.
             let (mut s0, mut s1) = (*f0, f1);

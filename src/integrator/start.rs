@@ -17,8 +17,6 @@ pub(crate) fn initial_step<S: OdeSystem<N>, const N: usize>(
 ) -> (f64, u64) {
     let sc = y.map(|v| rtol * v.abs()) + atol;
     let sc = sc.map(|s| s.max(f64::MIN_POSITIVE));
-    let constant = sys.constant_states();
-    let rms = |v: &SVector<f64, N>| rms(v, constant);
     let d0 = rms(&y.component_div(&sc));
     let d1 = rms(&f0.component_div(&sc));
     let h0 = if d0 < 1e-5 || d1 < 1e-5 {
@@ -43,13 +41,6 @@ pub(crate) fn initial_step<S: OdeSystem<N>, const N: usize>(
     (if h.is_finite() && h > 0.0 { h } else { h0 }, 1)
 }
 
-/// The RMS of `v` over the states not in `constant` (a bit each).
-fn rms<const N: usize>(v: &SVector<f64, N>, constant: u64) -> f64 {
-    if constant == 0 {
-        return (v.norm_squared() / N.max(1) as f64).sqrt();
-    }
-    let kept = (0..N).filter(|i| constant >> i & 1 == 0);
-    let n = kept.clone().count();
-    let sum: f64 = kept.map(|i| v[i] * v[i]).sum();
-    (sum / n.max(1) as f64).sqrt()
+fn rms<const N: usize>(v: &SVector<f64, N>) -> f64 {
+    (v.norm_squared() / N.max(1) as f64).sqrt()
 }

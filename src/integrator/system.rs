@@ -11,9 +11,9 @@ pub trait OdeSystem<const N: usize> {
     const POSE: Option<Pose> = None;
 
     /// The states this system holds constant (bit `i`: `f_i` is identically 0 and no other
-    /// derivative reads `y_i`), which the error norms then leave out: the other states are
-    /// integrated exactly as without them. For a model whose state vector is fixed (a Model
-    /// Exchange interface) but some of whose states exist only with an option on. Default: none.
+    /// derivative reads `y_i`): a [`HeadSolver`](super::HeadSolver) then steps the others alone.
+    /// For a model whose state vector is fixed (a Model Exchange interface) but some of whose
+    /// states exist only with an option on. Default: none.
     fn constant_states(&self) -> u64 {
         0
     }

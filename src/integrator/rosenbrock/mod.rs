@@ -229,10 +229,7 @@ impl<const N: usize> Rosenbrock<N> {
             y_new += ui * m.m[i];
             e += ui * m.e[i];
         }
-        (
-            y_new,
-            opts.error_norm(y, &y_new, e, Sys::POSE, sys.constant_states()),
-        )
+        (y_new, opts.error_norm(y, &y_new, e, Sys::POSE))
     }
 }
 
