@@ -409,6 +409,13 @@ pub trait FmuModel: Sized + Clone + Serialize + DeserializeOwned + 'static {
     fn continuous() -> Option<&'static ContinuousFns<Self>> {
         None
     }
+
+    /// The continuous states as the model stores them, in state order: what the getter of
+    /// each state's row returns (tested on every table: src/fmus/tests.rs), so that a get
+    /// reads them without a call. Default: none (every get calls the getter).
+    fn state_values(&self) -> &[f64] {
+        &[]
+    }
 }
 
 /// What a model with continuous states offers an importer that integrates it (Model Exchange,

@@ -237,6 +237,49 @@ fn the_value_reference_tables_follow_every_table() {
     slots_follow_the_table::<DrivetrainTorque>();
 }
 
+/// A get reads a state where the model stores it ([`FmuModel::state_values`], through
+/// [`Tables::state_of`](crate::fmi::core::slots::Tables)) instead of calling its row's getter:
+/// the two agree bit for bit on every state, each moved to a value of its own, and nothing
+/// else is read that way.
+fn states_read_directly_are_the_getters<M: FmuModel>() {
+    use crate::fmi::core::slots::{Tables, NOT_A_STATE};
+    let tables = Tables::<M>::default();
+    let mut m = M::instantiate(&Context::default());
+    for (k, v) in M::variables().iter().enumerate() {
+        if let (Some(_), Access::Real { set: Some(set), .. }) = (v.state, v.access) {
+            let (lo, hi) = (v.min.unwrap_or(-1e3), v.max.unwrap_or(1e3));
+            let x = lo + (0.2 + 0.05 * k as f64) * (hi.min(lo + 1e3) - lo);
+            assert!(set(&mut m, x).is_ok(), "{}", v.name);
+        }
+    }
+    let outputs = m.calculate();
+    let n = M::continuous().map_or(0, |c| c.n_states);
+    assert_eq!(m.state_values().len(), n, "{}", M::MODEL_IDENTIFIER);
+    for (vr, &i) in tables.state_of.iter().enumerate() {
+        let row = M::variables().iter().find(|v| v.vr as usize == vr);
+        match (row, i) {
+            (Some(v), NOT_A_STATE) => assert_eq!(v.state, None, "{}", v.name),
+            (Some(v), i) => {
+                assert_eq!(v.state, Some(i as usize), "{}", v.name);
+                let Access::Real { get, .. } = v.access else {
+                    panic!("{}: not a Real", v.name)
+                };
+                let direct = m.state_values()[i as usize];
+                assert_eq!(direct.to_bits(), get(&m, &outputs).to_bits(), "{}", v.name);
+            }
+            (None, i) => assert_eq!(i, NOT_A_STATE, "value reference {vr}"),
+        }
+    }
+}
+
+#[test]
+fn states_are_read_where_the_model_stores_them() {
+    states_read_directly_are_the_getters::<TrackedVehicle>();
+    states_read_directly_are_the_getters::<TrackedVehicleTorque>();
+    states_read_directly_are_the_getters::<Drivetrain>();
+    states_read_directly_are_the_getters::<DrivetrainTorque>();
+}
+
 #[test]
 fn the_integrators_tolerance_reaches_the_shear_law() {
     // The experiment's tolerance (clamped), or relativeTolerance when set explicitly, is what

@@ -69,7 +69,14 @@ pub struct Tables<M: FmuModel> {
     pub reals: Vec<Option<RealRead<M>>>,
     /// The table row of each continuous state, in state order.
     pub state_rows: Vec<u16>,
+    /// By value reference, the index of the continuous state it is in
+    /// [`FmuModel::state_values`] ([`NOT_A_STATE`]: any other), so that a get of states is a
+    /// bounds check and a load per value.
+    pub state_of: Vec<u16>,
 }
+
+/// [`Tables::state_of`] of a value reference that is no continuous state.
+pub const NOT_A_STATE: u16 = u16::MAX;
 
 impl<M: FmuModel> Default for Tables<M> {
     /// The tables of `M`, from its variable table.
@@ -111,10 +118,17 @@ impl<M: FmuModel> Default for Tables<M> {
                 _ => None,
             })
             .collect();
+        let mut state_of = vec![NOT_A_STATE; slots.len()];
+        for v in vars {
+            if let (Some(i), Access::Real { .. }) = (v.state, v.access) {
+                state_of[v.vr as usize] = i as u16;
+            }
+        }
         Tables {
             slots,
             reals,
             state_rows,
+            state_of,
         }
     }
 }

@@ -285,6 +285,10 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
         S::variables()
     }
 
+    fn state_values(&self) -> &[f64] {
+        self.state.as_slice()
+    }
+
     fn units() -> &'static [Unit] {
         S::units()
     }

@@ -104,6 +104,8 @@ pub struct Instance<M: FmuModel> {
     slots: Vec<Slot<M>>,
     /// The Real variables' getters by value reference.
     reals: Vec<Option<RealRead<M>>>,
+    /// The continuous state of each value reference ([`Tables::state_of`]).
+    state_of: Vec<u16>,
     /// Storage behind the pointers GetString hands out.
     strings: Vec<CString>,
     /// The standard the host instantiated (names in log lines, the calling sequence).
@@ -134,6 +136,7 @@ impl<M: FmuModel> Instance<M> {
             slots,
             reals,
             state_rows,
+            state_of,
         } = Tables::<M>::default();
         let model = M::instantiate(&context);
         Instance {
@@ -147,6 +150,7 @@ impl<M: FmuModel> Instance<M> {
             outputs_stale: true,
             slots,
             reals,
+            state_of,
             strings: Vec::new(),
             standard,
             guid,

@@ -170,6 +170,25 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// The continuous states at the head of `vrs` into `out`, read where the model stores
+    /// them: per value a bounds check (which is also the test that it is a state) and a load,
+    /// no call, no outputs needed. How many were read.
+    #[inline(always)]
+    fn read_states(&self, vrs: &[u32], out: &mut [f64]) -> usize {
+        let x = self.sim.model.state_values();
+        for (k, (slot, &vr)) in out.iter_mut().zip(vrs).enumerate() {
+            match self
+                .state_of
+                .get(vr as usize)
+                .and_then(|&i| x.get(i as usize))
+            {
+                Some(&value) => *slot = value,
+                None => return k,
+            }
+        }
+        out.len().min(vrs.len())
+    }
+
     /// The Real variables of `vrs` into `out`, in one pass: a bounds check, a null test and a
     /// flag a value before the getter's call, the outputs computed first if a calculated one
     /// needs them. `Err(vr)`: the first that is not a Real variable (not logged: the caller
@@ -381,6 +400,22 @@ impl<M: FmuModel> Instance<M> {
     }
 }
 
+impl<M: FmuModel> Instance<M> {
+    /// The rest of a get of Reals from value `k` on, the first that is not a state: out of
+    /// line, so that a get of states alone saves no registers.
+    #[inline(never)]
+    fn get_reals_from(&mut self, k: usize, vrs: &[u32], out: &mut [f64]) -> Status {
+        let f = Func::GetReal;
+        match self.read_reals(&vrs[k..], &mut out[k..]) {
+            Ok(()) => self.trace_values(f, vrs.len()),
+            Err(_) if self.standard.time_and_indicators_are_variables => {
+                self.get_reals_with_time(vrs, out)
+            }
+            Err(vr) => self.bad_vr(f, vr, VarType::Real),
+        }
+    }
+}
+
 impl<M: FmuModel> Values for Instance<M> {
     fn get_real(&mut self, vr: Option<&[u32]>, out: Option<&mut [f64]>) -> Status {
         let f = Func::GetReal;
@@ -388,13 +423,11 @@ impl<M: FmuModel> Values for Instance<M> {
             Ok(x) => x,
             Err(s) => return s,
         };
-        match self.read_reals(vrs, out) {
-            Ok(()) => self.trace_values(f, vrs.len()),
-            Err(_) if self.standard.time_and_indicators_are_variables => {
-                self.get_reals_with_time(vrs, out)
-            }
-            Err(vr) => self.bad_vr(f, vr, VarType::Real),
+        let k = self.read_states(vrs, out);
+        if k == vrs.len() {
+            return self.trace_values(f, k);
         }
+        self.get_reals_from(k, vrs, out)
     }
 
     fn get_integer(&mut self, vr: Option<&[u32]>, out: Option<&mut [i32]>) -> Status {
