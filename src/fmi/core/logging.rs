@@ -113,6 +113,9 @@ pub struct Logger {
     sink: Sink,
     instance_name: CString,
     enabled: [bool; 6],
+    /// By category: a message of it reaches the host (a sink, and the category or logAll on),
+    /// kept with `enabled` so that the test on every call's success path is one load.
+    wanted: [bool; 6],
     /// `loggingOn` at instantiation, what a reset returns to.
     logging_on: bool,
     /// The categories `loggingOn` switches (the standard's rule; see [`Logger::follow`]).
@@ -133,6 +136,7 @@ impl Logger {
             sink,
             instance_name: c_text(instance_name),
             enabled: [true; 6],
+            wanted: [false; 6],
             logging_on,
             debug: DEBUG,
         };
@@ -184,6 +188,7 @@ impl Logger {
                 self.enabled[*c as usize] = false;
             }
         }
+        self.update_wanted();
     }
 
     /// Back to the settings of instantiation (a reset).
@@ -192,10 +197,18 @@ impl Logger {
         for c in self.debug {
             self.enabled[*c as usize] = self.logging_on;
         }
+        self.update_wanted();
     }
 
     pub fn set(&mut self, category: Category, on: bool) {
         self.enabled[category as usize] = on;
+        self.update_wanted();
+    }
+
+    fn update_wanted(&mut self) {
+        let sink = !matches!(self.sink, Sink::None);
+        let all = self.enabled[Category::All as usize];
+        self.wanted = self.enabled.map(|on| sink && (on || all));
     }
 
     /// Whether `category` is on (logAll switches every category on).
@@ -205,11 +218,14 @@ impl Logger {
     }
 
     /// Whether a message would reach the host (errors always do). Inlined: with a constant
-    /// status and category it is two loads and two tests, on every call's success path.
+    /// status and category it is one load and one test, on every call's success path.
     #[inline]
     pub fn wants(&self, status: Status, category: Category) -> bool {
-        !matches!(self.sink, Sink::None)
-            && (matches!(status, Status::Error | Status::Fatal) || self.is_enabled(category))
+        if matches!(status, Status::Error | Status::Fatal) {
+            !matches!(self.sink, Sink::None)
+        } else {
+            self.wanted[category as usize]
+        }
     }
 
     /// Sends one line to the host's logger, if it wants it.
