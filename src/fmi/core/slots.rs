@@ -39,7 +39,8 @@ pub struct Var<M: FmuModel> {
 }
 
 /// A get of a Real variable, flat: fmi2GetReal and fmi3GetFloat64 read one of these per value
-/// reference (a bounds check, a null test and the getter's call), no enum to match.
+/// reference that is no state ([`Tables::state_of`]): a bounds check, a null test and the
+/// getter's call, no enum to match.
 pub struct RealRead<M: FmuModel> {
     pub get: fn(&M, &M::Outputs) -> f64,
     /// As [`Var::calculated`].
