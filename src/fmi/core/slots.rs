@@ -39,7 +39,8 @@ pub struct Var<M: FmuModel> {
 }
 
 /// A get of a Real variable, flat: fmi2GetReal and fmi3GetFloat64 read one of these per value
-/// reference (a bounds check, a null test and the getter's call), no enum to match.
+/// reference that is no state ([`Tables::state_of`]): a bounds check, a null test and the
+/// getter's call, no enum to match.
 pub struct RealRead<M: FmuModel> {
     pub get: fn(&M, &M::Outputs) -> f64,
     /// As [`Var::calculated`].
@@ -69,7 +70,14 @@ pub struct Tables<M: FmuModel> {
     pub reals: Vec<Option<RealRead<M>>>,
     /// The table row of each continuous state, in state order.
     pub state_rows: Vec<u16>,
+    /// By value reference, the index of the continuous state it is in
+    /// [`FmuModel::state_values`] ([`NOT_A_STATE`]: any other), so that a get of states is a
+    /// bounds check and a load per value.
+    pub state_of: Vec<u16>,
 }
+
+/// [`Tables::state_of`] of a value reference that is no continuous state.
+pub const NOT_A_STATE: u16 = u16::MAX;
 
 impl<M: FmuModel> Default for Tables<M> {
     /// The tables of `M`, from its variable table.
@@ -111,10 +119,17 @@ impl<M: FmuModel> Default for Tables<M> {
                 _ => None,
             })
             .collect();
+        let mut state_of = vec![NOT_A_STATE; slots.len()];
+        for v in vars {
+            if let (Some(i), Access::Real { .. }) = (v.state, v.access) {
+                state_of[v.vr as usize] = i as u16;
+            }
+        }
         Tables {
             slots,
             reals,
             state_rows,
+            state_of,
         }
     }
 }
