@@ -259,7 +259,8 @@ fn states_read_directly_are_the_getters<M: FmuModel>() {
     for (k, v) in M::variables().iter().enumerate() {
         if let (Some(_), Access::Real { set: Some(set), .. }) = (v.state, v.access) {
             let (lo, hi) = (v.min.unwrap_or(-1e3), v.max.unwrap_or(1e3));
-            let x = lo + (0.2 + 0.05 * k as f64) * (hi.min(lo + 1e3) - lo);
+            // A value of its own within the range, whatever the row's place in the table.
+            let x = lo + (0.1 + 0.8 * (k % 17) as f64 / 17.0) * (hi.min(lo + 1e3) - lo);
             assert!(set(&mut m, x).is_ok(), "{}", v.name);
         }
     }
