@@ -2,7 +2,7 @@
 //! [`HeadSolver`] that integrates only the first `M` of them while the system holds the rest
 //! constant ([`OdeSystem::constant_states`]). Such a system (an option whose states a Model
 //! Exchange interface always declares) then costs what the `M`-state system costs, with the
-//! same arithmetic: the masked `N`-state solver pays for `N`-sized LUs, products and copies.
+//! same arithmetic: an `N`-state solver would pay for `N`-sized LUs, products and copies.
 use nalgebra::{SMatrix, SVector};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::fmt::Debug;

@@ -169,9 +169,7 @@ impl<const N: usize> Options<N> {
         }
         Ok(())
     }
-}
 
-impl<const N: usize> Options<N> {
     /// The same options for the first `M` states (`M <= N`).
     pub fn head<const M: usize>(&self) -> Options<M> {
         Options {

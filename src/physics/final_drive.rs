@@ -11,8 +11,8 @@
 //! omega_s_r, theta_l, theta_r]` (a Model Exchange interface has a fixed number of states);
 //! rigid, the last four are held constant ([`OdeSystem::constant_states`]): a
 //! [`HeadSolver`](crate::integrator::HeadSolver) then steps the first six by [`Vehicle`]'s own
-//! right-hand side ([`OdeSystem::head_rhs`]), and a ten-state solver leaves the four out of its
-//! norms; either way the vehicle is integrated exactly as [`Vehicle`] alone.
+//! right-hand side ([`OdeSystem::head_rhs`]), so the vehicle is integrated exactly as
+//! [`Vehicle`] alone.
 //!
 //! Why: in speed causality the rigid vehicle's sprocket torque answers a sprocket speed at
 //! once, with a stiffness `Rs^2 mu Fz / eps`, and explicit co-simulation chatters
@@ -145,6 +145,26 @@ impl SpeedVehicle {
             .then(|| State::from_column_slice(y.as_slice()))
     }
 
+    /// A head right-hand side: `rigid` (the vehicle's) on the first six states when they are
+    /// the vehicle's, else `full` (this system's) with the others at `held`'s.
+    fn on_head<const M: usize>(
+        &self,
+        y: &SVector<f64, M>,
+        held: &SpeedState,
+        dy: &mut SVector<f64, M>,
+        rigid: impl FnOnce(&State, &mut State),
+        full: impl FnOnce(&SpeedState, &mut SpeedState),
+    ) {
+        match self.body(y) {
+            Some(body) => {
+                let mut d = State::zeros();
+                rigid(&body, &mut d);
+                dy.copy_from_slice(d.as_slice());
+            }
+            None => of_head(y, held, dy, full),
+        }
+    }
+
     /// The drive's speeds as constants of type `T`.
     pub fn omegas<T: Real>(&self) -> [T; 2] {
         self.vehicle.inputs.omegas()
@@ -260,14 +280,13 @@ impl OdeSystem<N_SPEED_STATES> for SpeedVehicle {
         held: &SpeedState,
         dy: &mut SVector<f64, M>,
     ) {
-        match self.body(y) {
-            Some(body) => {
-                let mut d = State::zeros();
-                self.vehicle.rhs(t, &body, &mut d);
-                dy.copy_from_slice(d.as_slice());
-            }
-            None => of_head(y, held, dy, |y, d| self.rhs(t, y, d)),
-        }
+        self.on_head(
+            y,
+            held,
+            dy,
+            |y, d| self.vehicle.rhs(t, y, d),
+            |y, d| self.rhs(t, y, d),
+        );
     }
 
     fn head_rhs_dynamics<const M: usize>(
@@ -277,14 +296,13 @@ impl OdeSystem<N_SPEED_STATES> for SpeedVehicle {
         held: &SpeedState,
         dy: &mut SVector<f64, M>,
     ) {
-        match self.body(y) {
-            Some(body) => {
-                let mut d = State::zeros();
-                self.vehicle.rhs_dynamics(t, &body, &mut d);
-                dy.copy_from_slice(d.as_slice());
-            }
-            None => of_head(y, held, dy, |y, d| self.rhs_dynamics(t, y, d)),
-        }
+        self.on_head(
+            y,
+            held,
+            dy,
+            |y, d| self.vehicle.rhs_dynamics(t, y, d),
+            |y, d| self.rhs_dynamics(t, y, d),
+        );
     }
 
     /// Exact: rigid, the vehicle's own Jacobian in the first six rows and columns (zeros

@@ -398,9 +398,7 @@ impl<M: FmuModel> Instance<M> {
         }
         self.trace_values(f, vrs.len())
     }
-}
 
-impl<M: FmuModel> Instance<M> {
     /// The rest of a get of Reals from value `k` on, the first that is not a state: out of
     /// line, so that a get of states alone saves no registers.
     #[inline(never)]
