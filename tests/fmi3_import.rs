@@ -4,12 +4,14 @@
 //! gives the same numbers.
 //!
 //! The FMUs are `$TVFMU_FMU_DIR` (else `target/fmu`)/`TrackedVehicle.fmu` and `fmi3/TrackedVehicle.fmu`,
-//! built by `scripts/build-fmu`. Before they exist the test says so and passes, as
-//! tests/fmi_import.rs does; with `TVFMU_FMU_DIR` set a missing FMU fails.
+//! built by `scripts/build-fmu`. Before they exist, or where they are stale (tests/built), the test
+//! says so and passes, as tests/fmi_import.rs does; with `TVFMU_FMU_DIR` set either fails.
 use fmi::fmi2::instance::{CoSimulation as _, Common as _};
 use fmi::fmi3::{CoSimulation as _, Common as _, Fmi3Model as _, GetSet as _};
 use fmi::traits::FmiImport as _;
 use std::path::PathBuf;
+
+mod built;
 
 const STATES: [&str; 6] = ["X", "Y", "psi", "u", "v", "r"];
 const H: f64 = 0.01;
@@ -30,7 +32,12 @@ fn fmu_dir() -> Option<PathBuf> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu"));
     if dir.join("fmi3/TrackedVehicle.fmu").exists() {
-        return Some(dir);
+        let Some(why) = built::stale(&dir.join("TrackedVehicle.fmu")) else {
+            return Some(dir);
+        };
+        assert!(explicit.is_none(), "TVFMU_FMU_DIR: {why}");
+        eprintln!("SKIPPED: {why}");
+        return None;
     }
     assert!(
         explicit.is_none(),

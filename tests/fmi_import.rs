@@ -4,13 +4,15 @@
 //!
 //! The FMU is `$TVFMU_FMU` or `target/fmu/TrackedVehicle.fmu`, built by `scripts/build-fmu`. A
 //! plain `cargo test` on a fresh checkout runs before the FMU exists: the test then says so and
-//! passes; pytest (after scripts/build-fmu) runs it again with `TVFMU_FMU` set, where a missing
-//! FMU fails. With `TVFMU_RESULTS=<file>`, the results are written there as JSON for pytest.
+//! passes, and so does one whose GUID is not this source's (built before its interface changed);
+//! pytest (after scripts/build-fmu) runs it again with `TVFMU_FMU` set, where either fails. With `TVFMU_RESULTS=<file>`, the results are written there as JSON for pytest.
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, ModelExchange};
 use fmi::traits::FmiImport;
 use fmi::EventFlags;
 use std::path::PathBuf;
+
+mod built;
 
 /// The cross-check scenario: a turn at steer ratio 1.69 from 2 m/s, 0.01 s steps for 3 s.
 pub const OUTPUTS: [&str; 9] = [
@@ -41,6 +43,11 @@ fn built_fmu() -> Option<PathBuf> {
             "SKIPPED: {} not built yet (scripts/build-fmu); pytest runs this test on the built FMU",
             path.display()
         );
+        return None;
+    }
+    if let Some(why) = built::stale(&path) {
+        assert!(explicit.is_none(), "TVFMU_FMU={why}");
+        eprintln!("SKIPPED: {why}");
         return None;
     }
     Some(path)

@@ -7,6 +7,7 @@ import os
 import re
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -17,17 +18,33 @@ sys.path.insert(0, str(ROOT / "python"))
 from tvfmu.fmu import fmu_path as _fmu_path  # noqa: E402  (after the sys.path line)
 
 
+def _source_guid(model_identifier):
+    """The GUID this source gives the model (written beside the model list, src/fmus/mod.rs)."""
+    text = (ROOT / "src" / "fmus" / "mod.rs").read_text()
+    m = re.search(rf'::{model_identifier} = "(\{{[0-9a-f-]+\}})"', text)
+    return m.group(1) if m else None
+
+
+def _built_guid(path):
+    with zipfile.ZipFile(path) as z:
+        m = re.search(r'guid="([^"]+)"', z.read("modelDescription.xml").decode())
+    return m.group(1) if m else None
+
+
 def built(model_identifier="TrackedVehicle"):
     """The FMU (tvfmu.fmu.fmu_path: $TVFMU_FMU_DIR or target/fmu/), built with scripts/build-fmu
-    if it is missing."""
+    if it is missing or stale (its GUID not this source's: built before an interface change)."""
     path = _fmu_path(model_identifier)
-    if not path.exists():
+    source = _source_guid(model_identifier)
+    if not path.exists() or (source and _built_guid(path) != source):
         build = ROOT / "scripts" / "build-fmu"
         if not build.exists():
-            pytest.fail(f"{path} is missing and there is no {build} to build it")
+            pytest.fail(f"{path} is missing or stale and there is no {build} to build it")
         subprocess.run([str(build)], cwd=ROOT, check=True)
         if not path.exists():
             pytest.fail(f"scripts/build-fmu did not write {path}")
+        if source and _built_guid(path) != source:
+            pytest.fail(f"{path}: its GUID is not this source's after scripts/build-fmu")
     return str(path)
 
 

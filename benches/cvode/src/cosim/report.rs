@@ -25,14 +25,18 @@ fn time_to_reach(points: &[Point], drivers: &[Driver], e: f64) -> Option<f64> {
         .min_by(f64::total_cmp)
 }
 
-/// Per accuracy: CVODE's time over the FMU's, or which one alone reaches it.
-fn ratios(r: &CaseResult) -> Vec<(f64, Result<f64, &'static str>)> {
+/// Every CVODE driver, and the two the target names (stop time at every point, with
+/// and without CVodeReInit after a jump): 'past points' is this harness's own addition.
+const EVERY_DRIVER: [CsDriver; 3] = [CsDriver::StopTime, CsDriver::ReInit, CsDriver::PastPoints];
+const STOPPING_DRIVERS: [CsDriver; 2] = [CsDriver::StopTime, CsDriver::ReInit];
+
+/// Per accuracy: the best of `drivers`' CVODE time over the FMU's, or which one alone reaches it.
+fn ratios(r: &CaseResult, drivers: &[CsDriver]) -> Vec<(f64, Result<f64, &'static str>)> {
+    let cvode: Vec<Driver> = drivers.iter().map(|&d| Driver::Cvode(d)).collect();
     ACCURACIES
         .iter()
         .map(|&e| {
             let fmu = time_to_reach(&r.points, &[Driver::Fmu], e);
-            let cvode =
-                [CsDriver::StopTime, CsDriver::ReInit, CsDriver::PastPoints].map(Driver::Cvode);
             let cv = time_to_reach(&r.points, &cvode, e);
             let v = match (fmu, cv) {
                 (Some(f), Some(c)) => Ok(c / f),
@@ -143,34 +147,12 @@ pub fn text(results: &[CaseResult], inst: &Instantiation, plan: &Plan) -> String
         let _ = writeln!(w, "  one point at rtol 1e-3 [us]: {}", loosest.join(", "));
     }
     let _ = writeln!(w);
-    let _ = writeln!(w, "  summary: CVODE's CPU time / the FMU's to reach each accuracy (the better CVODE driver, behind its shell;");
+    let _ = writeln!(w, "  summary: CVODE's CPU time / the FMU's to reach each accuracy (the best CVODE driver, behind its shell;");
     let _ = writeln!(w, "  each the cheapest of its runs at least that accurate); target: >= {GOAL} at every accuracy 1e-3 ... 1e-8 both reach");
-    let mut cases_met = 0;
-    for r in results {
-        let rs = ratios(r);
-        cases_met += met(&rs) as usize;
-        let shown: Vec<String> = rs
-            .iter()
-            .map(|(e, v)| match v {
-                Ok(x) => format!("{e:.0e}: {x:.2}"),
-                Err(why) => format!("{e:.0e}: ({why})"),
-            })
-            .collect();
-        let _ = writeln!(
-            w,
-            "  {:<10} {:2.0} ms  {}   {}",
-            r.case.name,
-            r.case.h * 1e3,
-            shown.join("  "),
-            verdict(met(&rs))
-        );
-    }
-    let _ = writeln!(
-        w,
-        "  every case: {cases_met} of {} met   {}",
-        results.len(),
-        verdict(cases_met == results.len())
-    );
+    summary(w, results, &EVERY_DRIVER, "every case");
+    let _ = writeln!(w, "  the same against 'stop time' and 'ReInit' alone (the drivers the target was set against; without");
+    let _ = writeln!(w, "  'past points', which steps past the points as the FMU does):");
+    summary(w, results, &STOPPING_DRIVERS, "every case, stopping drivers");
     let ratio = inst.fmu / inst.peer;
     let _ = writeln!(
         w,
@@ -190,20 +172,51 @@ pub fn text(results: &[CaseResult], inst: &Instantiation, plan: &Plan) -> String
     s
 }
 
+/// One summary line per case against `drivers`, then the count of cases met.
+fn summary(w: &mut String, results: &[CaseResult], drivers: &[CsDriver], label: &str) {
+    let mut cases_met = 0;
+    for r in results {
+        let rs = ratios(r, drivers);
+        cases_met += met(&rs) as usize;
+        let shown: Vec<String> = rs
+            .iter()
+            .map(|(e, v)| match v {
+                Ok(x) => format!("{e:.0e}: {x:.2}"),
+                Err(why) => format!("{e:.0e}: ({why})"),
+            })
+            .collect();
+        let _ = writeln!(
+            w,
+            "  {:<10} {:2.0} ms  {}   {}",
+            r.case.name,
+            r.case.h * 1e3,
+            shown.join("  "),
+            verdict(met(&rs))
+        );
+    }
+    let _ = writeln!(
+        w,
+        "  {label}: {cases_met} of {} met   {}",
+        results.len(),
+        verdict(cases_met == results.len())
+    );
+}
+
 pub fn json(results: &[CaseResult], inst: &Instantiation) -> String {
     let mut s = String::from("{\"cases\": [");
     for (i, r) in results.iter().enumerate() {
         let c = r.case;
         let _ = write!(
             s,
-            "{}{{\"case\": \"{}\", \"h\": {}, \"t_end\": {}, \"what\": \"{}\", \"reference_gap\": {:e}, \"met\": {}, \"points\": [",
+            "{}{{\"case\": \"{}\", \"h\": {}, \"t_end\": {}, \"what\": \"{}\", \"reference_gap\": {:e}, \"met\": {}, \"met_stopping_drivers\": {}, \"points\": [",
             if i > 0 { ", " } else { "" },
             c.name,
             c.h,
             c.t_end(),
             c.what,
             r.reference_gap,
-            met(&ratios(r))
+            met(&ratios(r, &EVERY_DRIVER)),
+            met(&ratios(r, &STOPPING_DRIVERS))
         );
         for (j, p) in r.points.iter().enumerate() {
             // JSON has no NaN: a failed run's figures are null.
