@@ -534,7 +534,10 @@ fn co_simulation_directional_derivatives_are_of_outputs_by_inputs() {
                     .map(|&vr| cs.get(&m.vars.iter().find(|v| v.vr == vr).unwrap().name))
                     .collect()
             };
-            fd.push(richardson(at, 1e-5 * u[j].abs().max(1e-1)));
+            // 1e-4: yawAcceleration is a near-zero sum of 1e4 N.m moments, whose rounding
+            // over a smaller step swamps its 1e-7 derivative (Richardson keeps the step's
+            // truncation at O(s^4)).
+            fd.push(richardson(at, 1e-4 * u[j].abs().max(1e-1)));
             cs.set_inputs(&u);
         }
         let compared = agree(m, &outputs, &inputs, &fd, &dd, "a communication point");

@@ -1,9 +1,10 @@
 //! The iteration matrix `I/(h gamma) - J` of a linearly implicit method, with the Jacobian `J`
 //! and `df/dt` it is made of, and the bookkeeping that lets both be reused: `J` over many steps
-//! (its age, in tenths of a step), the factorisation while `h` stays within a band.
+//! (its age, in tenths of a step), a factorisation while `h` stays within a band. There are two
+//! factorisations of the one `J`: ROS34PW2's and the two-stage method's (another `gamma`).
 //!
-//! The LU itself is not serialised: `(J, h_lu)` are, and the LU is rebuilt from them on demand,
-//! bit for bit, so a cloned or deserialised solver continues identically.
+//! The LUs themselves are not serialised: `(J, h)` are, and each LU is rebuilt from them on
+//! demand, bit for bit, so a cloned or deserialised solver continues identically.
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -19,12 +20,53 @@ pub struct IterationMatrix<const N: usize> {
     jac_valid: bool,
     /// Age of `jac` in tenths of a step (0: evaluated at the current point).
     jac_age: u32,
-    /// `h` the factorisation is (logically) for, and whether it matches the current `jac`.
-    lu_h: f64,
-    lu_valid: bool,
-    /// Cache of `LU(I/(lu_h gamma) - jac)`; rebuilt from `(jac, lu_h)` when absent.
+    /// `LU(I/(h gamma) - jac)` of ROS34PW2's `gamma`, and of the two-stage method's.
+    main: Factor<N>,
+    short: Factor<N>,
+}
+
+/// One factorisation of `I/(h gamma) - J`: the `h` it is (logically) for and whether it matches
+/// the current `J`; the LU itself is a cache, rebuilt from `(J, h)` when absent.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+struct Factor<const N: usize> {
+    h: f64,
+    valid: bool,
     #[serde(skip)]
     lu: Option<Lu<N>>,
+}
+
+impl<const N: usize> Factor<N> {
+    /// See [`IterationMatrix::factorise`].
+    fn factorise(
+        &mut self,
+        jac: &SMatrix<f64, N, N>,
+        h: f64,
+        gamma: f64,
+        h_tol: f64,
+        stats: &mut Stats,
+    ) -> bool {
+        if !(self.valid && (h - self.h).abs() <= h_tol * self.h) {
+            self.h = h;
+            self.valid = true;
+            self.lu = None;
+            stats.n_lu += 1;
+        }
+        if self.lu.is_none() {
+            // Also the path after deserialisation: same inputs, same bits; not counted again.
+            let m = SMatrix::<f64, N, N>::identity() / (self.h * gamma) - jac;
+            self.lu = Lu::new(m);
+            if self.lu.is_none() {
+                self.valid = false;
+                return false;
+            }
+        }
+        true
+    }
+
+    fn invalidate(&mut self) {
+        self.valid = false;
+        self.lu = None;
+    }
 }
 
 impl<const N: usize> Default for IterationMatrix<N> {
@@ -34,9 +76,8 @@ impl<const N: usize> Default for IterationMatrix<N> {
             dfdt: SVector::zeros(),
             jac_valid: false,
             jac_age: 0,
-            lu_h: 0.0,
-            lu_valid: false,
-            lu: None,
+            main: Factor::default(),
+            short: Factor::default(),
         }
     }
 }
@@ -62,8 +103,8 @@ impl<const N: usize> IterationMatrix<N> {
         stats.n_jac += 1;
         self.jac_valid = true;
         self.jac_age = 0;
-        self.lu_valid = false;
-        self.lu = None;
+        self.main.invalidate();
+        self.short.invalidate();
         if all_finite(&self.jac) && all_finite(&self.dfdt) {
             Ok(())
         } else {
@@ -72,46 +113,41 @@ impl<const N: usize> IterationMatrix<N> {
         }
     }
 
-    /// Makes the LU factorise `I/(h_lu gamma) - J` for an `h_lu` within `h_tol` (relative) of
-    /// `h`; false if that matrix is singular.
+    /// Makes ROS34PW2's LU factorise `I/(h_lu gamma) - J` for an `h_lu` within `h_tol`
+    /// (relative) of `h`; false if that matrix is singular.
     pub fn factorise(&mut self, h: f64, gamma: f64, h_tol: f64, stats: &mut Stats) -> bool {
-        if !(self.lu_valid && (h - self.lu_h).abs() <= h_tol * self.lu_h) {
-            self.lu_h = h;
-            self.lu_valid = true;
-            self.lu = None;
-            stats.n_lu += 1;
-        }
-        if self.lu.is_none() {
-            // Also the path after deserialisation: same inputs, same bits; not counted again.
-            let m = SMatrix::<f64, N, N>::identity() / (self.lu_h * gamma) - self.jac;
-            self.lu = Lu::new(m);
-            if self.lu.is_none() {
-                self.lu_valid = false;
-                return false;
-            }
-        }
-        true
+        self.main.factorise(&self.jac, h, gamma, h_tol, stats)
+    }
+
+    /// The same for the two-stage method's LU (its own `gamma`).
+    pub fn factorise_short(&mut self, h: f64, gamma: f64, h_tol: f64, stats: &mut Stats) -> bool {
+        self.short.factorise(&self.jac, h, gamma, h_tol, stats)
     }
 
     /// The factorisation [`factorise`](Self::factorise) made.
     pub fn lu(&self) -> Option<&Lu<N>> {
-        self.lu.as_ref()
+        self.main.lu.as_ref()
+    }
+
+    /// The factorisation [`factorise_short`](Self::factorise_short) made.
+    pub fn short_lu(&self) -> Option<&Lu<N>> {
+        self.short.lu.as_ref()
     }
 
     pub fn dfdt(&self) -> &SVector<f64, N> {
         &self.dfdt
     }
 
-    /// The `h` the factorisation is for, while it is usable.
+    /// The `h` ROS34PW2's factorisation is for, while it is usable.
     pub fn factorised_for(&self) -> Option<f64> {
-        self.lu_valid.then_some(self.lu_h)
+        self.main.valid.then_some(self.main.h)
     }
 
     /// The system changed: `J`, `df/dt` and the factorisation are all stale.
     pub fn invalidate(&mut self) {
         self.jac_valid = false;
-        self.lu_valid = false;
-        self.lu = None;
+        self.main.invalidate();
+        self.short.invalidate();
     }
 
     /// Ages `J` by `tenths` of a step; at `max_age` steps it is re-evaluated at the next use.
@@ -132,12 +168,13 @@ impl<const N: usize> IterationMatrix<N> {
 
     fn refresh(&mut self) {
         self.jac_valid = false;
-        self.lu_valid = false;
+        self.main.valid = false;
+        self.short.valid = false;
     }
 
-    /// `h_lu`, for the check of a restored state's step-size memory.
-    pub fn lu_h(&self) -> f64 {
-        self.lu_h
+    /// The factorisations' `h`, for the check of a restored state's step-size memory.
+    pub fn lu_hs(&self) -> [f64; 2] {
+        [self.main.h, self.short.h]
     }
 
     pub fn check_restored(&self) -> Result<(), String> {

@@ -274,7 +274,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             }
         }
         // Steps to take: the copy that keeps `self` unchanged on Err is paid once per call that
-        // steps, beside 4 rhs evaluations a step.
+        // steps, beside 2 to 4 rhs evaluations a step.
         self.unchanged_on_err(|me| me.advance_dense_inner(sys, t, y, t_end))
     }
 

@@ -235,6 +235,10 @@ pub fn torque_bound<T: Real>(p: &DriveParams, omega: T) -> T {
     }
 }
 
+/// The largest back-calculation gain `Kaw / Ki` [1/s]: the windup then decays in a picosecond,
+/// far below any step, and the rate stays finite for every `Ki` in range.
+const MAX_BACK_CALCULATION: f64 = 1e12;
+
 /// The speed controller of one side.
 pub fn controller<T: Real>(
     p: &DriveParams,
@@ -261,7 +265,9 @@ impl<T: Real> SideOutput<T> {
     pub fn integral_rate(&self, p: &DriveParams) -> T {
         let e = self.omega_command - self.omega;
         if p.ki > 0.0 {
-            e + (self.torque - self.raw_torque) * p.anti_windup / p.ki
+            // Kaw / Ki at most MAX_BACK_CALCULATION: a tiny (subnormal) Ki would overflow it.
+            let gain = (p.anti_windup / p.ki).min(MAX_BACK_CALCULATION);
+            e + (self.torque - self.raw_torque) * gain
         } else {
             e
         }

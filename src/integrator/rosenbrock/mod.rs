@@ -1,6 +1,7 @@
 //! ROS34PW2, an L-stable Rosenbrock-W method of order 3 (embedded 2), as a [`Method`]: the
 //! stages ([`tableau`]), the step-size controller ([`controller`]) and the reuse of the
-//! Jacobian and its LU ([`IterationMatrix`]).
+//! Jacobian and its LU ([`IterationMatrix`]). A step cut to land on a bound first tries the
+//! two-stage ROS2 ([`two_stage`]): after an input jump every communication point is such a step.
 //!
 //! Reuse policy (why: a Jacobian costs N+1 rhs evaluations, a step 4; the FMU asks for one
 //! communication point after another, usually one step each):
@@ -34,6 +35,7 @@ use tableau::{order_root, METHOD, S};
 
 mod controller;
 pub(super) mod tableau;
+pub(super) mod two_stage;
 
 /// Shrink factor after a step that produced NaN/inf, or met a singular matrix.
 const FAC_NONFINITE: f64 = 0.25;
@@ -47,12 +49,14 @@ const LU_H_TOL: f64 = 1e-8;
 const H_MIN_REL: f64 = 1e-14;
 const H_MIN_ABS: f64 = 1e-200;
 
-/// The ROS34PW2 method's memory: the step-size controller and the iteration matrix. All inline
-/// (no heap); part of the solver's serde value.
+/// The ROS34PW2 method's memory: the step-size controller, the iteration matrix, and when to
+/// try the two-stage step on a landing ([`two_stage`]). All inline (no heap); part of the
+/// solver's serde value.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Rosenbrock<const N: usize> {
     controller: Controller,
     matrix: IterationMatrix<N>,
+    trial: two_stage::Trial,
 }
 
 impl<const N: usize> Method<N> for Rosenbrock<N> {
@@ -73,6 +77,7 @@ impl<const N: usize> Method<N> for Rosenbrock<N> {
             }
         };
         let mut after_reject = false;
+        self.trial.taken = false;
         loop {
             let (h, land) = plan(opts, t, h_ctrl, limit);
             if !land && h < h_min(t) {
@@ -88,6 +93,22 @@ impl<const N: usize> Method<N> for Rosenbrock<N> {
 
             if !self.matrix.has_jacobian() {
                 self.matrix.evaluate(sys, t, y, f0, work.stats)?;
+            }
+            // A step cut to land on the bound, first try: two stages may meet the tolerance.
+            if land && !after_reject && self.trial.due(opts, &self.matrix) {
+                if let Some((y_new, error)) = self.two_stage(sys, work, at, h) {
+                    let Bound::Land(t_new) = limit.bound else {
+                        unreachable!("plan() lands only on a Land bound")
+                    };
+                    return Ok(Step {
+                        t_new,
+                        y_new,
+                        h,
+                        error,
+                        h_wanted: h_ctrl,
+                        after_reject,
+                    });
+                }
             }
             let outcome = if self.matrix.factorise(h, METHOD.gamma, LU_H_TOL, work.stats) {
                 let (y_new, error) = self.stages(sys, opts, at, h);
@@ -133,9 +154,16 @@ impl<const N: usize> Method<N> for Rosenbrock<N> {
         // A step whose error is far below tolerance shows the stale Jacobian is harmless, so it
         // ages the Jacobian by a tenth of a step only (the FMU's steady case: one short step
         // per communication step, error ~1e-5).
-        let tenths = if step.error > EASY_ERROR { 10 } else { 1 };
+        // A two-stage step passed with this `J` (its order does not depend on it) and leaves
+        // ROS34PW2's controller as it was: its error is another method's.
+        let two_stage = std::mem::take(&mut self.trial.taken);
+        let tenths = if step.error > EASY_ERROR && !two_stage {
+            10
+        } else {
+            1
+        };
         self.matrix.age_by(tenths, options.jacobian_max_age());
-        if options.fixed_step().is_none() {
+        if options.fixed_step().is_none() && !two_stage {
             self.controller.update(step, self.matrix.factorised_for());
         }
     }
@@ -143,10 +171,12 @@ impl<const N: usize> Method<N> for Rosenbrock<N> {
     fn reset(&mut self) {
         self.controller = Controller::default();
         self.matrix.invalidate();
+        self.trial = Default::default();
     }
 
     fn system_changed(&mut self) {
         self.matrix.invalidate();
+        self.trial = Default::default();
     }
 
     /// A W-method keeps its order with any `J`, and the error estimate uses the `J` it steps
@@ -160,7 +190,8 @@ impl<const N: usize> Method<N> for Rosenbrock<N> {
 
     fn check_restored(&self) -> Result<(), String> {
         let [h_next, h_acc, err_acc] = self.controller.values();
-        if ![h_next, h_acc, err_acc, self.matrix.lu_h()]
+        let [lu_h, short_h] = self.matrix.lu_hs();
+        if ![h_next, h_acc, err_acc, lu_h, short_h]
             .into_iter()
             .all(|x| x.is_finite() && x >= 0.0)
         {
@@ -175,6 +206,33 @@ impl<const N: usize> Rosenbrock<N> {
     #[cfg(test)]
     pub(crate) fn set_next_step_size(&mut self, h: f64) {
         self.controller.set_next(h);
+    }
+
+    /// A two-stage step of `h` from `at`, if it meets the tolerance (one rhs evaluation, counted,
+    /// and a failed trial counted as a rejected attempt).
+    fn two_stage<Sys: OdeSystem<N>>(
+        &mut self,
+        sys: &Sys,
+        work: &mut Work<'_, N>,
+        at: Point<'_, N>,
+        h: f64,
+    ) -> Option<(SVector<f64, N>, f64)> {
+        let gamma = two_stage::GAMMA;
+        if !self.matrix.factorise_short(h, gamma, LU_H_TOL, work.stats) {
+            self.trial.failed();
+            return None;
+        }
+        let lu = self.matrix.short_lu()?;
+        let (y_new, error) = two_stage::step(sys, work.options, lu, at, h);
+        work.stats.n_rhs += 1;
+        if all_finite(&y_new) && error <= 1.0 {
+            self.trial.passed();
+            Some((y_new, error))
+        } else {
+            work.stats.n_rejected += 1;
+            self.trial.failed();
+            None
+        }
     }
 
     /// One ROS34PW2 step of size `h` with the current LU (`S - 1` rhs evaluations); returns the

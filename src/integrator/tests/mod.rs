@@ -9,6 +9,7 @@
 //! - `errors.rs`: every error leaves the caller's state and the solver as they were;
 //! - `dense.rs`: stepping over the points a caller asks for, and interpolating;
 //! - `pose.rs`: the pose by quadrature, through the solver;
+//! - `two_stage.rs`: the two-stage step a landing tries first: order, damping, back-off;
 //! - `verbs.rs`: `start`, `step`, `set_stop_time` and `interpolate`, and the drivers built on them.
 mod accuracy;
 mod cost;
@@ -20,4 +21,5 @@ mod pose;
 mod problems;
 mod state;
 mod tableau;
+mod two_stage;
 mod verbs;

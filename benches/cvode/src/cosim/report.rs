@@ -151,8 +151,16 @@ pub fn text(results: &[CaseResult], inst: &Instantiation, plan: &Plan) -> String
     let _ = writeln!(w, "  each the cheapest of its runs at least that accurate); target: >= {GOAL} at every accuracy 1e-3 ... 1e-8 both reach");
     summary(w, results, &EVERY_DRIVER, "every case");
     let _ = writeln!(w, "  the same against 'stop time' and 'ReInit' alone (the drivers the target was set against; without");
-    let _ = writeln!(w, "  'past points', which steps past the points as the FMU does):");
-    summary(w, results, &STOPPING_DRIVERS, "every case, stopping drivers");
+    let _ = writeln!(
+        w,
+        "  'past points', which steps past the points as the FMU does):"
+    );
+    summary(
+        w,
+        results,
+        &STOPPING_DRIVERS,
+        "every case, stopping drivers",
+    );
     let ratio = inst.fmu / inst.peer;
     let _ = writeln!(
         w,
