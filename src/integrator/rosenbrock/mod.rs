@@ -94,20 +94,21 @@ impl<const N: usize> Method<N> for Rosenbrock<N> {
             if !self.matrix.has_jacobian() {
                 self.matrix.evaluate(sys, t, y, f0, work.stats)?;
             }
+            let proposal = |y_new, error| Step {
+                t_new: match (land, limit.bound) {
+                    (true, Bound::Land(t_end)) => t_end,
+                    _ => t + h,
+                },
+                y_new,
+                h,
+                error,
+                h_wanted: h_ctrl,
+                after_reject,
+            };
             // A step cut to land on the bound, first try: two stages may meet the tolerance.
             if land && !after_reject && self.trial.due(opts, &self.matrix) {
                 if let Some((y_new, error)) = self.two_stage(sys, work, at, h) {
-                    let Bound::Land(t_new) = limit.bound else {
-                        unreachable!("plan() lands only on a Land bound")
-                    };
-                    return Ok(Step {
-                        t_new,
-                        y_new,
-                        h,
-                        error,
-                        h_wanted: h_ctrl,
-                        after_reject,
-                    });
+                    return Ok(proposal(y_new, error));
                 }
             }
             let outcome = if self.matrix.factorise(h, METHOD.gamma, LU_H_TOL, work.stats) {
@@ -115,18 +116,7 @@ impl<const N: usize> Method<N> for Rosenbrock<N> {
                 work.stats.n_rhs += (S - 1) as u64;
                 if all_finite(&y_new) && error.is_finite() {
                     if error <= 1.0 || opts.fixed_step().is_some() {
-                        let t_new = match (land, limit.bound) {
-                            (true, Bound::Land(t_end)) => t_end,
-                            _ => t + h,
-                        };
-                        return Ok(Step {
-                            t_new,
-                            y_new,
-                            h,
-                            error,
-                            h_wanted: h_ctrl,
-                            after_reject,
-                        });
+                        return Ok(proposal(y_new, error));
                     }
                     Some(error)
                 } else {

@@ -13,7 +13,7 @@
 //! across input jumps serves as it does for ROS34PW2. The estimate is the first-order
 //! solution's error, so it overstates the step's; where it exceeds the tolerance, the solver's
 //! ROS34PW2 takes the step from the same `f(t, y)`. Only for autonomous systems (`df/dt = 0`):
-//! FMI 2.0's input derivatives keep ROS34PW2.
+//! FMI 2.0's input derivatives keep ROS34PW2; and only at loose tolerances (`TIGHTEST_RTOL`).
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -24,6 +24,11 @@ use super::super::options::Options;
 use super::super::system::OdeSystem;
 
 pub(crate) const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+
+/// The tightest relative tolerance the two-stage step serves. At 1e-5 and 1e-6 its steps let
+/// the error of section 12's drivetrain run at 1 ms grow to 2e-5, where ROS34PW2 keeps it
+/// below the tolerance (measured, docs/benchmarks.md); at 1e-4 and 1e-3 it stays below.
+const TIGHTEST_RTOL: f64 = 1e-4;
 
 /// After this many failed trials in a row, the trial waits `2^MAX_BACKOFF - 1` landings.
 const MAX_BACKOFF: u32 = 10;
@@ -45,7 +50,10 @@ impl Trial {
         opts: &Options<N>,
         m: &IterationMatrix<N>,
     ) -> bool {
-        if opts.fixed_step().is_some() || m.dfdt().iter().any(|v| *v != 0.0) {
+        if opts.fixed_step().is_some()
+            || opts.rtol() < TIGHTEST_RTOL
+            || m.dfdt().iter().any(|v| *v != 0.0)
+        {
             return false;
         }
         if self.skip > 0 {

@@ -62,13 +62,9 @@ fn vehicle_like_reuses_jacobian_across_6000_calls() {
     println!("vehicle-like, 6000 x 10 ms: {s:?}");
     let exact = vehicle_like_exact(60.0);
     let err = (y - exact).amax();
-    println!("error {err:e}");
     assert!(err < 1e-4, "error {err:e}\n{y}\n{exact}");
     assert!((6000..=6200).contains(&s.n_accepted), "{s:?}");
-    // Most calls land in one two-stage step; its failed trials (ROS34PW2 then takes the step)
-    // count as rejected attempts.
-    assert!(s.n_rejected <= 50, "{s:?}");
-    assert!(s.n_rhs <= 3 * s.n_accepted, "{s:?}");
+    assert!(s.n_rejected <= 10, "{s:?}");
     assert!(s.n_jac <= 100, "{s:?}");
     assert!(s.n_lu <= 150, "{s:?}");
     assert!(s.n_rhs <= 4 * s.n_accepted + 8 * s.n_jac + 100, "{s:?}");

@@ -109,12 +109,15 @@ fn a_stiff_mode_is_damped_in_one_step() {
 }
 
 /// Through the solver, landing on 6000 points of 10 ms: at a loose tolerance nearly every
-/// landing is one two-stage step (3 rhs with the end's slope); at a tight one the trials fail,
-/// back off, and cost under 1 % of ROS34PW2's evaluations.
+/// landing is one two-stage step (3 rhs with the end's slope); where its estimate fails (1e-4
+/// with a tenth of it as the absolute tolerance) the trials back off and cost little; below
+/// 1e-4 none is tried.
 #[test]
 fn landings_take_two_stages_where_the_tolerance_allows_and_back_off_where_not() {
-    for (rtol, at_most_rhs_per_step) in [(1e-4, 3.1), (1e-10, 5.05)] {
-        let mut integ = solver::<6>(rtol, rtol * 1e-2);
+    for (rtol, atol, at_most_rhs_per_step) in
+        [(1e-3, 1e-5, 3.1), (1e-4, 1e-5, 5.05), (1e-6, 1e-8, 5.0)]
+    {
+        let mut integ = solver::<6>(rtol, atol);
         let mut y = SVector::<f64, 6>::from([0.0, 0.0, 0.0, VL_U, 0.0, 0.0]);
         for k in 0..6000 {
             let (t0, t1) = (k as f64 * 0.01, (k + 1) as f64 * 0.01);
@@ -128,8 +131,6 @@ fn landings_take_two_stages_where_the_tolerance_allows_and_back_off_where_not() 
             per_step <= at_most_rhs_per_step,
             "rtol {rtol:e}: {per_step} rhs a step, {s:?}"
         );
-        if rtol < 1e-8 {
-            assert!(s.n_rejected <= 60, "rtol {rtol:e}: {s:?}");
-        }
+        assert!(s.n_rejected <= 60, "rtol {rtol:e}: {s:?}");
     }
 }
