@@ -138,6 +138,11 @@ impl<const N: usize> IterationMatrix<N> {
         &self.dfdt
     }
 
+    /// Whether `df/dt` is exactly 0 (the vehicle within a communication step, inputs held).
+    pub fn autonomous(&self) -> bool {
+        self.dfdt.iter().all(|v| *v == 0.0)
+    }
+
     /// The `h` ROS34PW2's factorisation is for, while it is usable.
     pub fn factorised_for(&self) -> Option<f64> {
         self.main.valid.then_some(self.main.h)

@@ -1,9 +1,9 @@
 //! What an integration method is to the [`Solver`](super::Solver): it proposes a step from a
 //! point the solver gives it, retrying rejected attempts itself, and commits what the solver
 //! accepts; the solver keeps the point, the dense output, the pose's quadrature, the options
-//! and the counters. [`Rosenbrock`](super::Rosenbrock) (ROS34PW2, with a two-stage first try on landings) is the one method; a method's
-//! memory (step-size history, Jacobian, a multistep history) is its own serde value, part of
-//! the solver's.
+//! and the counters. [`Rosenbrock`](super::Rosenbrock) (ROS34PW2, with a two-stage first try
+//! on landings) is the one method; a method's memory (step-size history, Jacobian, a multistep
+//! history) is its own serde value, part of the solver's.
 use nalgebra::SVector;
 
 use super::error::IntegratorError;

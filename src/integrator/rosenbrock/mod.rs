@@ -242,8 +242,7 @@ impl<const N: usize> Rosenbrock<N> {
         let m = &METHOD;
         let h_inv = 1.0 / h;
         let dfdt = self.matrix.dfdt();
-        // Autonomous systems (the vehicle within a communication step) have df/dt = 0 exactly.
-        let has_dfdt = dfdt.iter().any(|v| *v != 0.0);
+        let has_dfdt = !self.matrix.autonomous();
         let mut u = [SVector::<f64, N>::zeros(); S];
         let mut y_stage;
         let mut f_stage = *at.f;
@@ -253,13 +252,7 @@ impl<const N: usize> Rosenbrock<N> {
                 for (j, uj) in u.iter().enumerate().take(i) {
                     y_stage += uj * m.a[i][j];
                 }
-                // The pose's X, Y rows are never read here (see `OdeSystem::rhs_dynamics`).
-                let ti = t + m.alpha_sum[i] * h;
-                if Sys::POSE.is_some() {
-                    sys.rhs_dynamics(ti, &y_stage, &mut f_stage);
-                } else {
-                    sys.rhs(ti, &y_stage, &mut f_stage);
-                }
+                stage_rhs(sys, t + m.alpha_sum[i] * h, &y_stage, &mut f_stage);
             }
             let mut r = f_stage;
             for (j, uj) in u.iter().enumerate().take(i) {
@@ -278,6 +271,20 @@ impl<const N: usize> Rosenbrock<N> {
             e += ui * m.e[i];
         }
         (y_new, opts.error_norm(y, &y_new, e, Sys::POSE))
+    }
+}
+
+/// `f` at a stage: the pose's X, Y rows are never read there (see `OdeSystem::rhs_dynamics`).
+fn stage_rhs<Sys: OdeSystem<N>, const N: usize>(
+    sys: &Sys,
+    t: f64,
+    y: &SVector<f64, N>,
+    f: &mut SVector<f64, N>,
+) {
+    if Sys::POSE.is_some() {
+        sys.rhs_dynamics(t, y, f);
+    } else {
+        sys.rhs(t, y, f);
     }
 }
 

@@ -50,10 +50,7 @@ impl Trial {
         opts: &Options<N>,
         m: &IterationMatrix<N>,
     ) -> bool {
-        if opts.fixed_step().is_some()
-            || opts.rtol() < TIGHTEST_RTOL
-            || m.dfdt().iter().any(|v| *v != 0.0)
-        {
+        if opts.fixed_step().is_some() || opts.rtol() < TIGHTEST_RTOL || !m.autonomous() {
             return false;
         }
         if self.skip > 0 {
@@ -90,12 +87,7 @@ pub(crate) fn step<S: OdeSystem<N>, const N: usize>(
     k1 *= s;
     let y2 = at.y + k1 * h;
     let mut f2 = SVector::<f64, N>::zeros();
-    // The pose's rows are never read here (see `OdeSystem::rhs_dynamics`).
-    if S::POSE.is_some() {
-        sys.rhs_dynamics(at.t + h, &y2, &mut f2);
-    } else {
-        sys.rhs(at.t + h, &y2, &mut f2);
-    }
+    super::stage_rhs(sys, at.t + h, &y2, &mut f2);
     let mut k2 = f2 - k1 * 2.0;
     lu.solve_mut(&mut k2);
     k2 *= s;
