@@ -14,7 +14,7 @@
 //! | `system.rs` | [`OdeSystem`]: `f(t, y)`, its Jacobian and `df/dt`, the pose it declares |
 //! | `solver.rs` | [`Solver`]: `start`, `step`, `set_stop_time`, `interpolate`; `advance(_dense)` |
 //! | `method.rs` | [`Method`]: what a method supplies (`propose`, `accept`); its [`Step`] |
-//! | `rosenbrock/` | ROS34PW2: the stages, its tableau, the step-size controller; ROS2, the two-stage step a landing tries first |
+//! | `rosenbrock/` | ROS34PW2: the stages, its tableau, the step-size controller; ROS2, the two-stage step a landing tries first at loose tolerances |
 //! | `iteration_matrix.rs` | `I/(h gamma) - J`: `J`, `df/dt`, their LU and when to reuse them |
 //! | `dense.rs` | the dense output of the last step (cubic Hermite), whichever method took it |
 //! | `pose.rs` | [`Pose`]: a planar pose by quadrature of the velocities' dense output |
