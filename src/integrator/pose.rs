@@ -190,6 +190,53 @@ fn horner<const K: usize>(c: &[f64; K], x: f64) -> f64 {
     c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci)
 }
 
+/// `(sin phi, cos phi)` within 6e-16 absolutely for a heading change `|phi| <= 2` (a step
+/// turns at most [`MAX_TURN`] and its Hermite little more), by the Taylor series of the half
+/// angle (`|phi / 2| <= 1`, the first term left out below 1e-17) and the double-angle
+/// formulas; IEEE arithmetic alone, so the same bits on every platform, in about a third of
+/// the `libm` crate's time, without range reduction. Beyond, the `libm` crate's.
+#[inline]
+fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
+    if !(phi.abs() <= 2.0) {
+        return phi.sin_cos();
+    }
+    let x = 0.5 * phi;
+    let z = x * x;
+    let (z2, z4) = (z * z, z * z * (z * z));
+    // sin x = x P(z), cos x = Q(z), Estrin's scheme in z, z^2, z^4, z^8.
+    const S: [f64; 9] = [
+        1.0,
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362_880.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 1_307_674_368_000.0,
+        1.0 / 355_687_428_096_000.0,
+    ];
+    const C: [f64; 10] = [
+        1.0,
+        -1.0 / 2.0,
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40_320.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 87_178_291_200.0,
+        1.0 / 20_922_789_888_000.0,
+        -1.0 / 6_402_373_705_728_000.0,
+    ];
+    let pair = |c: &[f64], k: usize| c[k] + z * c[k + 1];
+    let p = (pair(&S, 0) + z2 * pair(&S, 2))
+        + z4 * ((pair(&S, 4) + z2 * pair(&S, 6)) + z4 * S[8]);
+    let q = (pair(&C, 0) + z2 * pair(&C, 2))
+        + z4 * ((pair(&C, 4) + z2 * pair(&C, 6)) + z4 * pair(&C, 8));
+    let (s, c) = (x * p, q);
+    // cos 2x = (c - s)(c + s): c - s is exact where it cancels (Sterbenz).
+    (2.0 * s * c, (c - s) * (c + s))
+}
+
 /// The pose over one step `[t0, t0 + h]`, as polynomials in `theta = (t - t0) / h`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct PoseArc {
@@ -232,7 +279,7 @@ impl PoseArc {
             let th = 0.5 * (1.0 + s);
             let (u, v) = (horner(&hu, th), horner(&hv, th));
             let phi = horner(&psi, th) - psi[0];
-            let (sin, cos) = phi.sin_cos();
+            let (sin, cos) = sin_cos_of_turn(phi);
             let (ax, ay) = (u * cos - v * sin, u * sin + v * cos);
             for j in 0..M {
                 gx[j] += LAGRANGE[j][k] * ax;
@@ -310,6 +357,27 @@ mod tests {
                 let want = if i == k { 1.0 } else { 0.0 };
                 assert!((horner(&col, s) - want).abs() < 1e-12, "{k} {i}");
             }
+        }
+    }
+
+    #[test]
+    fn the_turns_sine_and_cosine_agree_with_the_libm_crates() {
+        let mut worst = 0.0f64;
+        for i in -400_000..=400_000 {
+            let phi = i as f64 * 5e-6 + 1e-9 * (i % 7) as f64;
+            let (s, c) = sin_cos_of_turn(phi);
+            worst = worst.max((s - libm::sin(phi)).abs()).max((c - libm::cos(phi)).abs());
+        }
+        assert!(worst <= 6e-16, "{worst:e}");
+        assert_eq!(sin_cos_of_turn(0.0), (0.0, 1.0));
+        assert_eq!(sin_cos_of_turn(-0.0).0.to_bits(), (-0.0f64).to_bits());
+        // Beyond 2 rad the library's, bit for bit.
+        for phi in [2.0 + 1e-15, -7.5, 1e6, f64::NAN] {
+            let (s, c) = sin_cos_of_turn(phi);
+            assert_eq!((s.to_bits(), c.to_bits()), {
+                let (s, c) = phi.sin_cos();
+                (s.to_bits(), c.to_bits())
+            });
         }
     }
 

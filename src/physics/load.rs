@@ -9,8 +9,8 @@
 //! longitudinal load-transfer loop be solved as a quadratic (vehicle.rs).
 use super::dual::Real;
 use super::track::{
-    continuous_scaled, ldexp, velocity_exponent, ForceCoefficients, Scaled, Sliding, GL12,
-    MOMENT_QUADRATURE_LIMIT,
+    continuous_scaled, ldexp, moment_by_quadrature, velocity_exponent, ForceCoefficients, Scaled,
+    Sliding, GL12,
 };
 
 /// `a + b z`, field by field.
@@ -54,8 +54,7 @@ pub(super) fn first_moments<T: Real>(
         delta,
         ..
     } = *sc;
-    let big_sv = (a2 + v * v).sqrt();
-    let (x, m) = if h.abs().re() <= MOMENT_QUADRATURE_LIMIT * big_sv.re() {
+    let (x, m) = if moment_by_quadrature(v, h, a2) {
         // With a = v + t h, b = v - t h: 1/S(a) - 1/S(b) = -4 v t h / (Sa Sb (Sa + Sb)) and
         // g(a) + g(b) = v ((Sa + Sb)^2 - 4 t^2 h^2) / ((Sa + Sb) Sa Sb) (both exact).
         let (mut qx, mut qm) = (T::cst(0.0), T::cst(0.0));

@@ -6,6 +6,7 @@ mod elementary;
 pub mod final_drive;
 mod gauss_legendre;
 pub mod load;
+mod log1p;
 pub mod monolithic;
 pub mod params;
 pub mod shear;

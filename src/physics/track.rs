@@ -9,6 +9,7 @@
 //! derivatives too. Branches and scale exponents come from the value part; the power-of-two
 //! scaling scales both parts.
 use super::dual::Real;
+use super::log1p::{ln_1p, ln_at_least_1};
 
 /// Track forces per unit of `mu * Fz`: `Fx = mu Fz x`, `Fy = mu Fz y`, `Mz = mu Fz m`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -78,7 +79,9 @@ pub fn sections<T: Real>(
 }
 
 /// `asinh` to within an ulp or two without `hypot` (std's is several times slower here):
-/// `ln1p(|d| + d^2 / (1 + sqrt(1 + d^2)))`, odd, exact at 0; `ln(2|d|)` where `d^2` would overflow.
+/// `ln1p(|d| + d^2 / (1 + sqrt(1 + d^2)))` below `|d| = 2`, `ln(|d| + sqrt(1 + d^2))` from there
+/// (musl's split), odd, exact at 0; `ln(2|d|)` where `d^2` would overflow. Both logarithms are
+/// `log1p`'s, a third of the `libm` crate's latency here.
 /// A dual's tangent is `d' / sqrt(1 + d^2)` (`d' / |d|` where `d^2` would overflow).
 pub(super) fn asinh<T: Real>(d: T) -> T {
     let x = d.re();
@@ -94,8 +97,10 @@ pub(super) fn asinh<T: Real>(d: T) -> T {
 
 fn asinh_f64(d: f64) -> f64 {
     let a = d.abs();
-    let y = if a < 1e150 {
-        (a + a * a / (1.0 + (1.0 + a * a).sqrt())).ln_1p()
+    let y = if a < 2.0 {
+        ln_1p(a + a * a / (1.0 + (1.0 + a * a).sqrt()))
+    } else if a < 1e150 {
+        ln_at_least_1(a + (1.0 + a * a).sqrt())
     } else {
         std::f64::consts::LN_2 + a.ln()
     };
@@ -117,6 +122,13 @@ pub(super) const GL12: [(f64, f64); 6] = [
 /// reference up to 0.35, where 8 points give 1e-9); above it the closed form loses at most a
 /// factor of about 30 to cancellation (within 7e-15 at 0.35).
 pub(super) const MOMENT_QUADRATURE_LIMIT: f64 = 0.35;
+
+/// Whether `|h| <= MOMENT_QUADRATURE_LIMIT sqrt(A^2 + v^2)` (scaled velocities, `A^2 = a2`),
+/// compared in squares: the square root is not needed beside it.
+pub(super) fn moment_by_quadrature<T: Real>(v: T, h: T, a2: T) -> bool {
+    let (v, h) = (v.re(), h.re());
+    h * h <= MOMENT_QUADRATURE_LIMIT * MOMENT_QUADRATURE_LIMIT * (a2.re() + v * v)
+}
 
 /// `x 2^n`, exact unless the result is subnormal; `n` may lie outside the exponent range.
 /// Both parts of a dual are scaled.
@@ -177,7 +189,6 @@ pub(super) fn scaled<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> Scal
     let h = ldexp(k.r, -e) * l;
     let a_eps = ldexp(eps, -e);
     let a2 = u * u + a_eps * a_eps;
-    let a = a2.sqrt();
     let (mut s1, mut s0) = (v + h, v - h);
     if s1.abs().re().min(s0.abs().re()) < 0.5 * h.abs().re() {
         // The sliding reverses near a track end: v -+ h is exact there (Sterbenz), so add the
@@ -193,7 +204,7 @@ pub(super) fn scaled<T: Real>(k: Sliding<T>, half_length: f64, eps: f64) -> Scal
 
     // Fx = -(u_s / 2) p with p = integral of 1 / S over the track = delta / h, delta the
     // asinh difference [asinh(s / A)]_{s0}^{s1} = asinh(D), D = (s1 S0 - s0 S1) / A^2.
-    let (delta, p) = if same_sign || h.abs().re() <= a.re() {
+    let (delta, p) = if same_sign || h.re() * h.re() <= a2.re() {
         // q = D / h without dividing by h: conjugate (same sign) or factored (reversal, h <= A,
         // cancellation at most a factor 5).
         let q = if same_sign && v.abs().re() >= 1e-150 {
@@ -283,8 +294,7 @@ pub(super) fn continuous_scaled<T: Real>(
 
     // Mz = -(mu w) integral of x s / S over the track: m = -(L / 2) integral_{-1}^{1} t g dt,
     // g(s) = s / S, s = v + t h.
-    let big_sv = (a2 + v * v).sqrt();
-    let m = if h.abs().re() <= MOMENT_QUADRATURE_LIMIT * big_sv.re() {
+    let m = if moment_by_quadrature(v, h, a2) {
         // Here m is r times a smooth function: m = r L (L 2^-e) (-1/2) (integral / h), r last.
         k.r * (moment_quadrature_over_h(v, h, a2) * -0.5 * l * ldexp(l, -e))
     } else if same_sign {
@@ -558,6 +568,13 @@ mod tests {
             assert!(rel_err(got, want) < 4e-16, "{d}: {got} vs {want}");
             assert_eq!(got.is_sign_negative(), d.is_sign_negative());
         }
+        // Densely about the switch between the two logarithms and over the range in use.
+        let mut worst = 0.0f64;
+        for i in 1..=200_000 {
+            let d = i as f64 * 5.0e-5 + 1e-9 * (i % 7) as f64;
+            worst = worst.max(rel_err(asinh(d), libm::asinh(d)));
+        }
+        assert!(worst < 4e-16, "{worst:e}");
         // std overflows to infinity here; ln(2) + ln(MAX) is right.
         assert!(rel_err(asinh(f64::MAX), 710.475_860_073_943_9) < 1e-15);
     }
