@@ -21,6 +21,9 @@ pub(crate) struct Segment<const N: usize> {
     /// Whether the interpolant is as good as the step ([`slope_spread`] within the tolerance);
     /// where not, a caller stepping over points lands on the next one instead.
     pub(crate) smooth: bool,
+    /// Whether `f1` is the quadratic's estimate of a landing that saved `f(t1, y1)` (the
+    /// solver evaluates it before going on from `t1`; then `smooth` is judged).
+    pub(crate) end_slope_estimated: bool,
 }
 
 impl<const N: usize> Segment<N> {
@@ -35,6 +38,7 @@ impl<const N: usize> Segment<N> {
             f1: f,
             arc: None,
             smooth: true,
+            end_slope_estimated: false,
         }
     }
 

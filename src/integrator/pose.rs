@@ -5,7 +5,9 @@
 //! pose moves on a circle. Integrated by the method, the position error limits the step there;
 //! integrated as `psi = psi0 + int r`, `X + iY = Z0 + e^{i psi0} int (u + iv) e^{i (psi - psi0)}`
 //! over the cubic Hermite interpolant of `(u, v, r)`, it is exact for constant velocities, and
-//! the step is set by the velocities alone (the pose is left out of the error norm).
+//! the step is set by the velocities alone (the pose is left out of the error norm). A landing
+//! that leaves its end slope to the next call (the solver's `estimate`) integrates the
+//! quadratic through both ends and the start's slope instead, of its method's order 2.
 //!
 //! The integrand is interpolated at 8 Gauss-Legendre nodes and the interpolant integrated in
 //! closed form: at the step's end that is 8-point Gauss-Legendre (exact to degree 15), and every
@@ -197,7 +199,7 @@ fn horner<const K: usize>(c: &[f64; K], x: f64) -> f64 {
 /// the `libm` crate's time, without range reduction. Beyond, the `libm` crate's.
 #[inline]
 fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
-    if !(phi.abs() <= 2.0) {
+    if phi.is_nan() || phi.abs() > 2.0 {
         return phi.sin_cos();
     }
     let x = 0.5 * phi;
@@ -228,8 +230,7 @@ fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
         -1.0 / 6_402_373_705_728_000.0,
     ];
     let pair = |c: &[f64], k: usize| c[k] + z * c[k + 1];
-    let p = (pair(&S, 0) + z2 * pair(&S, 2))
-        + z4 * ((pair(&S, 4) + z2 * pair(&S, 6)) + z4 * S[8]);
+    let p = (pair(&S, 0) + z2 * pair(&S, 2)) + z4 * ((pair(&S, 4) + z2 * pair(&S, 6)) + z4 * S[8]);
     let q = (pair(&C, 0) + z2 * pair(&C, 2))
         + z4 * ((pair(&C, 4) + z2 * pair(&C, 6)) + z4 * pair(&C, 8));
     let (s, c) = (x * p, q);
@@ -366,7 +367,9 @@ mod tests {
         for i in -400_000..=400_000 {
             let phi = i as f64 * 5e-6 + 1e-9 * (i % 7) as f64;
             let (s, c) = sin_cos_of_turn(phi);
-            worst = worst.max((s - libm::sin(phi)).abs()).max((c - libm::cos(phi)).abs());
+            worst = worst
+                .max((s - libm::sin(phi)).abs())
+                .max((c - libm::cos(phi)).abs());
         }
         assert!(worst <= 6e-16, "{worst:e}");
         assert_eq!(sin_cos_of_turn(0.0), (0.0, 1.0));

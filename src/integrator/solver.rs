@@ -206,7 +206,8 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
     /// still stands where it stood.
     pub fn step<S: OdeSystem<N>>(&mut self, sys: &S) -> Result<StopReason, IntegratorError> {
         let mut budget = self.options.max_steps();
-        self.step_within(sys, &mut budget, None)
+        self.exact_end_slope(sys)?;
+        self.step_within(sys, &mut budget, None, false)
     }
 
     /// The solution at `t` inside the last step (cubic Hermite; the pose by its quadrature).
@@ -309,7 +310,14 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
                 None => self.evaluate(sys, t, &yl)?,
             };
             let at = Point { t, y: &yl, f: &f0 };
-            let step = self.take_step(sys, at, Bound::Land(t_end), None, false, &mut budget)?;
+            let step = self.take_step(
+                sys,
+                at,
+                Bound::Land(t_end),
+                None,
+                EndSlope::None,
+                &mut budget,
+            )?;
             t = step.step.t_new;
             yl = step.step.y_new;
             f = S::POSE.map(|_| step.f1);
@@ -350,21 +358,50 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         budget: &mut u64,
         t_end: f64,
     ) -> Result<bool, IntegratorError> {
-        let Some(s) = self.state.segment.filter(|s| s.t1 < t_end) else {
+        if !self.state.segment.is_some_and(|s| s.t1 < t_end) {
             return Ok(false);
+        }
+        self.exact_end_slope(sys)?;
+        let Some(s) = self.state.segment else {
+            return Err(IntegratorError::NotStarted);
         };
         self.state.stop_time = (fresh || !s.smooth).then_some(t_end);
-        self.step_within(sys, budget, Some(t_end))?;
+        // A fresh call follows new inputs, and the next call most likely brings new ones
+        // again: its landing leaves f at its end to be evaluated when a call goes on from it.
+        let estimate =
+            fresh && self.options.fixed_step().is_none() && self.options.rtol() >= LOOSE_RTOL;
+        self.step_within(sys, budget, Some(t_end), estimate)?;
         Ok(true)
     }
 
+    /// Replaces an estimated end slope of the step in flight by `f(t1, y1)` and judges its
+    /// interpolant as [`finish`] does (one rhs; nothing to do for an exact one).
+    fn exact_end_slope<S: OdeSystem<N>>(&mut self, sys: &S) -> Result<(), IntegratorError> {
+        let Some(s) = self.state.segment.filter(|s| s.end_slope_estimated) else {
+            return Ok(());
+        };
+        let f1 = self.evaluate(sys, s.t1, &s.y1)?;
+        let spread = slope_spread(s.t1 - s.t0, &s.y0, &s.y1, &s.f0, &f1);
+        let smooth = self.options.norm(&s.y0, &s.y1, &spread, S::POSE) <= 1.0;
+        self.state.segment = Some(Segment {
+            f1,
+            smooth,
+            end_slope_estimated: false,
+            ..s
+        });
+        Ok(())
+    }
+
     /// `step()` spending attempts from `budget`; a step past `rough_end` whose interpolant
-    /// cannot be trusted is taken again, landing there.
+    /// cannot be trusted is taken again, landing there. With `estimate`, a step that lands on
+    /// the stop time leaves its end slope estimated ([`estimate`]). The step in flight's end
+    /// slope is exact ([`exact_end_slope`](Self::exact_end_slope)).
     fn step_within<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
         budget: &mut u64,
         rough_end: Option<f64>,
+        estimate: bool,
     ) -> Result<StopReason, IntegratorError> {
         let s = self.state.segment.ok_or(IntegratorError::NotStarted)?;
         let bound = match self.state.stop_time {
@@ -376,12 +413,17 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             y: &s.y1,
             f: &s.f1,
         };
+        let end_slope = match (estimate, self.state.stop_time) {
+            (true, Some(t_stop)) => EndSlope::EstimatedAt(t_stop),
+            _ => EndSlope::Exact,
+        };
         let Taken {
             step,
             f1,
             arc,
             smooth,
-        } = self.take_step(sys, at, bound, rough_end, true, budget)?;
+            estimated,
+        } = self.take_step(sys, at, bound, rough_end, end_slope, budget)?;
         self.state.segment = Some(Segment {
             t0: s.t1,
             y0: s.y1,
@@ -391,6 +433,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             f1,
             arc,
             smooth,
+            end_slope_estimated: estimated,
         });
         match self.state.stop_time {
             Some(t_stop) if step.t_new >= t_stop => {
@@ -402,16 +445,16 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
     }
 
     /// One accepted step from `at`: the method's proposal within `bound` (and the pose's
-    /// heading cap), `f` at its end where `need_f1` or a pose asks for it (else zeros), the
-    /// pose by quadrature, and the method's commit. A proposal past `rough_end` that is not
-    /// smooth is replaced by one that lands there: its interpolant cannot be trusted there.
+    /// heading cap), `f` at its end as `end_slope` asks, the pose by quadrature, and the
+    /// method's commit. A proposal past `rough_end` that is not smooth is replaced by one that
+    /// lands there: its interpolant cannot be trusted there.
     fn take_step<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
         at: Point<'_, N>,
         bound: Bound,
         rough_end: Option<f64>,
-        need_f1: bool,
+        end_slope: EndSlope,
         budget: &mut u64,
     ) -> Result<Taken<N>, IntegratorError> {
         if !(all_finite(at.y) && all_finite(at.f)) {
@@ -422,11 +465,11 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             Some(p) => max_step(self.options.rtol(), at.y[p.r], at.f[p.r]),
             None => f64::INFINITY,
         };
-        let mut taken = self.propose(sys, at, Limit { bound, h_pose }, need_f1, budget)?;
+        let mut taken = self.propose(sys, at, Limit { bound, h_pose }, end_slope, budget)?;
         if let Some(t_end) = rough_end {
             if taken.step.t_new > t_end && !taken.smooth {
                 let bound = Bound::Land(t_end);
-                taken = self.propose(sys, at, Limit { bound, h_pose }, need_f1, budget)?;
+                taken = self.propose(sys, at, Limit { bound, h_pose }, end_slope, budget)?;
             }
         }
         self.stats.n_accepted += 1;
@@ -440,7 +483,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         sys: &S,
         at: Point<'_, N>,
         limit: Limit,
-        need_f1: bool,
+        end_slope: EndSlope,
         budget: &mut u64,
     ) -> Result<Taken<N>, IntegratorError> {
         let mut work = Work {
@@ -449,15 +492,23 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             budget,
         };
         let step = self.method.propose(sys, &mut work, at, limit)?;
-        if need_f1 || S::POSE.is_some() {
-            finish(sys, &self.options, &mut self.stats, at, step)
-        } else {
-            Ok(Taken {
+        match end_slope {
+            EndSlope::EstimatedAt(t) if step.t_new == t => {
+                let taken = estimate::<S, N>(&self.options, at, step);
+                if all_finite(&taken.f1) && all_finite(&taken.step.y_new) {
+                    Ok(taken)
+                } else {
+                    Err(IntegratorError::NonFiniteState { t })
+                }
+            }
+            EndSlope::None if S::POSE.is_none() => Ok(Taken {
                 step,
                 f1: SVector::zeros(),
                 arc: None,
                 smooth: true,
-            })
+                estimated: false,
+            }),
+            _ => finish(sys, &self.options, &mut self.stats, at, step),
         }
     }
 
@@ -491,13 +542,63 @@ fn check_interval(t: f64, t_end: f64) -> Result<(), IntegratorError> {
     }
 }
 
-/// A step as the solver takes it: the method's proposal, `f` at its end, the pose's arc over it,
-/// and whether its interpolant is as good as the step.
+/// Which `f` a step takes at its end.
+#[derive(Clone, Copy, PartialEq)]
+enum EndSlope {
+    /// `f(t1, y1)`.
+    Exact,
+    /// None where no pose needs it (zeros), else exact.
+    None,
+    /// Estimated ([`estimate`]) if the step ends at this time, else exact.
+    EstimatedAt(f64),
+}
+
+/// A step as the solver takes it: the method's proposal, `f` at its end (`estimated` or
+/// exact), the pose's arc over it, and whether its interpolant is as good as the step.
 struct Taken<const N: usize> {
     step: Step<N>,
     f1: SVector<f64, N>,
     arc: Option<PoseArc>,
     smooth: bool,
+    estimated: bool,
+}
+
+/// Relative tolerances from which a fresh landing estimates its end slope: the quadratic it
+/// interpolates is of the two-stage method's order, and its pose error (global `O(h^3)`)
+/// stays far below these tolerances.
+const LOOSE_RTOL: f64 = 1e-4;
+
+/// A step that ends without `f` at its end: the slope there is the quadratic's through `y0`,
+/// `f0`, `y1` (`2 (y1 - y0) / h - f0`), and the pose is the quadrature of that quadratic, of
+/// the chord for a velocity whose start slope does not fit its change (a stiff layer, where
+/// the quadratic would overshoot). Judged not smooth until [`Solver::exact_end_slope`].
+fn estimate<S: OdeSystem<N>, const N: usize>(
+    options: &Options<N>,
+    at: Point<'_, N>,
+    mut step: Step<N>,
+) -> Taken<N> {
+    let h = step.t_new - at.t;
+    let (y, f0) = (at.y, at.f);
+    let quadratic = |y_new: &SVector<f64, N>| (y_new - y) * (2.0 / h) - f0;
+    let arc = S::POSE.map(|p| {
+        let (mut s0, mut s1) = (*f0, quadratic(&step.y_new));
+        for i in [p.u, p.v, p.r] {
+            let change = step.y_new[i] - y[i];
+            if ((h * f0[i] - change) * 0.25).abs() > options.scale(i, y, &step.y_new) {
+                (s0[i], s1[i]) = (change / h, change / h);
+            }
+        }
+        let arc = PoseArc::new(&p, h, y, &s0, &step.y_new, &s1);
+        arc.write(1.0, &mut step.y_new);
+        arc
+    });
+    Taken {
+        f1: quadratic(&step.y_new),
+        step,
+        arc,
+        smooth: false,
+        estimated: true,
+    }
 }
 
 /// Evaluates `f` at the end of a proposed `step`, judges its interpolant ([`slope_spread`]) and,
@@ -546,6 +647,7 @@ fn finish<S: OdeSystem<N>, const N: usize>(
             f1,
             arc,
             smooth,
+            estimated: false,
         })
     } else {
         Err(IntegratorError::NonFiniteState { t: step.t_new })

@@ -35,7 +35,7 @@ use crate::fmi::model::FmuModel;
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: [u8; 8] = *b"RSFMI2ST";
-pub const FORMAT_VERSION: u32 = 5;
+pub const FORMAT_VERSION: u32 = 6;
 pub const HEADER_LEN: usize = 28;
 
 /// The FMU's own time: the start time plus every step size it was given, summed exactly

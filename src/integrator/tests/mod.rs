@@ -8,12 +8,14 @@
 //! - `state.rs`: a clone or a serde round trip continues bit for bit;
 //! - `errors.rs`: every error leaves the caller's state and the solver as they were;
 //! - `dense.rs`: stepping over the points a caller asks for, and interpolating;
+//! - `end_slope.rs`: a landing after new inputs that leaves the slope at its end to the next call;
 //! - `pose.rs`: the pose by quadrature, through the solver;
 //! - `two_stage.rs`: the two-stage step a landing tries first: order, damping, back-off;
 //! - `verbs.rs`: `start`, `step`, `set_stop_time` and `interpolate`, and the drivers built on them.
 mod accuracy;
 mod cost;
 mod dense;
+mod end_slope;
 mod errors;
 mod memory;
 mod parts;
