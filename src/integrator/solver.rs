@@ -315,7 +315,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
                 at,
                 Bound::Land(t_end),
                 None,
-                EndSlope::None,
+                EndSlope::IfPose,
                 &mut budget,
             )?;
             t = step.step.t_new;
@@ -501,7 +501,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
                     Err(IntegratorError::NonFiniteState { t })
                 }
             }
-            EndSlope::None if S::POSE.is_none() => Ok(Taken {
+            EndSlope::IfPose if S::POSE.is_none() => Ok(Taken {
                 step,
                 f1: SVector::zeros(),
                 arc: None,
@@ -547,8 +547,8 @@ fn check_interval(t: f64, t_end: f64) -> Result<(), IntegratorError> {
 enum EndSlope {
     /// `f(t1, y1)`.
     Exact,
-    /// None where no pose needs it (zeros), else exact.
-    None,
+    /// Zeros where no pose needs it, else exact.
+    IfPose,
     /// Estimated ([`estimate`]) if the step ends at this time, else exact.
     EstimatedAt(f64),
 }
@@ -569,7 +569,7 @@ struct Taken<const N: usize> {
 const LOOSE_RTOL: f64 = 1e-4;
 
 /// A step that ends without `f` at its end: the slope there is the quadratic's through `y0`,
-/// `f0`, `y1` (`2 (y1 - y0) / h - f0`), and the pose is the quadrature of that quadratic, of
+/// `f0`, `y1` (`2 (y1 - y0) / h - f0`), and the pose is the quadrature of that quadratic, or
 /// the chord for a velocity whose start slope does not fit its change (a stiff layer, where
 /// the quadratic would overshoot). Judged not smooth until [`Solver::exact_end_slope`].
 fn estimate<S: OdeSystem<N>, const N: usize>(
