@@ -15,10 +15,10 @@ use super::dense::{slope_spread, Segment};
 use super::error::{all_finite, IntegratorError};
 use super::method::{Bound, Limit, Method, Point, Step, Work};
 use super::options::Options;
-use super::pose::{max_step, PoseArc};
+use super::pose::{max_step, Pose, PoseArc};
 use super::rosenbrock::Rosenbrock;
 use super::stats::Stats;
-use super::system::OdeSystem;
+use super::system::{step_rhs, OdeSystem};
 
 mod part;
 pub use part::DenseCall;
@@ -381,8 +381,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             return Ok(());
         };
         let f1 = self.evaluate(sys, s.t1, &s.y1)?;
-        let spread = slope_spread(s.t1 - s.t0, &s.y0, &s.y1, &s.f0, &f1);
-        let smooth = self.options.norm(&s.y0, &s.y1, &spread, S::POSE) <= 1.0;
+        let (_, smooth) = judge::<S, N>(&self.options, s.t1 - s.t0, &s.y0, &s.y1, &s.f0, &f1);
         self.state.segment = Some(Segment {
             f1,
             smooth,
@@ -492,23 +491,25 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             budget,
         };
         let step = self.method.propose(sys, &mut work, at, limit)?;
-        match end_slope {
+        let taken = match end_slope {
             EndSlope::EstimatedAt(t) if step.t_new == t => {
-                let taken = estimate::<S, N>(&self.options, at, step);
-                if all_finite(&taken.f1) && all_finite(&taken.step.y_new) {
-                    Ok(taken)
-                } else {
-                    Err(IntegratorError::NonFiniteState { t })
-                }
+                estimate::<S, N>(&self.options, at, step)
             }
-            EndSlope::IfPose if S::POSE.is_none() => Ok(Taken {
+            EndSlope::IfPose if S::POSE.is_none() => Taken {
                 step,
                 f1: SVector::zeros(),
                 arc: None,
                 smooth: true,
                 estimated: false,
-            }),
+            },
             _ => finish(sys, &self.options, &mut self.stats, at, step),
+        };
+        if all_finite(&taken.f1) && all_finite(&taken.step.y_new) {
+            Ok(taken)
+        } else {
+            Err(IntegratorError::NonFiniteState {
+                t: taken.step.t_new,
+            })
         }
     }
 
@@ -581,16 +582,8 @@ fn estimate<S: OdeSystem<N>, const N: usize>(
     let (y, f0) = (at.y, at.f);
     let quadratic = |y_new: &SVector<f64, N>| (y_new - y) * (2.0 / h) - f0;
     let arc = S::POSE.map(|p| {
-        let (mut s0, mut s1) = (*f0, quadratic(&step.y_new));
-        for i in [p.u, p.v, p.r] {
-            let change = step.y_new[i] - y[i];
-            if ((h * f0[i] - change) * 0.25).abs() > options.scale(i, y, &step.y_new) {
-                (s0[i], s1[i]) = (change / h, change / h);
-            }
-        }
-        let arc = PoseArc::new(&p, h, y, &s0, &step.y_new, &s1);
-        arc.write(1.0, &mut step.y_new);
-        arc
+        let (s1, misfit) = (quadratic(&step.y_new), (f0 * h - (step.y_new - y)) * 0.25);
+        pose_arc(&p, options, at, &mut step, &s1, &misfit)
     });
     Taken {
         f1: quadratic(&step.y_new),
@@ -601,8 +594,8 @@ fn estimate<S: OdeSystem<N>, const N: usize>(
     }
 }
 
-/// Evaluates `f` at the end of a proposed `step`, judges its interpolant ([`slope_spread`]) and,
-/// for a system with a pose, replaces the method's pose by the quadrature of the velocities'
+/// Evaluates `f` at the end of a proposed `step`, judges its interpolant ([`judge`]) and, for a
+/// system with a pose, replaces the method's pose by the quadrature of the velocities'
 /// interpolant.
 fn finish<S: OdeSystem<N>, const N: usize>(
     sys: &S,
@@ -610,46 +603,63 @@ fn finish<S: OdeSystem<N>, const N: usize>(
     stats: &mut Stats,
     at: Point<'_, N>,
     mut step: Step<N>,
-) -> Result<Taken<N>, IntegratorError> {
+) -> Taken<N> {
     stats.n_rhs += 1;
-    let h = step.t_new - at.t;
-    let (y, f0) = (at.y, at.f);
     let mut f1 = SVector::<f64, N>::zeros();
-    let (arc, smooth) = match S::POSE {
-        None => {
-            sys.rhs(step.t_new, &step.y_new, &mut f1);
-            let spread = slope_spread(h, y, &step.y_new, f0, &f1);
-            (None, options.norm(y, &step.y_new, &spread, None) <= 1.0)
-        }
-        Some(p) => {
-            sys.rhs_dynamics(step.t_new, &step.y_new, &mut f1);
-            // The velocities' derivatives do not depend on the pose: f1's are final.
-            let spread = slope_spread(h, y, &step.y_new, f0, &f1);
-            let smooth = options.norm(y, &step.y_new, &spread, S::POSE) <= 1.0;
-            // Where not smooth, a velocity whose slopes do not fit its own change (a stiff mode)
-            // moves along its chord: its cubic overshoots, and the pose would integrate that.
-            let (mut s0, mut s1) = (*f0, f1);
-            for i in [p.u, p.v, p.r] {
-                if !smooth && spread[i].abs() > options.scale(i, y, &step.y_new) {
-                    let chord = (step.y_new[i] - y[i]) / h;
-                    (s0[i], s1[i]) = (chord, chord);
-                }
-            }
-            let arc = PoseArc::new(&p, h, y, &s0, &step.y_new, &s1);
-            arc.write(1.0, &mut step.y_new);
-            p.kinematics(&step.y_new, &mut f1);
-            (Some(arc), smooth)
-        }
-    };
-    if all_finite(&f1) && all_finite(&step.y_new) {
-        Ok(Taken {
-            step,
-            f1,
-            arc,
-            smooth,
-            estimated: false,
-        })
-    } else {
-        Err(IntegratorError::NonFiniteState { t: step.t_new })
+    // With a pose the velocities' derivatives do not depend on it: f1's are final.
+    step_rhs(sys, step.t_new, &step.y_new, &mut f1);
+    let (spread, smooth) = judge::<S, N>(options, step.t_new - at.t, at.y, &step.y_new, at.f, &f1);
+    let arc = S::POSE.map(|p| {
+        // A smooth step's velocities all follow their cubic.
+        let misfit = if smooth { SVector::zeros() } else { spread };
+        let arc = pose_arc(&p, options, at, &mut step, &f1, &misfit);
+        p.kinematics(&step.y_new, &mut f1);
+        arc
+    });
+    Taken {
+        step,
+        f1,
+        arc,
+        smooth,
+        estimated: false,
     }
+}
+
+/// The interpolant's [`slope_spread`] over a step of `h`, and whether it is within the
+/// tolerance (`smooth`: as good as the step).
+fn judge<S: OdeSystem<N>, const N: usize>(
+    options: &Options<N>,
+    h: f64,
+    y0: &SVector<f64, N>,
+    y1: &SVector<f64, N>,
+    f0: &SVector<f64, N>,
+    f1: &SVector<f64, N>,
+) -> (SVector<f64, N>, bool) {
+    let spread = slope_spread(h, y0, y1, f0, f1);
+    let smooth = options.norm(y0, y1, &spread, S::POSE) <= 1.0;
+    (spread, smooth)
+}
+
+/// The pose's arc over `step` from the slopes `at.f` and `f1`, its end written into the step:
+/// a velocity whose `misfit` exceeds its error scale (a stiff mode, whose cubic overshoots, and
+/// the pose would integrate that) moves along its chord instead.
+fn pose_arc<const N: usize>(
+    p: &Pose,
+    options: &Options<N>,
+    at: Point<'_, N>,
+    step: &mut Step<N>,
+    f1: &SVector<f64, N>,
+    misfit: &SVector<f64, N>,
+) -> PoseArc {
+    let (h, y) = (step.t_new - at.t, at.y);
+    let (mut s0, mut s1) = (*at.f, *f1);
+    for i in [p.u, p.v, p.r] {
+        if misfit[i].abs() > options.scale(i, y, &step.y_new) {
+            let chord = (step.y_new[i] - y[i]) / h;
+            (s0[i], s1[i]) = (chord, chord);
+        }
+    }
+    let arc = PoseArc::new(p, h, y, &s0, &step.y_new, &s1);
+    arc.write(1.0, &mut step.y_new);
+    arc
 }

@@ -108,3 +108,18 @@ pub fn of_head<const N: usize, const M: usize>(
     f(&full, &mut d);
     dy.copy_from(&d.fixed_rows::<M>(0));
 }
+
+/// `f` where a step needs it: [`OdeSystem::rhs_dynamics`] for a system with a pose (its `X, Y`
+/// rows are never read in a step), else [`OdeSystem::rhs`].
+pub(crate) fn step_rhs<S: OdeSystem<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &SVector<f64, N>,
+    f: &mut SVector<f64, N>,
+) {
+    if S::POSE.is_some() {
+        sys.rhs_dynamics(t, y, f);
+    } else {
+        sys.rhs(t, y, f);
+    }
+}

@@ -29,7 +29,7 @@ use super::iteration_matrix::IterationMatrix;
 use super::method::{Bound, Limit, Method, Point, Step, Work};
 use super::options::Options;
 use super::start::initial_step;
-use super::system::OdeSystem;
+use super::system::{step_rhs, OdeSystem};
 use controller::{Controller, FAC_MIN, SAFETY};
 use tableau::{order_root, METHOD, S};
 
@@ -252,7 +252,7 @@ impl<const N: usize> Rosenbrock<N> {
                 for (j, uj) in u.iter().enumerate().take(i) {
                     y_stage += uj * m.a[i][j];
                 }
-                stage_rhs(sys, t + m.alpha_sum[i] * h, &y_stage, &mut f_stage);
+                step_rhs(sys, t + m.alpha_sum[i] * h, &y_stage, &mut f_stage);
             }
             let mut r = f_stage;
             for (j, uj) in u.iter().enumerate().take(i) {
@@ -271,20 +271,6 @@ impl<const N: usize> Rosenbrock<N> {
             e += ui * m.e[i];
         }
         (y_new, opts.error_norm(y, &y_new, e, Sys::POSE))
-    }
-}
-
-/// `f` at a stage: the pose's X, Y rows are never read there (see `OdeSystem::rhs_dynamics`).
-fn stage_rhs<Sys: OdeSystem<N>, const N: usize>(
-    sys: &Sys,
-    t: f64,
-    y: &SVector<f64, N>,
-    f: &mut SVector<f64, N>,
-) {
-    if Sys::POSE.is_some() {
-        sys.rhs_dynamics(t, y, f);
-    } else {
-        sys.rhs(t, y, f);
     }
 }
 

@@ -21,7 +21,7 @@ use super::super::iteration_matrix::IterationMatrix;
 use super::super::lu::Lu;
 use super::super::method::Point;
 use super::super::options::Options;
-use super::super::system::OdeSystem;
+use super::super::system::{step_rhs, OdeSystem};
 
 pub(crate) const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
 
@@ -87,7 +87,7 @@ pub(crate) fn step<S: OdeSystem<N>, const N: usize>(
     k1 *= s;
     let y2 = at.y + k1 * h;
     let mut f2 = SVector::<f64, N>::zeros();
-    super::stage_rhs(sys, at.t + h, &y2, &mut f2);
+    step_rhs(sys, at.t + h, &y2, &mut f2);
     let mut k2 = f2 - k1 * 2.0;
     lu.solve_mut(&mut k2);
     k2 *= s;
