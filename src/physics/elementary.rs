@@ -372,18 +372,28 @@ pub fn ln_lanes<const N: usize>(x: [f64; N]) -> [f64; N] {
     y
 }
 
-/// [`ln`] for the normal positive numbers; elsewhere a value of no use (and no panic).
+/// ln 2 in two parts, the first with 42 significant bits so that `e * LN2_HI` is exact for
+/// every exponent `e`.
+pub(super) const LN2_HI: f64 = 0.6931471805598903;
+pub(super) const LN2_LO: f64 = 5.497923018708371e-14;
+
+/// `x = 2^e m` with `m` in `[1, 2)` for a normal positive `x`: `e`, the row `j` of a 128-row
+/// table by `m`'s top 7 bits (`1 + j / 128 <= m < 1 + (j + 1) / 128`), and `m`.
 #[inline(always)]
-fn ln_normal(x: f64) -> f64 {
-    // ln 2 in two parts, the first with 42 significant bits so that `e * LN2_HI` is exact.
-    const LN2_HI: f64 = 0.6931471805598903;
-    const LN2_LO: f64 = 5.497923018708371e-14;
-    // x = 2^e m, m in [1, 2), m within 1/256 of the table's c (the top 7 bits of m).
+pub(super) fn split(x: f64) -> (f64, usize, f64) {
     let bits = x.to_bits();
     let e = ((bits >> 52) as i64 - 1023) as f64;
     let mantissa = bits & ((1u64 << 52) - 1);
     let m = f64::from_bits(mantissa | 0x3ff0_0000_0000_0000);
-    let (inv_c, ln_c) = INV_C_LN_C[(mantissa >> 45) as usize];
+    (e, (mantissa >> 45) as usize, m)
+}
+
+/// [`ln`] for the normal positive numbers; elsewhere a value of no use (and no panic).
+#[inline(always)]
+fn ln_normal(x: f64) -> f64 {
+    // m within 1/256 of the table's c.
+    let (e, j, m) = split(x);
+    let (inv_c, ln_c) = INV_C_LN_C[j];
     // ln(m) = ln(c) + ln(1 + r), |r| <= 1/256: the series to r^6 is within 3e-18 there,
     // in powers of r^2 and r^4 (Estrin's) for a short chain of dependent operations.
     let r = m * inv_c - 1.0;

@@ -2,6 +2,7 @@
 //! IEEE arithmetic alone (no fused operations, no platform library): the same bits on every
 //! platform, for the continuous limit's `asinh` at a third of the `libm` crate's `log1p`
 //! latency. ([`super::elementary::ln`] is accurate absolutely, which the shear law needs.)
+use super::elementary::{split, LN2_HI, LN2_LO};
 
 /// For `j` in `0..128`: `1 / c` rounded, `c = 1 + j / 128` (exact), and `ln c` in two parts,
 /// the correctly rounded value and the rest, correctly rounded (from 60-digit decimals).
@@ -169,11 +170,7 @@ pub fn ln_at_least_1(u: f64) -> f64 {
 /// `u = 2^e m`, `m` in `[1, 2)`: `e`, the table row `j` of `m` and `m - c` (exact).
 #[inline(always)]
 fn reduce(u: f64) -> (f64, usize, f64) {
-    let bits = u.to_bits();
-    let e = ((bits >> 52) as i64 - 1023) as f64;
-    let mantissa = bits & ((1u64 << 52) - 1);
-    let m = f64::from_bits(mantissa | 0x3ff0_0000_0000_0000);
-    let j = (mantissa >> 45) as usize;
+    let (e, j, m) = split(u);
     let c = f64::from_bits(0x3ff0_0000_0000_0000 | (j as u64) << 45);
     (e, j, m - c)
 }
@@ -182,9 +179,6 @@ fn reduce(u: f64) -> (f64, usize, f64) {
 /// `[-2^-52, 1/128)`: `e ln 2 + ln c` as a sum and its error (Fast2Sum: `e ln 2 >= ln c` or 0).
 #[inline(always)]
 fn ln_table(e: f64, j: usize, d: f64) -> f64 {
-    // ln 2 in two parts, the first with 42 significant bits so that `e * LN2_HI` is exact.
-    const LN2_HI: f64 = 0.6931471805598903;
-    const LN2_LO: f64 = 5.497923018708371e-14;
     let (inv_c, ln_c, ln_c_lo) = INV_C_LN_C_EDGE[j];
     let hi = e * LN2_HI;
     let sum = hi + ln_c;
