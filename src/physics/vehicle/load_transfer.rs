@@ -1,7 +1,7 @@
 //! Lateral weight transfer (eqs. 14-15): the normal loads of both tracks, their lift-off clamp,
 //! and the loads before the clamp (the event indicators of lift-off).
 use super::super::dual::Real;
-use super::super::track::coefficients;
+use super::super::track::coefficients_pair;
 use super::types::Vehicle;
 
 /// Lateral weight transfer (eqs. 14-15) solved exactly: returns `(Fz_l, Fz_r, lifted)`.
@@ -62,8 +62,12 @@ impl Vehicle {
         }
         let p = &self.params;
         let (kin_l, kin_r) = self.sliding(u, v, r, self.inputs.omegas());
-        let phi_l = coefficients(kin_l, p.half_length(), p.n_sections, p.slip_regularization);
-        let phi_r = coefficients(kin_r, p.half_length(), p.n_sections, p.slip_regularization);
+        let [phi_l, phi_r] = coefficients_pair(
+            [kin_l, kin_r],
+            p.half_length(),
+            p.n_sections,
+            p.slip_regularization,
+        );
         unclamped_track_loads(p.mass * p.gravity, p.mu, self.transfer(), phi_l.y, phi_r.y)
     }
 }

@@ -11,7 +11,7 @@
 //! beyond the paper; `jacobian.rs` the vehicle as the integrator's ODE, with its exact
 //! Jacobian.
 use super::dual::Real;
-use super::track::{coefficients, ForceCoefficients, Sliding};
+use super::track::{coefficients_pair, ForceCoefficients, Sliding};
 
 mod jacobian;
 mod kinematics;
@@ -45,8 +45,8 @@ impl Vehicle {
         let rs = p.sprocket_radius;
         let [om_l, om_r] = omega;
         let (kin_l, kin_r) = self.sliding(u, v, r, omega);
-        let phi_l = coefficients(kin_l, l, p.n_sections, p.slip_regularization);
-        let phi_r = coefficients(kin_r, l, p.n_sections, p.slip_regularization);
+        let [phi_l, phi_r] =
+            coefficients_pair([kin_l, kin_r], l, p.n_sections, p.slip_regularization);
 
         let weight = p.mass * p.gravity;
         let (fz_l, fz_r, lift_off) = track_loads(weight, p.mu, self.transfer(), phi_l.y, phi_r.y);
