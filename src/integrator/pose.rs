@@ -9,12 +9,14 @@
 //! that leaves its end slope to the next call (the solver's `estimate`) integrates the
 //! quadratic through both ends and the start's slope instead, of its method's order 2.
 //!
-//! The integrand is interpolated at 8 Gauss-Legendre nodes and the interpolant integrated in
-//! closed form: at the step's end that is 8-point Gauss-Legendre (exact to degree 15), and every
-//! point inside the step costs one polynomial evaluation and no sine. With the heading change
-//! per step capped by [`max_turn`] the interpolation error inside a step stays below a
-//! hundredth of the relative tolerance, of the distance run; at the step's end the quadrature
-//! is exact to round-off for the arcs allowed (so that error does not accumulate).
+//! The integrand is interpolated at 8 Gauss-Legendre nodes (4 on a short arc where they do as
+//! well: [`few_nodes_suffice`]) and the interpolant integrated in closed form: at the step's
+//! end that is 8-point Gauss-Legendre (exact to degree 15), and every point inside the step
+//! costs one polynomial evaluation and no sine. With the heading change per step capped by
+//! [`max_turn`] the interpolation error inside a step stays below a hundredth of the relative
+//! tolerance, of the distance run; at the step's end the quadrature is exact to round-off for
+//! the arcs allowed (so that error does not accumulate; 4-point Gauss-Legendre is within 3e-13
+//! of the distance on the turns it is given).
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -83,6 +85,34 @@ pub(crate) fn max_turn(rtol: f64) -> f64 {
     turn.clamp(MIN_TURN, MAX_TURN)
 }
 
+/// Whether 4 nodes interpolate the integrand `g = (u + iv) e^{i phi}` of a step within half a
+/// hundredth of `rtol` of the distance run, as [`max_turn`] holds 8 nodes: a cubic's
+/// interpolant at the nodes misses `g`'s `theta^4` term `g4` by `g4` times the node polynomial,
+/// whose integral over `[0, theta]` is at most [`FEW_NODES_ERROR`]; `|g4|` is bounded from the
+/// Hermite cubics of `u, v` and the turn's coefficients `a_k` (`e^{i phi}`'s Taylor terms), the
+/// speed at the start taken as the distance's rate. Only for turns up to 0.5 rad, where the
+/// higher terms are smaller still. New inputs at every millisecond turn a step some 0.003 rad:
+/// half the sines and a quarter of the interpolant's products.
+#[inline(always)]
+fn few_nodes_suffice(hu: &[f64; 4], hv: &[f64; 4], psi: &[f64; 5], rtol: f64) -> bool {
+    let [a1, a2, a3, a4] = [psi[1].abs(), psi[2].abs(), psi[3].abs(), psi[4].abs()];
+    if a1 + a2 + a3 + a4 > 0.5 {
+        return false;
+    }
+    // |E_k|, the theta^k coefficients of e^{i phi}, bounded term by term.
+    let e1 = a1;
+    let e2 = a2 + 0.5 * a1 * a1;
+    let e3 = a3 + a1 * a2 + a1 * a1 * a1 / 6.0;
+    let e4 = a4 + 0.5 * a2 * a2 + a1 * a3 + 0.5 * a1 * a1 * a2 + a1 * a1 * a1 * a1 / 24.0;
+    let w = |j: usize| hu[j].abs() + hv[j].abs();
+    let g4 = w(0) * e4 + w(1) * e3 + w(2) * e2 + w(3) * e1;
+    g4 * FEW_NODES_ERROR <= 0.005 * rtol * hu[0].hypot(hv[0])
+}
+
+/// `max |int_0^theta prod_k (t - theta_k) dt|` over `[0, 1]` for the 4 nodes `theta_k` (the
+/// steady turn's interior error, 2.45e-5 turn^4 of the distance, is this times `turn^4 / 24`).
+const FEW_NODES_ERROR: f64 = 5.9e-4;
+
 /// The longest step [s] the pose's interpolation allows from yaw rate `r` and yaw acceleration
 /// `dr` at relative tolerance `rtol`: the turn `|r| h` at most [`max_turn`], and the change of
 /// the turn rate's share `|dr| h^2 / 2` at most 0.5 rad (a chirp, which costs more accuracy
@@ -123,7 +153,17 @@ const NODES: [f64; M] = [
 /// inverse of the Vandermonde matrix `V[k][j] = s_k^j` (Gauss-Jordan at compile time).
 const LAGRANGE: [[f64; M]; M] = vandermonde_inverse(&NODES);
 
-const fn vandermonde_inverse(s: &[f64; M]) -> [[f64; M]; M] {
+/// The 4 Gauss-Legendre nodes of a short arc ([`few_nodes_suffice`]) and their Lagrange basis.
+#[allow(clippy::excessive_precision)]
+const NODES4: [f64; 4] = [
+    -0.861_136_311_594_052_6,
+    -0.339_981_043_584_856_3,
+    0.339_981_043_584_856_3,
+    0.861_136_311_594_052_6,
+];
+const LAGRANGE4: [[f64; 4]; 4] = vandermonde_inverse(&NODES4);
+
+const fn vandermonde_inverse<const M: usize>(s: &[f64; M]) -> [[f64; M]; M] {
     let mut a = [[0.0; M]; M];
     let mut inv = [[0.0; M]; M];
     let mut k = 0;
@@ -238,6 +278,32 @@ fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
     (2.0 * s * c, (c - s) * (c + s))
 }
 
+/// The coefficients in `s` of the polynomial through the integrand `(u + iv) e^{i phi}` at the
+/// nodes `nodes` (real and imaginary parts), from the Hermite cubics of `u`, `v` and the turn
+/// polynomial `psi` in `theta`.
+#[inline(always)]
+fn interpolant<const K: usize>(
+    nodes: &[f64; K],
+    lagrange: &[[f64; K]; K],
+    hu: &[f64; 4],
+    hv: &[f64; 4],
+    psi: &[f64; 5],
+) -> ([f64; K], [f64; K]) {
+    let (mut gx, mut gy) = ([0.0; K], [0.0; K]);
+    for (k, &s) in nodes.iter().enumerate() {
+        let th = 0.5 * (1.0 + s);
+        let (u, v) = (horner(hu, th), horner(hv, th));
+        let phi = horner(psi, th) - psi[0];
+        let (sin, cos) = sin_cos_of_turn(phi);
+        let (ax, ay) = (u * cos - v * sin, u * sin + v * cos);
+        for j in 0..K {
+            gx[j] += lagrange[j][k] * ax;
+            gy[j] += lagrange[j][k] * ay;
+        }
+    }
+    (gx, gy)
+}
+
 /// The pose over one step `[t0, t0 + h]`, as polynomials in `theta = (t - t0) / h`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct PoseArc {
@@ -257,7 +323,8 @@ pub(crate) struct PoseArc {
 }
 
 impl PoseArc {
-    /// The arc from `(y0, f0)` to the velocities `y1, f1` over `h`.
+    /// The arc from `(y0, f0)` to the velocities `y1, f1` over `h`, on 4 nodes where they
+    /// interpolate it within relative tolerance `rtol` ([`few_nodes_suffice`]), else on 8.
     pub(crate) fn new<const N: usize>(
         p: &Pose,
         h: f64,
@@ -265,6 +332,7 @@ impl PoseArc {
         f0: &SVector<f64, N>,
         y1: &SVector<f64, N>,
         f1: &SVector<f64, N>,
+        rtol: f64,
     ) -> Self {
         let herm = |i: usize| hermite(y0[i], y1[i], h * f0[i], h * f1[i]);
         let (hu, hv, hr) = (herm(p.u), herm(p.v), herm(p.r));
@@ -276,16 +344,12 @@ impl PoseArc {
             h * hr[3] / 4.0,
         ];
         let (mut gx, mut gy) = ([0.0; M], [0.0; M]);
-        for (k, &s) in NODES.iter().enumerate() {
-            let th = 0.5 * (1.0 + s);
-            let (u, v) = (horner(&hu, th), horner(&hv, th));
-            let phi = horner(&psi, th) - psi[0];
-            let (sin, cos) = sin_cos_of_turn(phi);
-            let (ax, ay) = (u * cos - v * sin, u * sin + v * cos);
-            for j in 0..M {
-                gx[j] += LAGRANGE[j][k] * ax;
-                gy[j] += LAGRANGE[j][k] * ay;
-            }
+        if few_nodes_suffice(&hu, &hv, &psi, rtol) {
+            let (x4, y4) = interpolant(&NODES4, &LAGRANGE4, &hu, &hv, &psi);
+            gx[..4].copy_from_slice(&x4);
+            gy[..4].copy_from_slice(&y4);
+        } else {
+            (gx, gy) = interpolant(&NODES, &LAGRANGE, &hu, &hv, &psi);
         }
         // dt = h/2 ds: the s^j term integrates to (h/2) (s^{j+1} - (-1)^{j+1}) / (j+1).
         let (mut kx, mut ky, mut sign) = (0.0, 0.0, 1.0);
@@ -391,7 +455,7 @@ mod tests {
         let y0 = SVector::<f64, 6>::new(10.0, -4.0, psi0, u, v, r);
         let f = SVector::<f64, 6>::new(0.0, 0.0, r, 0.0, 0.0, 0.0);
         let h = MIN_TURN / r;
-        let arc = PoseArc::new(&P, h, &y0, &f, &y0, &f);
+        let arc = PoseArc::new(&P, h, &y0, &f, &y0, &f, 0.0);
         for th in [0.0, 0.1, 0.37, 0.5, 0.93, 1.0] {
             let t = th * h;
             let (w_re, w_im) = (u, v);
@@ -423,7 +487,7 @@ mod tests {
         let y0 = SVector::<f64, 6>::new(0.0, 0.0, 0.0, u0, 0.0, r0);
         let y1 = SVector::<f64, 6>::new(0.0, 0.0, 0.0, u0 + du * h, 0.0, r0 + dr * h);
         let f = SVector::<f64, 6>::new(0.0, 0.0, 0.0, du, 0.0, dr);
-        let arc = PoseArc::new(&P, h, &y0, &f, &y1, &f);
+        let arc = PoseArc::new(&P, h, &y0, &f, &y1, &f, 0.0);
         let n = 200_000;
         let (mut x, mut y) = (0.0, 0.0);
         for i in 0..n {
@@ -445,12 +509,16 @@ mod tests {
     /// `(du, dr)` (the cubic Hermite is exact for them) against a fine midpoint rule, at 40
     /// points inside the step: the largest error over the distance run.
     fn interior_error(rtol: f64, u0: f64, du: f64, r0: f64, dr: f64) -> f64 {
+        interior_error_h(max_step(rtol, r0, dr), u0, du, r0, dr, rtol).0
+    }
+
+    /// The same over a step of `h`, with the arc.
+    fn interior_error_h(h: f64, u0: f64, du: f64, r0: f64, dr: f64, rtol: f64) -> (f64, PoseArc) {
         let v = -0.3 * u0;
-        let h = max_step(rtol, r0, dr);
         let y0 = SVector::<f64, 6>::new(0.0, 0.0, 0.0, u0, v, r0);
         let y1 = SVector::<f64, 6>::new(0.0, 0.0, 0.0, u0 + du * h, v, r0 + dr * h);
         let f = SVector::<f64, 6>::new(0.0, 0.0, 0.0, du, 0.0, dr);
-        let arc = PoseArc::new(&P, h, &y0, &f, &y1, &f);
+        let arc = PoseArc::new(&P, h, &y0, &f, &y1, &f, rtol);
         let n = 50_000;
         let (mut x, mut y, mut worst, mut len) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         let dt = h / n as f64;
@@ -467,7 +535,44 @@ mod tests {
                 worst = worst.max((got[0] - x).hypot(got[1] - y));
             }
         }
-        worst / len
+        (worst / len, arc)
+    }
+
+    #[test]
+    fn where_four_nodes_are_taken_the_pose_is_within_a_hundredth_of_the_tolerance() {
+        let (mut four, mut eight) = (0, 0);
+        for rtol in [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10] {
+            for (u0, du, r0, dr) in [
+                (5.0, 0.0, 0.85, 0.0),
+                (5.0, 0.0, 3.0, 0.0),
+                (1.0, 2.0, 0.1, 1.5),
+                (6.0, -3.0, 2.0, -1.0),
+                (0.2, 8.0, -0.5, 20.0),
+            ] {
+                for h in [1e-3, 1e-2, 0.03, 0.1, 0.3] {
+                    if h > max_step(rtol, r0, dr) {
+                        continue;
+                    }
+                    let (err, arc) = interior_error_h(h, u0, du, r0, dr, rtol);
+                    if arc.gx[4..].iter().any(|&c| c != 0.0) {
+                        eight += 1; // the test above
+                        continue;
+                    }
+                    four += 1;
+                    // The midpoint reference is good to ~1e-11 of the distance.
+                    let bar = (0.01 * rtol).max(1e-11);
+                    assert!(
+                        err < bar,
+                        "rtol {rtol}, h {h}, {u0} {du} {r0} {dr}: {err:e}"
+                    );
+                }
+            }
+        }
+        // Both kinds of arc were built.
+        assert!(
+            four > 20 && eight > 20,
+            "{four} arcs on 4 nodes, {eight} on 8"
+        );
     }
 
     #[test]

@@ -659,7 +659,7 @@ fn pose_arc<const N: usize>(
             (s0[i], s1[i]) = (chord, chord);
         }
     }
-    let arc = PoseArc::new(p, h, y, &s0, &step.y_new, &s1);
+    let arc = PoseArc::new(p, h, y, &s0, &step.y_new, &s1, options.rtol());
     arc.write(1.0, &mut step.y_new);
     arc
 }
