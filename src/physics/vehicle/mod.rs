@@ -118,6 +118,8 @@ impl Vehicle {
 
     /// [`Vehicle::derivatives_at`] with `dX/dt` and `dY/dt` left zero: what the integrator's
     /// stages need when it integrates the pose by quadrature (those rows cost a `sin_cos`).
+    /// Inlined: a caller that drops the forces then does not copy them.
+    #[inline(always)]
     pub fn dynamics_at<T: Real>(
         &self,
         y: &[T; N_STATES],
