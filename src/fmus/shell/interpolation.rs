@@ -30,9 +30,16 @@ pub struct InputRates {
 }
 
 impl InputRates {
-    /// Whether every input is held (all derivatives zero).
+    /// Whether every input is held (all derivatives zero). Asked by every set of an input and
+    /// every step: the bits of all rates or'ed (a few vector instructions, where 16 compares
+    /// were twice as many), zero but for the sign exactly where each is +-0.
     pub fn held(&self) -> bool {
-        self.rates.iter().flatten().all(|&d| d == 0.0)
+        self.rates
+            .iter()
+            .flatten()
+            .fold(0u64, |a, d| a | d.to_bits())
+            << 1
+            == 0
     }
 
     pub fn all_finite(&self) -> bool {
@@ -244,5 +251,33 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
                 _ => unreachable!("the instance passes Real outputs only"),
             };
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inputs_are_held_exactly_where_every_rate_compares_equal_to_zero() {
+        for x in [
+            0.0,
+            -0.0,
+            5e-324,
+            -5e-324,
+            1.0,
+            f64::MIN_POSITIVE,
+            -2.0,
+            f64::NAN,
+        ] {
+            for k in 0..MAX_INPUTS {
+                for order in 0..INPUT_ORDER as usize {
+                    let mut rates = InputRates::default();
+                    rates.rates[k][order] = x;
+                    assert_eq!(rates.held(), x == 0.0, "{x:e} at [{k}][{order}]");
+                }
+            }
+        }
+        assert!(InputRates::default().held());
     }
 }
