@@ -418,7 +418,7 @@ fn moment_quadrature_over_h<T: Real>(v: T, h: T, a2: T) -> T {
     sum
 }
 
-/// [`coefficients`] of both tracks.
+/// Either model for both tracks, by section count (`0` = continuous limit).
 pub fn coefficients_pair<T: Real>(
     k: [Sliding<T>; 2],
     half_length: f64,
@@ -432,8 +432,9 @@ pub fn coefficients_pair<T: Real>(
     }
 }
 
-/// Either model, by section count (`0` = continuous limit).
-pub fn coefficients<T: Real>(
+/// [`coefficients_pair`] of one track: the tests' form (the model evaluates both at once).
+#[cfg(test)]
+pub(crate) fn coefficients<T: Real>(
     k: Sliding<T>,
     half_length: f64,
     n_sections: u32,
