@@ -73,8 +73,8 @@ fn run_60s(vehicle: &Vehicle, vn: f64, dense: bool) -> (f64, Solver<6>) {
 }
 
 /// The iteration matrix `I/(h gamma) - J` of a Fig. 11 state: factorise, then 4 solves (one
-/// Rosenbrock step's use), by the crate's LU (kept as the explicit inverse: solves are
-/// mat-vecs) and by nalgebra's fixed-size `LU` (triangular solves). Returns ns per (factorise
+/// Rosenbrock step's use), by the crate's explicit inverse (Gauss-Jordan: solves are mat-vecs)
+/// and by nalgebra's fixed-size `LU` (triangular solves). Returns ns per (factorise
 /// + 4 solves) and per solve, and the largest difference between the two solutions.
 fn lu_compare(vehicle: &Vehicle) -> ([(f64, f64); 2], f64) {
     let y = State::new(1.0, 2.0, 0.3, 4.0, -0.3, 0.7);
@@ -172,7 +172,7 @@ fn main() {
     }
     let ([(hf, hs), (nf, ns)], diff) = lu_compare(&fig11);
     println!("  6x6 iteration matrix, factorise + 4 solves (one step's use) / one solve:");
-    println!("    crate's LU (explicit inverse)  : {hf:7.1} ns / {hs:5.1} ns");
+    println!("    crate's inverse (Gauss-Jordan) : {hf:7.1} ns / {hs:5.1} ns");
     println!("    nalgebra's fixed-size LU       : {nf:7.1} ns / {ns:5.1} ns");
     println!("    solutions differ by {diff:.1e} (relative): not bit-identical; neither allocates");
 }

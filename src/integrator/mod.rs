@@ -21,7 +21,7 @@
 //! | `head.rs` | [`Integrate`], what an FMU steps with: a [`Solver`], or a [`HeadSolver`] of the states a system does not hold constant |
 //! | `options.rs` | [`Options`], and the error norm the tolerances define |
 //! | `stats.rs`, `error.rs` | [`Stats`], [`IntegratorError`] |
-//! | `start.rs`, `lu.rs` | the first step size; the LU (kept as the inverse) |
+//! | `start.rs`, `lu.rs` | the first step size; the iteration matrix's inverse (Gauss-Jordan) |
 //! | `jacobian.rs` | central differences (the exact Jacobians' reference in tests) |
 //!
 //! The whole [`Solver`] (options, the method's memory, the last step, the counters) is one
