@@ -261,15 +261,7 @@ fn with_asinh<T: Real>(k: Sliding<T>, sc: Scaled<T>, eps: f64) -> Scaled<T> {
     } else {
         // The sliding reverses on the track and h is the largest velocity: s1 S0 and -s0 S1
         // add, and dividing by h costs nothing.
-        let delta = asinh_sum(
-            s1.abs(),
-            s0.abs(),
-            big_s1,
-            big_s0,
-            a2,
-            k.u_s.hypot(T::cst(eps)),
-            e,
-        );
+        let delta = asinh_sum(s1.abs(), s0.abs(), big_s1, big_s0, a2, (k.u_s, eps), e);
         let delta = delta.copysign(h);
         (delta, delta / h)
     };
@@ -377,13 +369,23 @@ fn from_scaled<T: Real>(k: Sliding<T>, sc: Scaled<T>) -> ForceCoefficients<T> {
 }
 
 /// `asinh(s1 / A) + asinh(s0 / A)` for `s1, s0 >= 0` (scaled velocities, `A^2 = a2`), given the
-/// unscaled `A` and the scale exponent `e`: one asinh of the sum identity while `1 / A^2` is
-/// finite, else each term alone, by logarithms where `s / A` would overflow.
-fn asinh_sum<T: Real>(s1: T, s0: T, big_s1: T, big_s0: T, a2: T, a_unscaled: T, e: i32) -> T {
+/// unscaled `(u_s, eps)` of `A` and the scale exponent `e`: one asinh of the sum identity while
+/// `1 / A^2` is finite, else each term alone, by logarithms where `s / A` would overflow.
+fn asinh_sum<T: Real>(
+    s1: T,
+    s0: T,
+    big_s1: T,
+    big_s0: T,
+    a2: T,
+    (u_s, eps): (T, f64),
+    e: i32,
+) -> T {
     if a2.re() > 1e-300 {
         return asinh((s1 * big_s0 + s0 * big_s1) / a2);
     }
-    // ln A of the scaled A, from the unscaled one (always normal: A >= eps).
+    // ln A of the scaled A, from the unscaled one (always normal: A >= eps). Its hypot only
+    // here: the common case above does not need it.
+    let a_unscaled = u_s.hypot(T::cst(eps));
     let ln_a = a_unscaled.ln() - e as f64 * std::f64::consts::LN_2;
     let a = ldexp(a_unscaled, -e);
     let term = |s: T| {
