@@ -27,12 +27,25 @@ pub struct IterationMatrix<const N: usize> {
 
 /// One factorisation of `I/(h gamma) - J`: the `h` it is (logically) for and whether it matches
 /// the current `J`; the LU itself is a cache, rebuilt from `(J, h)` when absent.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Debug, Default, Serialize, Deserialize)]
 struct Factor<const N: usize> {
     h: f64,
     valid: bool,
     #[serde(skip)]
     lu: Option<Lu<N>>,
+}
+
+/// A clone leaves the LU behind, as serialisation does: the solver copies itself at every call
+/// (to stand unchanged on an error), and copying both LUs cost 2.5 % of a point with new inputs
+/// at 1 ms. A clone that goes on rebuilds them from `(J, h)`, bit for bit.
+impl<const N: usize> Clone for Factor<N> {
+    fn clone(&self) -> Self {
+        Factor {
+            h: self.h,
+            valid: self.valid,
+            lu: None,
+        }
+    }
 }
 
 impl<const N: usize> Factor<N> {

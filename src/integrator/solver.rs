@@ -43,7 +43,7 @@ pub struct SolverState<const N: usize> {
 impl<const N: usize> SolverState<N> {
     /// The time the solver stands at.
     pub fn t(&self) -> Option<f64> {
-        self.segment.map(|s| s.t1)
+        self.segment.as_ref().map(|s| s.t1)
     }
 
     /// The state there.
@@ -58,11 +58,11 @@ impl<const N: usize> SolverState<N> {
     /// Whether the last step's interpolant is as good as the step: its end slopes fit its
     /// change (a step through a stiff layer's fast mode does not); true before any step.
     pub fn smooth(&self) -> bool {
-        self.segment.is_none_or(|s| s.smooth)
+        self.segment.as_ref().is_none_or(|s| s.smooth)
     }
 
     fn check_restored(&self) -> Result<(), String> {
-        if self.segment.is_some_and(|s| !s.is_valid()) {
+        if self.segment.as_ref().is_some_and(|s| !s.is_valid()) {
             return Err("integrator step in flight not finite or empty".to_string());
         }
         if self.stop_time.is_some_and(|t| !t.is_finite()) {
@@ -279,14 +279,14 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         self.unchanged_on_err(|me| me.advance_dense_inner(sys, t, y, t_end))
     }
 
-    /// Runs `f` on `self`; on `Err`, puts `self` back as it was. A plain copy (no heap) is the
-    /// cheapest way to promise "unchanged on Err".
+    /// Runs `f` on `self`; on `Err`, puts `self` back as it was. A plain copy (no heap) of what
+    /// a step changes (not the options) is the cheapest way to promise "unchanged on Err".
     fn unchanged_on_err<T>(
         &mut self,
         f: impl FnOnce(&mut Self) -> Result<T, IntegratorError>,
     ) -> Result<T, IntegratorError> {
-        let saved = self.clone();
-        f(self).inspect_err(|_| *self = saved)
+        let saved = (self.method.clone(), self.state, self.stats.clone());
+        f(self).inspect_err(|_| (self.method, self.state, self.stats) = saved)
     }
 
     /// Does the work of `advance()`; returns the final time (always exactly `t_end`).
@@ -338,7 +338,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         // layer, where f(t, y) is huge and a Hermite interpolant would overshoot: those steps
         // land exactly on t_end, and only a smooth continuation (`Segment::smooth`) steps over
         // later ends.
-        let fresh = !self.state.segment.is_some_and(|s| s.contains(t));
+        let fresh = !self.state.segment.as_ref().is_some_and(|s| s.contains(t));
         if fresh {
             self.start(sys, t, y)?;
         }
@@ -358,14 +358,14 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         budget: &mut u64,
         t_end: f64,
     ) -> Result<bool, IntegratorError> {
-        if !self.state.segment.is_some_and(|s| s.t1 < t_end) {
+        if !self.state.segment.as_ref().is_some_and(|s| s.t1 < t_end) {
             return Ok(false);
         }
         self.exact_end_slope(sys)?;
-        let Some(s) = self.state.segment else {
+        let Some(smooth) = self.state.segment.as_ref().map(|s| s.smooth) else {
             return Err(IntegratorError::NotStarted);
         };
-        self.state.stop_time = (fresh || !s.smooth).then_some(t_end);
+        self.state.stop_time = (fresh || !smooth).then_some(t_end);
         // A fresh call follows new inputs, and the next call most likely brings new ones
         // again: its landing leaves f at its end to be evaluated when a call goes on from it.
         let estimate =
@@ -377,17 +377,21 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
     /// Replaces an estimated end slope of the step in flight by `f(t1, y1)` and judges its
     /// interpolant as [`finish`] does (one rhs; nothing to do for an exact one).
     fn exact_end_slope<S: OdeSystem<N>>(&mut self, sys: &S) -> Result<(), IntegratorError> {
-        let Some(s) = self.state.segment.filter(|s| s.end_slope_estimated) else {
+        // The segment is read and changed in place: a copy of it is a memcpy of ~600 bytes.
+        let estimated = self
+            .state
+            .segment
+            .as_ref()
+            .filter(|s| s.end_slope_estimated);
+        let Some((t1, y1)) = estimated.map(|s| (s.t1, s.y1)) else {
             return Ok(());
         };
-        let f1 = self.evaluate(sys, s.t1, &s.y1)?;
-        let (_, smooth) = judge::<S, N>(&self.options, s.t1 - s.t0, &s.y0, &s.y1, &s.f0, &f1);
-        self.state.segment = Some(Segment {
-            f1,
-            smooth,
-            end_slope_estimated: false,
-            ..s
-        });
+        let f1 = self.evaluate(sys, t1, &y1)?;
+        if let Some(s) = self.state.segment.as_mut() {
+            (_, s.smooth) = judge::<S, N>(&self.options, s.t1 - s.t0, &s.y0, &s.y1, &s.f0, &f1);
+            s.f1 = f1;
+            s.end_slope_estimated = false;
+        }
         Ok(())
     }
 
@@ -402,15 +406,20 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         rough_end: Option<f64>,
         estimate: bool,
     ) -> Result<StopReason, IntegratorError> {
-        let s = self.state.segment.ok_or(IntegratorError::NotStarted)?;
+        let s = self
+            .state
+            .segment
+            .as_ref()
+            .ok_or(IntegratorError::NotStarted)?;
+        let (t1, y1, f1_start) = (s.t1, s.y1, s.f1);
         let bound = match self.state.stop_time {
             Some(t_stop) => Bound::Land(t_stop),
             None => Bound::Max(self.options.max_step()),
         };
         let at = Point {
-            t: s.t1,
-            y: &s.y1,
-            f: &s.f1,
+            t: t1,
+            y: &y1,
+            f: &f1_start,
         };
         let end_slope = match (estimate, self.state.stop_time) {
             (true, Some(t_stop)) => EndSlope::EstimatedAt(t_stop),
@@ -424,9 +433,9 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             estimated,
         } = self.take_step(sys, at, bound, rough_end, end_slope, budget)?;
         self.state.segment = Some(Segment {
-            t0: s.t1,
-            y0: s.y1,
-            f0: s.f1,
+            t0: t1,
+            y0: y1,
+            f0: f1_start,
             t1: step.t_new,
             y1: step.y_new,
             f1,
