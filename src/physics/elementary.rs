@@ -182,12 +182,18 @@ pub fn exp_m1(x: f64) -> f64 {
 #[inline(always)]
 pub fn exp_m1_lanes<const N: usize>(x: [f64; N]) -> [f64; N] {
     let mut y = [0.0; N];
+    // One test for all lanes (`&`, not `&&`: no branch a lane), the rare lane out of range
+    // fixed after.
+    let mut in_range = true;
     for i in 0..N {
         y[i] = exp_m1_in_range(x[i]);
+        in_range &= (x[i] > -708.0) & (x[i] < 709.0);
     }
-    for i in 0..N {
-        if !(x[i] > -708.0 && x[i] < 709.0) {
-            y[i] = f64::exp_m1(x[i]);
+    if !in_range {
+        for i in 0..N {
+            if !(x[i] > -708.0 && x[i] < 709.0) {
+                y[i] = f64::exp_m1(x[i]);
+            }
         }
     }
     y
@@ -361,12 +367,17 @@ pub fn ln(x: f64) -> f64 {
 #[inline(always)]
 pub fn ln_lanes<const N: usize>(x: [f64; N]) -> [f64; N] {
     let mut y = [0.0; N];
+    // As exp_m1_lanes: one test for all lanes.
+    let mut normal = true;
     for i in 0..N {
         y[i] = ln_normal(x[i]);
+        normal &= (x[i] >= f64::MIN_POSITIVE) & (x[i] < f64::INFINITY);
     }
-    for i in 0..N {
-        if !(x[i] >= f64::MIN_POSITIVE && x[i] < f64::INFINITY) {
-            y[i] = f64::ln(x[i]);
+    if !normal {
+        for i in 0..N {
+            if !(x[i] >= f64::MIN_POSITIVE && x[i] < f64::INFINITY) {
+                y[i] = f64::ln(x[i]);
+            }
         }
     }
     y

@@ -50,6 +50,24 @@ fn norm<T: Real>(a: T, b: T) -> T {
     }
 }
 
+/// [`norm`] of `(a, b[i])` in every lane: its test once for all lanes (`&`, no branch a lane),
+/// the rare lane outside taken again.
+#[inline(always)]
+fn norm_lanes<T: Real, const N: usize>(a: T, b: &[T; N]) -> [T; N] {
+    let (mut h, mut normal) = ([T::cst(0.0); N], true);
+    for i in 0..N {
+        let q = a * a + b[i] * b[i];
+        normal &= (q.re() > 1e-300) & (q.re() < 1e300);
+        h[i] = q.sqrt();
+    }
+    if !normal {
+        for i in 0..N {
+            h[i] = norm(a, b[i]);
+        }
+    }
+    h
+}
+
 /// What one track's law needs beyond its sliding.
 ///
 /// An element enters at the end the belt comes from; `j` counts from there. So that the law
@@ -102,10 +120,12 @@ impl<T: Real> Belt<T> {
         // int |V_s| from x to the entry end, as speed_integral with the entry's terms kept.
         let a = k.u_s.abs();
         let zero = T::cst(0.0);
-        let (mut s, mut h, mut sum, mut sum_re) = ([zero; N], [zero; N], [zero; N], [0.0; N]);
+        let (mut s, mut sum, mut sum_re) = ([zero; N], [zero; N], [0.0; N]);
         for i in 0..N {
             s[i] = k.v + k.r * x[i];
-            h[i] = norm(a, s[i]);
+        }
+        let h = norm_lanes(a, &s);
+        for i in 0..N {
             sum[i] = s[i].abs() + h[i];
             sum_re[i] = sum[i].re();
         }
@@ -216,13 +236,23 @@ fn speed_integral<T: Real>(a: T, s_a: T, r: T, dx: T) -> T {
 }
 
 /// Sums over nodes `x` with per-node weights `w(x)` (each already the quadrature's or the
-/// section's share of the load) of the element forces per unit of `mu`, sheared.
+/// section's share of the load) of the element forces per unit of `mu`, sheared: per load
+/// density, the sums of `q = w f / |V_s|_reg`, `s q` and `s x q` (`s = v + r x`), which
+/// [`Sums::forces`] turns into the coefficients (`-u_s`, `-1`, `-1` times them) once.
 struct Sums<T, const K: usize>([ForceCoefficients<T>; K]);
 
 impl<T: Real, const K: usize> Sums<T, K> {
     fn new() -> Self {
         let z = T::cst(0.0);
         Self([ForceCoefficients { x: z, y: z, m: z }; K])
+    }
+
+    fn forces(self, u_s: T) -> [ForceCoefficients<T>; K] {
+        self.0.map(|c| ForceCoefficients {
+            x: -(u_s * c.x),
+            y: -c.y,
+            m: -c.m,
+        })
     }
 
     /// The panel from `p` to `q` (either way), graded from `p` on the scale `scale`: the
@@ -301,29 +331,24 @@ impl<T: Real, const K: usize> Sums<T, K> {
         nodes: [(T, T); N],
         dens: &impl Fn(T) -> [T; K],
     ) {
-        let mut x = [T::cst(0.0); N];
+        let (mut x, mut s) = ([T::cst(0.0); N], [T::cst(0.0); N]);
         for i in 0..N {
             x[i] = nodes[i].0;
+            s[i] = k.v + k.r * x[i];
         }
         let f = belt.factors(k, l, ends, x);
+        // The force's direction: q = w f / |V_s|_reg.
+        let speed = norm_lanes(a_eps, &s);
         for i in 0..N {
-            let d = dens(x[i]);
-            let mut w = d;
-            for j in 0..K {
-                w[j] = d[j] * nodes[i].1;
+            let s = s[i];
+            let g = f[i] * nodes[i].1 / speed[i];
+            let sx = s * x[i];
+            for (c, d) in self.0.iter_mut().zip(dens(x[i])) {
+                let q = d * g;
+                c.x += q;
+                c.y += s * q;
+                c.m += sx * q;
             }
-            self.add(k, a_eps, x[i], f[i], w);
-        }
-    }
-
-    fn add(&mut self, k: Sliding<T>, a: T, x: T, f: T, w: [T; K]) {
-        let s = k.v + k.r * x;
-        let inv = f / norm(a, s);
-        for (c, w) in self.0.iter_mut().zip(w) {
-            let wi = w * inv;
-            c.x += -(k.u_s * wi);
-            c.y += -(s * wi);
-            c.m += -(s * wi * x);
         }
     }
 }
@@ -362,7 +387,7 @@ fn continuous<T: Real, const K: usize>(
     for panel in [(x0, m0, s0), (c, m0, sc), (c, m1, sc), (x1, m1, s1)] {
         sums.graded(k, belt, l, &ends, a_eps, panel, &dens);
     }
-    sums.0
+    sums.forces(k.u_s)
 }
 
 /// The length on which the integrand varies at `x`: the harmonic sum of the sliding reversal's

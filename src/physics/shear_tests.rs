@@ -116,15 +116,19 @@ fn adaptive(k: Sliding, belt: &Belt<f64>, x_p: f64) -> ForceCoefficients {
     let a_eps = k.u_s.hypot(EPS);
     let rule = |lo: f64, hi: f64| {
         // 12-point Gauss-Legendre on [lo, hi].
-        let mut sums = Sums::<f64, 1>::new();
+        let mut c = ForceCoefficients::default();
         let (mid, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
         for &(t, w) in &GL12 {
             for x in [mid - half * t, mid + half * t] {
-                let f = belt.factor(k, L, &ends, x);
-                sums.add(k, a_eps, x, f, [dens(x) * half * w]);
+                // The element's force against its sliding (u_s, s), sheared by f.
+                let s = k.v + k.r * x;
+                let q = belt.factor(k, L, &ends, x) * dens(x) * half * w / a_eps.hypot(s);
+                c.x -= k.u_s * q;
+                c.y -= s * q;
+                c.m -= s * x * q;
             }
         }
-        sums.0[0]
+        c
     };
     fn bisect(
         rule: &dyn Fn(f64, f64) -> ForceCoefficients,
