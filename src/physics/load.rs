@@ -9,8 +9,8 @@
 //! longitudinal load-transfer loop be solved as a quadratic (vehicle.rs).
 use super::dual::Real;
 use super::track::{
-    continuous_scaled, ldexp, moment_by_quadrature, velocity_exponent, ForceCoefficients, Scaled,
-    Sliding, GL12,
+    continuous_pair, continuous_scaled, continuous_scaled_pair, ldexp, moment_by_quadrature,
+    velocity_exponent, ForceCoefficients, Scaled, Sliding, GL12,
 };
 
 /// `a + b z`, field by field.
@@ -162,6 +162,51 @@ pub fn linear_parts<T: Real>(
         });
         (c0, c1)
     }
+}
+
+/// [`linear_parts`] of both tracks; in the continuous limit their closed forms interleaved
+/// ([`continuous_pair`]: the same bits, in about two thirds of the time).
+pub fn linear_parts_pair<T: Real>(
+    k: [Sliding<T>; 2],
+    half_length: f64,
+    n: u32,
+    eps: f64,
+) -> [(ForceCoefficients<T>, ForceCoefficients<T>); 2] {
+    if n != 0 {
+        return k.map(|k| linear_parts(k, half_length, n, eps));
+    }
+    let l = half_length;
+    let both = continuous_scaled_pair(k, l, eps);
+    [0, 1].map(|i| {
+        let (c0, sc) = &both[i];
+        let f1 = first_moments(k[i], l, c0, sc);
+        let s = 3.0 / l;
+        let c1 = ForceCoefficients {
+            x: f1.x * s,
+            y: f1.y * s,
+            m: f1.m * s,
+        };
+        (*c0, c1)
+    })
+}
+
+/// [`coefficients`] of both tracks at one centre of pressure `x_p`, the continuous limit's
+/// uniform and linear loads by [`continuous_pair`] and [`linear_parts_pair`] (the same bits).
+pub fn coefficients_pair<T: Real>(
+    k: [Sliding<T>; 2],
+    half_length: f64,
+    n: u32,
+    eps: f64,
+    x_p: T,
+) -> [ForceCoefficients<T>; 2] {
+    let l = half_length;
+    if n != 0 || x_p.abs().re() > l / 3.0 {
+        return k.map(|k| coefficients(k, l, n, eps, x_p));
+    }
+    if x_p == T::cst(0.0) {
+        return continuous_pair(k, l, eps);
+    }
+    linear_parts_pair(k, l, 0, eps).map(|(c0, c1)| affine(c0, c1, x_p))
 }
 
 /// The uniform load's coefficients (`linear_parts(..).0` alone).
@@ -439,6 +484,43 @@ mod tests {
                                     && f.m.abs() <= L * (1.0 + 1e-12);
                                 assert!(ok, "{u_s:e} {v:e} {r:e} {x_p} {n}: {f:?}");
                             }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn both_tracks_at_once_give_the_bits_of_one_at_a_time() {
+        let vals = [0.0, -0.0, 5e-324, 1e-310, -1e-3, 0.3, -1.0, 2.8, 1e200, -1.7e308];
+        let mut ks: Vec<Sliding> = REFERENCE
+            .iter()
+            .map(|&(u_s, v, r, _)| Sliding { u_s, v, r })
+            .collect();
+        for &u_s in &vals {
+            for &v in &vals {
+                for &r in &vals {
+                    ks.push(Sliding { u_s, v, r });
+                }
+            }
+        }
+        let bits = |c: ForceCoefficients| [c.x, c.y, c.m].map(f64::to_bits);
+        for (i, &a) in ks.iter().enumerate() {
+            for &b in ks.iter().skip(i % 5).step_by(61) {
+                for n in [0, 4] {
+                    let pair = linear_parts_pair([a, b], L, n, EPS);
+                    for (got, k) in pair.into_iter().zip([a, b]) {
+                        let one = linear_parts(k, L, n, EPS);
+                        assert_eq!(bits(got.0), bits(one.0), "{k:?} {n}");
+                        assert_eq!(bits(got.1), bits(one.1), "{k:?} {n}");
+                    }
+                    // Uniform, linear and triangular loads.
+                    for x_p in [0.0, 0.25, -0.4, 0.9] {
+                        let pair = coefficients_pair([a, b], L, n, EPS, x_p);
+                        for (got, k) in pair.into_iter().zip([a, b]) {
+                            let one = coefficients(k, L, n, EPS, x_p);
+                            assert_eq!(bits(got), bits(one), "{k:?} {n} {x_p}");
                         }
                     }
                 }

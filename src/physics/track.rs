@@ -308,6 +308,22 @@ pub fn continuous_pair<T: Real>(
     [from_scaled(k[0], b[0]), from_scaled(k[1], b[1])]
 }
 
+/// [`continuous_scaled`] of both tracks, interleaved as [`continuous_pair`] (the same bits as
+/// two calls): what the options' linear load parts start from.
+#[inline(always)]
+pub(super) fn continuous_scaled_pair<T: Real>(
+    k: [Sliding<T>; 2],
+    half_length: f64,
+    eps: f64,
+) -> [(ForceCoefficients<T>, Scaled<T>); 2] {
+    let a = k.map(|k| ends(k, half_length, eps));
+    let b = [with_asinh(k[0], a[0], eps), with_asinh(k[1], a[1], eps)];
+    [
+        (from_scaled(k[0], b[0]), b[0]),
+        (from_scaled(k[1], b[1]), b[1]),
+    ]
+}
+
 /// The force coefficients from the scaled kinematics.
 #[inline(always)]
 fn from_scaled<T: Real>(k: Sliding<T>, sc: Scaled<T>) -> ForceCoefficients<T> {
