@@ -70,6 +70,7 @@ fn main() {
         "  {:<58} {:>10} {:>10} {:>8}",
         "", "nSections", "ns", "x paper"
     );
+    let mut ratios = Vec::new();
     for n in [0, 10] {
         let paper = Params {
             n_sections: n,
@@ -94,10 +95,42 @@ fn main() {
                 shear(every_option(paper)),
             ),
         ];
-        let base = ns_per_rhs(paper);
-        for (what, p) in cases {
-            let ns = if p == paper { base } else { ns_per_rhs(p) };
+        // The paper's rhs measured beside each case, its least taken: a slow first run (the
+        // clock ramping up) would otherwise flatter every ratio.
+        let mut base = f64::INFINITY;
+        let times: Vec<f64> = cases
+            .iter()
+            .map(|&(_, p)| {
+                base = base.min(ns_per_rhs(paper));
+                ns_per_rhs(p)
+            })
+            .collect();
+        base = base.min(times[0]);
+        for (i, ((what, _), ns)) in cases.into_iter().zip(times).enumerate() {
+            let ns = if i == 0 { base } else { ns };
             println!("  {what:<58} {n:>10} {ns:>10.0} {:>8.2}", ns / base);
+            ratios.push((n, i, ns / base));
         }
+    }
+    // The budgets (docs/model.md section 10): 2x the paper's for Coulomb's law with the
+    // options, 20x for the shear law alone in the continuous limit at the default tolerance.
+    let verdict = |x: f64, bound: f64| if x <= bound { "MET" } else { "MISSED" };
+    println!("budgets (x the paper's rhs, same run)");
+    for (n, i, x) in ratios {
+        let bound = match i {
+            1 | 2 => 2.0,
+            3 if n == 0 => 20.0,
+            _ => continue,
+        };
+        let what = [
+            "",
+            "every Coulomb option",
+            "every Coulomb option but longitudinal transfer",
+            "shear displacement alone",
+        ][i];
+        println!(
+            "  {what:<58} {n:>10} {x:>10.2} <= {bound:<4} {}",
+            verdict(x, bound)
+        );
     }
 }

@@ -493,7 +493,9 @@ mod tests {
 
     #[test]
     fn both_tracks_at_once_give_the_bits_of_one_at_a_time() {
-        let vals = [0.0, -0.0, 5e-324, 1e-310, -1e-3, 0.3, -1.0, 2.8, 1e200, -1.7e308];
+        let vals = [
+            0.0, -0.0, 5e-324, 1e-310, -1e-3, 0.3, -1.0, 2.8, 1e200, -1.7e308,
+        ];
         let mut ks: Vec<Sliding> = REFERENCE
             .iter()
             .map(|&(u_s, v, r, _)| Sliding { u_s, v, r })

@@ -9,7 +9,7 @@
 //! is simply set. Logging settings are the
 //! host's configuration, not the simulation's state, and are left as they are.
 //!
-//! # Serialized form (format version 5)
+//! # Serialized form (format version 6, [`FORMAT_VERSION`])
 //!
 //! Pointer-free, little-endian, the same on every platform:
 //!
