@@ -200,13 +200,19 @@ pub fn coefficients_pair<T: Real>(
     x_p: T,
 ) -> [ForceCoefficients<T>; 2] {
     let l = half_length;
-    if n != 0 || x_p.abs().re() > l / 3.0 {
+    if n != 0 {
         return k.map(|k| coefficients(k, l, n, eps, x_p));
     }
     if x_p == T::cst(0.0) {
         return continuous_pair(k, l, eps);
     }
-    linear_parts_pair(k, l, 0, eps).map(|(c0, c1)| affine(c0, c1, x_p))
+    if x_p.abs().re() <= l / 3.0 {
+        return linear_parts_pair(k, l, 0, eps).map(|(c0, c1)| affine(c0, c1, x_p));
+    }
+    let (front, x0, x1) = triangular_contact(x_p, l);
+    let sub = k.map(|k| contact_sliding(k, x0, x1));
+    let both = continuous_scaled_pair(sub, 1.0, eps);
+    [0, 1].map(|i| triangular_continuous(sub[i], &both[i].0, &both[i].1, front, x0, x1))
 }
 
 /// The uniform load's coefficients (`linear_parts(..).0` alone).
@@ -251,18 +257,36 @@ pub fn coefficients<T: Real>(
         });
         return c;
     }
-    // Continuous: the linear family at its end (x_p' = +-l'/3) on the contact, in the contact's
-    // own coordinate (centre c, half-length l'), by homogeneity at half-length 1 with r l'.
+    let sub = contact_sliding(k, x0, x1);
+    let (c0, sc) = continuous_scaled(sub, 1.0, eps);
+    triangular_continuous(sub, &c0, &sc, front, x0, x1)
+}
+
+/// The continuous limit on the contact `[x0, x1]` is the linear family at its end
+/// (`x_p' = +-l'/3`) in the contact's own coordinate (centre `c`, half-length `l'`), by
+/// homogeneity at half-length 1 with `r l'`: the sliding it is evaluated on.
+fn contact_sliding<T: Real>(k: Sliding<T>, x0: T, x1: T) -> Sliding<T> {
     let (c, half) = ((x0 + x1) * 0.5, (x1 - x0) * 0.5);
-    let sub = Sliding {
+    Sliding {
         u_s: k.u_s,
         v: k.v + k.r * c,
         r: k.r * half,
-    };
-    let (c0, sc) = continuous_scaled(sub, 1.0, eps);
-    let f1 = first_moments(sub, 1.0, &c0, &sc);
+    }
+}
+
+/// The triangular load's coefficients from the closed form `(c0, sc)` on [`contact_sliding`].
+fn triangular_continuous<T: Real>(
+    sub: Sliding<T>,
+    c0: &ForceCoefficients<T>,
+    sc: &Scaled<T>,
+    front: bool,
+    x0: T,
+    x1: T,
+) -> ForceCoefficients<T> {
+    let (c, half) = ((x0 + x1) * 0.5, (x1 - x0) * 0.5);
+    let f1 = first_moments(sub, 1.0, c0, sc);
     let side = if front { 1.0 } else { -1.0 };
-    let f = affine(c0, f1, T::cst(side));
+    let f = affine(*c0, f1, T::cst(side));
     ForceCoefficients {
         x: f.x,
         y: f.y,
