@@ -42,19 +42,22 @@ impl Vehicle {
         // Running resistance per unit load, at each track's forward speed u_t.
         let u_t = [u + r * p.half_gauge(), u - r * p.half_gauge()];
         let rho = u_t.map(|u_t| -(u_t * p.rolling_resistance) / u_t.hypot(T::cst(eps)));
-        let belt = omega.map(|w| shear::Belt::new(w * rs, eps, p.shear_modulus, p.shear_tolerance));
-        let coeffs = |x_p: T| match p.is_shear() {
-            true => {
+        // The belts only where the shear law reads them (each is a hypot and a division).
+        let belt = p.is_shear().then(|| {
+            omega.map(|w| shear::Belt::new(w * rs, eps, p.shear_modulus, p.shear_tolerance))
+        });
+        let coeffs = |x_p: T| match &belt {
+            Some(belt) => {
                 [0, 1].map(|i| shear::coefficients(patch[i], &belt[i], l, p.n_sections, eps, x_p))
             }
-            false => load::coefficients_pair(patch, l, p.n_sections, eps, x_p),
+            None => load::coefficients_pair(patch, l, p.n_sections, eps, x_p),
         };
         let (x_p, phi) = if p.longitudinal_weight_transfer {
-            let parts = match p.is_shear() {
-                true => {
+            let parts = match &belt {
+                Some(belt) => {
                     [0, 1].map(|i| shear::linear_parts(patch[i], &belt[i], l, p.n_sections, eps))
                 }
-                false => load::linear_parts_pair(patch, l, p.n_sections, eps),
+                None => load::linear_parts_pair(patch, l, p.n_sections, eps),
             };
             self.pitch_balance(parts, mu, rho, k, coeffs)
         } else {
