@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::error::{all_finite, IntegratorError};
 use super::lu::Lu;
 use super::stats::Stats;
-use super::system::OdeSystem;
+use super::system::{with_pose_rows, OdeSystem};
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct IterationMatrix<const N: usize> {
@@ -110,8 +110,10 @@ impl<const N: usize> IterationMatrix<N> {
         f0: &SVector<f64, N>,
         stats: &mut Stats,
     ) -> Result<(), IntegratorError> {
-        let n =
-            sys.jacobian(t, y, f0, &mut self.jac) + sys.time_derivative(t, y, f0, &mut self.dfdt);
+        // The solver's f leaves a pose's X, Y rows to the system; differences of rhs need them.
+        let full = with_pose_rows::<S, N>(y, f0);
+        let n = sys.jacobian(t, y, &full, &mut self.jac)
+            + sys.time_derivative(t, y, &full, &mut self.dfdt);
         stats.n_rhs += u64::from(n);
         stats.n_jac += 1;
         self.jac_valid = true;

@@ -2,7 +2,7 @@
 //! whose local error scales as `h^p`: `order_root(x) = x^(1/p)`.
 use nalgebra::SVector;
 
-use super::system::OdeSystem;
+use super::system::{with_pose_rows, OdeSystem};
 
 /// Explicit-Euler probe of the curvature at `(t, y)` with `f0 = f(t, y)`, one rhs evaluation.
 /// Not clipped to any interval, so it carries over. Returns the step and the evaluations spent.
@@ -15,6 +15,8 @@ pub(crate) fn initial_step<S: OdeSystem<N>, const N: usize>(
     f0: &SVector<f64, N>,
     order_root: fn(f64) -> f64,
 ) -> (f64, u64) {
+    // The solver's f leaves a pose's X, Y rows to the system; f1 below is rhs, with them.
+    let f0 = &with_pose_rows::<S, N>(y, f0);
     let sc = y.map(|v| rtol * v.abs()) + atol;
     let sc = sc.map(|s| s.max(f64::MIN_POSITIVE));
     let d0 = rms(&y.component_div(&sc));

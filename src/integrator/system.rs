@@ -123,3 +123,16 @@ pub(crate) fn step_rhs<S: OdeSystem<N>, const N: usize>(
         sys.rhs(t, y, f);
     }
 }
+
+/// [`step_rhs`]'s `f` with a pose's rows written ([`Pose::kinematics`]): `rhs` itself, for what
+/// compares `f` with `rhs` (a Jacobian by differences, the first step's size).
+pub(crate) fn with_pose_rows<S: OdeSystem<N>, const N: usize>(
+    y: &SVector<f64, N>,
+    f: &SVector<f64, N>,
+) -> SVector<f64, N> {
+    let mut full = *f;
+    if let Some(p) = S::POSE {
+        p.kinematics(y, &mut full);
+    }
+    full
+}
