@@ -51,7 +51,7 @@ pub use error::IntegratorError;
 pub use head::{HeadSolver, Integrate};
 pub use method::{Bound, Limit, Method, Point, Step, Work};
 pub use options::Options;
-pub use pose::Pose;
+pub use pose::{sin_cos, Pose};
 pub use rosenbrock::Rosenbrock;
 pub use solver::{DenseCall, Solver, SolverState, StopReason};
 pub use stats::Stats;

@@ -98,7 +98,7 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn sin_cos(self) -> (f64, f64) {
-        f64::sin_cos(self)
+        crate::integrator::sin_cos(self)
     }
     #[inline(always)]
     fn atan2(self, x: f64) -> f64 {
@@ -305,7 +305,7 @@ impl<const K: usize> Real for Dual<K> {
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        let (s, c) = self.re.sin_cos();
+        let (s, c) = crate::integrator::sin_cos(self.re);
         (self.scaled(s, c), self.scaled(c, -s))
     }
     /// `(x y' - y x') / (x^2 + y^2)`, formed as `((x/h) y' - (y/h) x') / h`; 0 at the origin.
@@ -416,8 +416,18 @@ mod tests {
                 x,
             );
             check("fma", |d| d.mul_add(d, c), |x| x.mul_add(x, 0.7), x);
-            check("sin", |d| d.sin_cos().0, f64::sin, x);
-            check("cos", |d| d.sin_cos().1, f64::cos, x);
+            check(
+                "sin",
+                |d| d.sin_cos().0,
+                |x| crate::integrator::sin_cos(x).0,
+                x,
+            );
+            check(
+                "cos",
+                |d| d.sin_cos().1,
+                |x| crate::integrator::sin_cos(x).1,
+                x,
+            );
             check(
                 "atan2",
                 |d| (d * d).atan2(d - 1.0),
