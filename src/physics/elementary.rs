@@ -184,14 +184,15 @@ pub fn exp_m1_lanes<const N: usize>(x: [f64; N]) -> [f64; N] {
     let mut y = [0.0; N];
     // One test for all lanes (`&`, not `&&`: no branch a lane), the rare lane out of range
     // fixed after.
+    let ok = |x: f64| (x > -708.0) & (x < 709.0);
     let mut in_range = true;
     for i in 0..N {
         y[i] = exp_m1_in_range(x[i]);
-        in_range &= (x[i] > -708.0) & (x[i] < 709.0);
+        in_range &= ok(x[i]);
     }
     if !in_range {
         for i in 0..N {
-            if !(x[i] > -708.0 && x[i] < 709.0) {
+            if !ok(x[i]) {
                 y[i] = f64::exp_m1(x[i]);
             }
         }
@@ -368,14 +369,15 @@ pub fn ln(x: f64) -> f64 {
 pub fn ln_lanes<const N: usize>(x: [f64; N]) -> [f64; N] {
     let mut y = [0.0; N];
     // As exp_m1_lanes: one test for all lanes.
+    let ok = |x: f64| (f64::MIN_POSITIVE..f64::INFINITY).contains(&x);
     let mut normal = true;
     for i in 0..N {
         y[i] = ln_normal(x[i]);
-        normal &= (x[i] >= f64::MIN_POSITIVE) & (x[i] < f64::INFINITY);
+        normal &= ok(x[i]);
     }
     if !normal {
         for i in 0..N {
-            if !(x[i] >= f64::MIN_POSITIVE && x[i] < f64::INFINITY) {
+            if !ok(x[i]) {
                 y[i] = f64::ln(x[i]);
             }
         }

@@ -144,16 +144,7 @@ pub fn linear_parts<T: Real>(
     let l = half_length;
     if n == 0 {
         let (c0, sc) = continuous_scaled(k, l, eps);
-        let f1 = first_moments(k, l, &c0, &sc);
-        let s = 3.0 / l;
-        (
-            c0,
-            ForceCoefficients {
-                x: f1.x * s,
-                y: f1.y * s,
-                m: f1.m * s,
-            },
-        )
+        continuous_linear_parts(k, l, c0, &sc)
     } else {
         // A section carries the integral of the linear density over it: p(x_i) dx.
         let [c0, c1] = weighted_sections(k, l, n, eps, |x, dx| {
@@ -175,19 +166,27 @@ pub fn linear_parts_pair<T: Real>(
     if n != 0 {
         return k.map(|k| linear_parts(k, half_length, n, eps));
     }
-    let l = half_length;
-    let both = continuous_scaled_pair(k, l, eps);
-    [0, 1].map(|i| {
-        let (c0, sc) = &both[i];
-        let f1 = first_moments(k[i], l, c0, sc);
-        let s = 3.0 / l;
-        let c1 = ForceCoefficients {
+    let both = continuous_scaled_pair(k, half_length, eps);
+    [0, 1].map(|i| continuous_linear_parts(k[i], half_length, both[i].0, &both[i].1))
+}
+
+/// The continuous limit's `(c0, c1)` of [`linear_parts`] from its closed form `(c0, sc)`.
+fn continuous_linear_parts<T: Real>(
+    k: Sliding<T>,
+    l: f64,
+    c0: ForceCoefficients<T>,
+    sc: &Scaled<T>,
+) -> (ForceCoefficients<T>, ForceCoefficients<T>) {
+    let f1 = first_moments(k, l, &c0, sc);
+    let s = 3.0 / l;
+    (
+        c0,
+        ForceCoefficients {
             x: f1.x * s,
             y: f1.y * s,
             m: f1.m * s,
-        };
-        (*c0, c1)
-    })
+        },
+    )
 }
 
 /// [`coefficients`] of both tracks at one centre of pressure `x_p`, the continuous limit's

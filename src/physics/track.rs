@@ -303,6 +303,8 @@ pub fn continuous_pair<T: Real>(
     half_length: f64,
     eps: f64,
 ) -> [ForceCoefficients<T>; 2] {
+    // Not through continuous_scaled_pair: returning the Scaled as well costs ~90 instructions
+    // a rhs here.
     let a = k.map(|k| ends(k, half_length, eps));
     let b = [with_asinh(k[0], a[0], eps), with_asinh(k[1], a[1], eps)];
     [from_scaled(k[0], b[0]), from_scaled(k[1], b[1])]

@@ -1,7 +1,7 @@
 //! The vehicle as the integrator's ODE system: its right-hand side and the exact Jacobian
 //! (the kinematic rows by hand, the force rows by forward-mode differentiation).
 use super::super::dual::{seeded, tangent_columns};
-use super::kinematics::{position_rates, POSE};
+use super::kinematics::POSE;
 use super::types::{idx, State, Vehicle, N_STATES};
 use crate::integrator::{OdeSystem, Pose};
 use nalgebra::SMatrix;
@@ -25,11 +25,7 @@ impl OdeSystem<N_STATES> for Vehicle {
     const POSE: Option<Pose> = Some(POSE);
 
     fn rhs(&self, _t: f64, y: &State, dy: &mut State) {
-        // derivatives_at's rows, without returning (copying) the forces.
-        let y: [f64; N_STATES] = (*y).into();
-        let (mut d, _) = self.dynamics_at(&y, self.inputs.omegas());
-        (d[idx::X], d[idx::Y]) = position_rates(&y);
-        *dy = d.into();
+        *dy = self.derivatives_and_forces(y).0;
     }
 
     fn rhs_dynamics(&self, _t: f64, y: &State, dy: &mut State) {
