@@ -61,6 +61,10 @@ fn every_option(p: Params) -> Params {
 }
 
 fn main() {
+    if std::env::args().any(|a| a == "--help" || a == "-h") {
+        println!("cargo bench --bench options: the rhs with the options beyond the paper against the paper's (medians, ratios, the budgets' verdicts)");
+        return;
+    }
     // cargo nextest lists every target (--list): a bench has no tests to list.
     if std::env::args().any(|a| a == "--list") {
         return;
