@@ -248,6 +248,18 @@ impl<const K: usize> AddAssign for Dual<K> {
     }
 }
 
+/// `sqrt(a^2 + b^2)`: one square root where the sum of the squares is normal and finite (every
+/// ordinary state: then the smaller square's underflow is below its rounding), else `hypot`.
+#[inline]
+pub fn norm<T: Real>(a: T, b: T) -> T {
+    let q = a * a + b * b;
+    if q.re() > 1e-300 && q.re() < 1e300 {
+        q.sqrt()
+    } else {
+        a.hypot(b)
+    }
+}
+
 /// `+1` or `-1` by the sign bit (so `-0` gives `-1`): the slope of `|x|`.
 #[inline(always)]
 fn sign_bit(x: f64) -> f64 {

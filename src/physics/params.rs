@@ -232,6 +232,12 @@ impl Params {
         SHEAR_MODULUS.check_field("shear_modulus", self.shear_modulus)
     }
 
+    /// `(sin, cos)` of the slope angle, by the heading's own `sin_cos` (one call, the same bits
+    /// on every platform).
+    pub fn slope_sin_cos(&self) -> (f64, f64) {
+        crate::integrator::sin_cos(self.slope_angle)
+    }
+
     /// True where every option beyond the paper (docs/model.md section 10) is at its default:
     /// the paper's model, which has a code path of its own, so the options change none of its
     /// bits.

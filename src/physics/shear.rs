@@ -9,7 +9,7 @@
 //! limit is Gauss-Legendre on four panels graded from the contact's ends and the sliding
 //! reversal ([`continuous`]), the rule fixed by the tolerance ([`rule_for`]). The reference
 //! (python/tvfmu/reference_options.py) grades more finely, with 24 points a panel.
-use super::dual::Real;
+use super::dual::{norm, Real};
 use super::elementary::{exp, exp_m1, exp_m1_lanes, ln, ln_lanes};
 use super::gauss_legendre::{GL10, GL14, GL16, GL18, GL20, GL24, GL32, GL8};
 use super::load::{affine, triangular_contact, triangular_section_weight, weighted_sections};
@@ -36,18 +36,6 @@ const RULES: [(f64, &[(f64, f64)]); 9] = [
 pub fn rule_for(rtol: f64) -> &'static [(f64, f64)] {
     let coarsest = RULES.iter().find(|(least, _)| rtol >= *least);
     coarsest.map_or(RULES[RULES.len() - 1].1, |r| r.1)
-}
-
-/// `sqrt(a^2 + b^2)`: one square root where the sum of the squares is normal and finite (every
-/// ordinary state: then the smaller square's underflow is below its rounding), else `hypot`.
-#[inline]
-fn norm<T: Real>(a: T, b: T) -> T {
-    let q = a * a + b * b;
-    if q.re() > 1e-300 && q.re() < 1e300 {
-        q.sqrt()
-    } else {
-        a.hypot(b)
-    }
 }
 
 /// [`norm`] of `(a, b[i])` in every lane: its test once for all lanes (`&`, no branch a lane),

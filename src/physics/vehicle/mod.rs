@@ -83,7 +83,7 @@ impl Vehicle {
         if !p.is_paper() {
             // Running resistance at each track's centre line, gravity at the centre of mass.
             let (sin_t, cos_t) = (psi - p.slope_heading).sin_cos();
-            let mgs = p.mass * p.gravity * p.slope_angle.sin();
+            let mgs = p.mass * p.gravity * p.slope_sin_cos().0;
             let (fgx, fgy) = (-(cos_t * mgs), sin_t * mgs);
             let (l, r_) = (&f.left, &f.right);
             let fx = l.fx + r_.fx + l.rolling + r_.rolling + fgx;

@@ -1,7 +1,7 @@
 //! The forces with the options beyond the paper (docs/model.md section 10): slope, running
 //! resistance, an offset centre of mass, longitudinal load transfer, split mu and the
 //! shear-displacement law.
-use super::super::dual::Real;
+use super::super::dual::{norm, Real};
 use super::super::track::{ForceCoefficients, Sliding};
 use super::super::{load, shear};
 use super::load_transfer::{track_loads, unclamped_track_loads};
@@ -37,11 +37,11 @@ impl Vehicle {
         });
         let (mu_l, mu_r) = p.track_mu();
         let mu = [mu_l, mu_r];
-        let weight = p.mass * p.gravity * p.slope_angle.cos();
+        let weight = p.mass * p.gravity * p.slope_sin_cos().1;
         let k = self.transfer();
         // Running resistance per unit load, at each track's forward speed u_t.
         let u_t = [u + r * p.half_gauge(), u - r * p.half_gauge()];
-        let rho = u_t.map(|u_t| -(u_t * p.rolling_resistance) / u_t.hypot(T::cst(eps)));
+        let rho = u_t.map(|u_t| -(u_t * p.rolling_resistance) / norm(u_t, T::cst(eps)));
         // The belts only where the shear law reads them (each is a hypot and a division).
         let belt = p.is_shear().then(|| {
             omega.map(|w| shear::Belt::new(w * rs, eps, p.shear_modulus, p.shear_tolerance))
@@ -99,8 +99,9 @@ impl Vehicle {
     /// `(x_p - a) D + H sum n_i X_i = 0` (`X_i` the track's longitudinal force and running
     /// resistance per unit load) is a quadratic: its root nearest `a` (the one that is `a` at
     /// `H = 0`) in the stable form. Beyond (triangular load, a lifted track) the balance is
-    /// bracketed on the patch and solved by the Illinois method to round-off, and the tangent
-    /// of a dual `x_p` is then the implicit one, `-dR / (dR/dx_p)` with the bracket's slope.
+    /// bracketed (from `+-L/3`, where the residual costs no forces) and solved by the Illinois
+    /// method to round-off, and the tangent of a dual `x_p` is then the implicit one,
+    /// `-dR / (dR/dx_p)` with the bracket's slope.
     fn pitch_balance<T: Real>(
         &self,
         parts: [(ForceCoefficients<T>, ForceCoefficients<T>); 2],
@@ -140,19 +141,67 @@ impl Vehicle {
                 }
             }
         }
-        // R(x_p) = x_p - a + H (Fx + R) / W with the loads clamped as the forces clamp them.
+        // R(x_p) = x_p - a + H (Fx + R) / W with the loads clamped as the forces clamp them;
+        // in the linear range from the parts at hand (the same bits as `coeffs`).
+        let b = l / 3.0;
+        let at = |z: T| {
+            if z.abs().re() <= b {
+                [0, 1].map(|i| load::affine(parts[i].0, parts[i].1, z))
+            } else {
+                coeffs(z)
+            }
+        };
         let residual = |z: T| {
-            let c = coeffs(z);
+            let c = at(z);
             let (fz_l, fz_r, _) = track_loads(1.0, 1.0, k, c[0].y * mu[0], c[1].y * mu[1]);
             let fx = fz_l * (c[0].x * mu[0] + rho[0]) + fz_r * (c[1].x * mu[1] + rho[1]);
             (z - a + fx * height, c)
         };
+        // Bracketed on the patch: first by the linear range's ends, which cost no forces; a root
+        // beyond one is bracketed by it and a trial at twice the linear range's Newton step,
+        // then the patch's end.
         let lim = l * (1.0 - 1e-12);
-        let (mut lo, mut hi) = (-lim, lim);
-        let (mut r_lo, mut r_hi) = (residual(T::cst(lo)).0.re(), residual(T::cst(hi)).0.re());
+        let mut best = (
+            f64::INFINITY,
+            0.0,
+            T::cst(0.0),
+            [ForceCoefficients::default(); 2],
+        );
+        let mut eval = |z: f64| {
+            let (r, c) = residual(T::cst(z));
+            if r.re().abs() < best.0 {
+                best = (r.re().abs(), z, r, c);
+            }
+            r.re()
+        };
+        let (r_b0, r_b1) = (eval(-b), eval(b));
+        let mean_slope = (r_b1 - r_b0) / (2.0 * b);
+        let mut outward = |edge: f64, r_edge: f64, end: f64| {
+            let trial = edge - 2.0 * r_edge / mean_slope;
+            let z = if mean_slope > 0.0 && (trial - edge) * (end - trial) > 0.0 {
+                trial
+            } else {
+                end
+            };
+            let r = eval(z);
+            if z == end || (r > 0.0) != (r_edge > 0.0) {
+                (edge, r_edge, z, r)
+            } else {
+                (z, r, end, eval(end))
+            }
+        };
+        let ((mut lo, mut r_lo), (mut hi, mut r_hi)) = if r_b0 >= 0.0 {
+            let (near, r_near, far, r_far) = outward(-b, r_b0, -lim);
+            ((far, r_far), (near, r_near))
+        } else if r_b1 <= 0.0 {
+            let (near, r_near, far, r_far) = outward(b, r_b1, lim);
+            ((near, r_near), (far, r_far))
+        } else {
+            ((-b, r_b0), (b, r_b1))
+        };
         if r_lo >= 0.0 || r_hi <= 0.0 {
             let z = T::cst(if r_lo >= 0.0 { lo } else { hi });
-            return (z, coeffs(z));
+            return (z, at(z));
         }
         let mut side = 0;
         for _ in 0..200 {
@@ -163,9 +212,8 @@ impl Vehicle {
             if !(z > lo && z < hi) {
                 z = 0.5 * (lo + hi);
             }
-            let r = residual(T::cst(z)).0.re();
+            let r = eval(z);
             if r == 0.0 {
-                (lo, hi) = (z, z);
                 break;
             } else if r < 0.0 {
                 (lo, r_lo) = (z, r);
@@ -181,8 +229,8 @@ impl Vehicle {
                 side = 1;
             }
         }
-        let z = 0.5 * (lo + hi);
-        let (r, c) = residual(T::cst(z));
+        // The evaluated point nearest the root (within the bracket's round-off), as evaluated.
+        let (_, z, r, c) = best;
         let dr = r - T::cst(r.re());
         if dr == T::cst(0.0) {
             // f64, or nothing moves x_p.
@@ -198,6 +246,6 @@ impl Vehicle {
             1.0
         };
         let z = T::cst(z) - dr / slope;
-        (z, coeffs(z))
+        (z, at(z))
     }
 }
