@@ -90,7 +90,8 @@ pub(crate) fn max_turn(rtol: f64) -> f64 {
 /// interpolant at the nodes misses `g`'s `theta^4` term `g4` by `g4` times the node polynomial,
 /// whose integral over `[0, theta]` is at most [`FEW_NODES_ERROR`]; `|g4|` is bounded from the
 /// Hermite cubics of `u, v` and the turn's coefficients `a_k` (`e^{i phi}`'s Taylor terms), the
-/// speed at the start taken as the distance's rate. Only for turns up to 0.5 rad, where the
+/// larger of `|u|, |v|` at the start (within `sqrt 2` below the speed) taken as the distance's
+/// rate. Only for turns up to 0.5 rad, where the
 /// higher terms are smaller still. New inputs at every millisecond turn a step some 0.003 rad:
 /// half the sines and a quarter of the interpolant's products.
 #[inline(always)]
@@ -106,7 +107,7 @@ fn few_nodes_suffice(hu: &[f64; 4], hv: &[f64; 4], psi: &[f64; 5], rtol: f64) ->
     let e4 = a4 + 0.5 * a2 * a2 + a1 * a3 + 0.5 * a1 * a1 * a2 + a1 * a1 * a1 * a1 / 24.0;
     let w = |j: usize| hu[j].abs() + hv[j].abs();
     let g4 = w(0) * e4 + w(1) * e3 + w(2) * e2 + w(3) * e1;
-    g4 * FEW_NODES_ERROR <= 0.005 * rtol * hu[0].hypot(hv[0])
+    g4 * FEW_NODES_ERROR <= 0.005 * rtol * hu[0].abs().max(hv[0].abs())
 }
 
 /// `max |int_0^theta prod_k (t - theta_k) dt|` over `[0, 1]` for the 4 nodes `theta_k` (the
@@ -234,9 +235,10 @@ fn horner<const K: usize>(c: &[f64; K], x: f64) -> f64 {
 
 /// `(sin phi, cos phi)` within 6e-16 absolutely for a heading change `|phi| <= 2` (a step
 /// turns at most [`MAX_TURN`] and its Hermite little more), by the Taylor series of the half
-/// angle (`|phi / 2| <= 1`, the first term left out below 1e-17) and the double-angle
-/// formulas; IEEE arithmetic alone, so the same bits on every platform, in about a third of
-/// the `libm` crate's time, without range reduction. Beyond, the `libm` crate's.
+/// angle (`|phi / 2| <= 1`, the first term left out below 1e-17; five terms each where
+/// `|phi| <= 1/8`, a short step's turn) and the double-angle formulas; IEEE arithmetic alone,
+/// so the same bits on every platform, in about a third of the `libm` crate's time, without
+/// range reduction. Beyond, the `libm` crate's.
 #[inline]
 fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
     if phi.is_nan() || phi.abs() > 2.0 {
@@ -244,6 +246,13 @@ fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
     }
     let x = 0.5 * phi;
     let z = x * x;
+    if z <= 1.0 / 256.0 {
+        // |x| <= 1/16 (a short step's turn): the terms beyond z^4 are below 3e-20 of each.
+        let p = 1.0 + z * (S[1] + z * (S[2] + z * (S[3] + z * S[4])));
+        let q = 1.0 + z * (C[1] + z * (C[2] + z * (C[3] + z * C[4])));
+        let s = x * p;
+        return (2.0 * s * q, (q - s) * (q + s));
+    }
     let (z2, z4) = (z * z, z * z * (z * z));
     // sin x = x P(z), cos x = Q(z), Estrin's scheme in z, z^2, z^4, z^8.
     const S: [f64; 9] = [
@@ -465,6 +474,14 @@ mod tests {
                 .max((c - libm::cos(phi)).abs());
         }
         assert!(worst <= 6e-16, "{worst:e}");
+        // A short step's turn (the short series): the sine to a couple of ulps, relatively.
+        let mut worst = 0.0f64;
+        for i in 1..=100_000 {
+            let phi = i as f64 * 1.25e-6 * (1.0 + 1e-7 * (i % 11) as f64);
+            let want = libm::sin(phi);
+            worst = worst.max(((sin_cos_of_turn(phi).0 - want) / want).abs());
+        }
+        assert!(worst <= 4.5e-16, "{worst:e}");
         assert_eq!(sin_cos_of_turn(0.0), (0.0, 1.0));
         assert_eq!(sin_cos_of_turn(-0.0).0.to_bits(), (-0.0f64).to_bits());
         // Beyond 2 rad the library's, bit for bit.
