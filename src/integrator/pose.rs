@@ -91,9 +91,9 @@ pub(crate) fn max_turn(rtol: f64) -> f64 {
 /// whose integral over `[0, theta]` is at most [`FEW_NODES_ERROR`]; `|g4|` is bounded from the
 /// Hermite cubics of `u, v` and the turn's coefficients `a_k` (`e^{i phi}`'s Taylor terms), the
 /// larger of `|u|, |v|` at the start (within `sqrt 2` below the speed) taken as the distance's
-/// rate. Only for turns up to 0.5 rad, where the
-/// higher terms are smaller still. New inputs at every millisecond turn a step some 0.003 rad:
-/// half the sines and a quarter of the interpolant's products.
+/// rate. Only for turns up to 0.5 rad, where the higher terms are smaller still. New inputs at
+/// every millisecond turn a step some 0.003 rad: half the sines and a quarter of the
+/// interpolant's products.
 #[inline(always)]
 fn few_nodes_suffice(hu: &[f64; 4], hv: &[f64; 4], psi: &[f64; 5], rtol: f64) -> bool {
     let [a1, a2, a3, a4] = [psi[1].abs(), psi[2].abs(), psi[3].abs(), psi[4].abs()];
@@ -247,7 +247,7 @@ fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
     let x = 0.5 * phi;
     let z = x * x;
     if z <= 1.0 / 256.0 {
-        // |x| <= 1/16 (a short step's turn): the terms beyond z^4 are below 3e-20 of each.
+        // |x| <= 1/16 (a short step's turn): the terms beyond z^4 are below 3e-19 of each.
         let p = 1.0 + z * (S[1] + z * (S[2] + z * (S[3] + z * S[4])));
         let q = 1.0 + z * (C[1] + z * (C[2] + z * (C[3] + z * C[4])));
         let s = x * p;
