@@ -235,24 +235,16 @@ fn horner<const K: usize>(c: &[f64; K], x: f64) -> f64 {
 
 /// `(sin phi, cos phi)` within 6e-16 absolutely for a heading change `|phi| <= 2` (a step
 /// turns at most [`MAX_TURN`] and its Hermite little more), by the Taylor series of the half
-/// angle (`|phi / 2| <= 1`, the first term left out below 1e-17; five terms each where
-/// `|phi| <= 1/8`, a short step's turn) and the double-angle formulas; IEEE arithmetic alone,
-/// so the same bits on every platform, in about a third of the `libm` crate's time, without
-/// range reduction. Beyond, the `libm` crate's.
+/// angle (`|phi / 2| <= 1`, the first term left out below 1e-17) and the double-angle
+/// formulas; IEEE arithmetic alone, so the same bits on every platform, in about a third of
+/// the `libm` crate's time, without range reduction. Beyond, the `libm` crate's.
 #[inline]
-fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
+fn half_angle_series(phi: f64) -> (f64, f64) {
     if phi.is_nan() || phi.abs() > 2.0 {
         return phi.sin_cos();
     }
     let x = 0.5 * phi;
     let z = x * x;
-    if z <= 1.0 / 256.0 {
-        // |x| <= 1/16 (a short step's turn): the terms beyond z^4 are below 3e-19 of each.
-        let p = 1.0 + z * (S[1] + z * (S[2] + z * (S[3] + z * S[4])));
-        let q = 1.0 + z * (C[1] + z * (C[2] + z * (C[3] + z * C[4])));
-        let s = x * p;
-        return (2.0 * s * q, (q - s) * (q + s));
-    }
     let (z2, z4) = (z * z, z * z * (z * z));
     // sin x = x P(z), cos x = Q(z), Estrin's scheme in z, z^2, z^4, z^8.
     const S: [f64; 9] = [
@@ -287,9 +279,28 @@ fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
     (2.0 * s * c, (c - s) * (c + s))
 }
 
+/// [`half_angle_series`] for the turn inside a step: where `|phi| <= 1/8` (a short step's
+/// turn, every node of it) five terms of each half-angle series, the terms left out below
+/// 3e-19 of each. The heading's [`sin_cos`] keeps the full series: its reduced angles spread
+/// over `[-pi/4, pi/4]`, where this branch would be a coin toss.
+#[inline]
+fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
+    let x = 0.5 * phi;
+    let z = x * x;
+    if z <= 1.0 / 256.0 {
+        const S: [f64; 5] = [1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
+        const C: [f64; 5] = [1.0, -1.0 / 2.0, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0];
+        let p = 1.0 + z * (S[1] + z * (S[2] + z * (S[3] + z * S[4])));
+        let q = 1.0 + z * (C[1] + z * (C[2] + z * (C[3] + z * C[4])));
+        let s = x * p;
+        return (2.0 * s * q, (q - s) * (q + s));
+    }
+    half_angle_series(phi)
+}
+
 /// `(sin x, cos x)` within 5e-16 absolutely for `|x| <= 1e5` (a heading of 16,000 turns): `x`
 /// less `k pi/2` in three parts (the first two of 33 bits, so that `k` times each is exact and
-/// the first difference too), [`sin_cos_of_turn`] of the rest (`|r| <= pi/4`) and the quadrant.
+/// the first difference too), [`half_angle_series`] of the rest (`|r| <= pi/4`) and the quadrant.
 /// IEEE arithmetic alone, so the same bits on every platform, in about half the `libm` crate's
 /// time (its general reduction, kernels and call). Beyond, the `libm` crate's.
 #[inline]
@@ -307,7 +318,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let shifted = x * FRAC_2_PI + SHIFT;
     let k = shifted - SHIFT;
     let r = ((x - k * P1) - k * P2) - k * P3;
-    let (s, c) = sin_cos_of_turn(r);
+    let (s, c) = half_angle_series(r);
     match shifted.to_bits() & 3 {
         0 => (s, c),
         1 => (c, -s),
