@@ -1,6 +1,6 @@
 //! FMI 2.0 Model Exchange of every FMU through the exported C functions: a host's own
 //! integrator agrees with Co-Simulation, lift-off events are located where the load reaches
-//! zero, bad arguments get fmi2Error and one log line, and the directional derivatives (both
+//! zero and the flags change at events only (a root exactly on zero too), bad arguments get fmi2Error and one log line, and the directional derivatives (both
 //! interfaces) agree with central differences at random states, r = 0 and u_s = 0 included.
 mod common;
 
@@ -196,20 +196,28 @@ fn lift_off_is_an_event_located_where_the_load_reaches_zero() {
                     "{id}: load {} at the event",
                     ze[k]
                 );
+                let names = ["liftOffLeft", "liftOffRight"];
+                let flag = || {
+                    let (mut b, vr) = ([0], [me.h.vr(names[k])]);
+                    // SAFETY: live component, arrays of one.
+                    let s = unsafe { fmi2GetBoolean(me.h.c, vr.as_ptr(), 1, b.as_mut_ptr()) };
+                    assert_eq!(s, OK);
+                    b[0]
+                };
+                // A discrete output changes in Event Mode only: past the root, in
+                // Continuous-Time Mode, the flag still says what it said at the last event.
+                assert_eq!(flag(), 0, "{id}: {} before the event", names[k]);
                 // The event: the flag follows, and logEvents says so.
                 // SAFETY: live component; the event info is writable.
                 unsafe {
                     assert_eq!(fmi2EnterEventMode(me.h.c), OK);
-                    let names = ["liftOffLeft", "liftOffRight"];
-                    let mut b = [0];
-                    let vr = [me.h.vr(names[k])];
-                    assert_eq!(fmi2GetBoolean(me.h.c, vr.as_ptr(), 1, b.as_mut_ptr()), OK);
-                    assert_eq!(b[0], 1, "{id}: {} at the event", names[k]);
+                    assert_eq!(flag(), 1, "{id}: {} at the event", names[k]);
                     let mut info = event_info();
                     assert_eq!(fmi2NewDiscreteStates(me.h.c, &mut info), OK);
                     assert_eq!(info.newDiscreteStatesNeeded, 0);
                     assert_eq!(fmi2EnterContinuousTimeMode(me.h.c), OK);
                 }
+                assert_eq!(flag(), 1, "{id}: {} after the event", names[k]);
                 located = Some(t + hi);
             }
             (x, z, t) = (x1, z1, t + h);
@@ -570,4 +578,80 @@ fn co_simulation_directional_derivatives_are_of_outputs_by_inputs() {
             assert_eq!(cs.set_state_only(saved), OK); // back out of error
         }
     }
+}
+
+#[test]
+fn a_landing_located_exactly_at_zero_load_puts_the_track_down_at_that_event() {
+    // A root at exactly z = 0 is still in the `z <= 0` domain, though the importer stopped
+    // there to cross it (fmpy's CVode did). The flag must take the domain the state enters
+    // there: after a restart at z = 0 the importer's root finder never reports the crossing.
+    let m = model("TrackedVehicle");
+    let me = Me::new(m, &[("cgHeight", 2.0), ("u", 5.6)]);
+    let (wl, wr) = tracked_vehicle::physics::sprocket_speeds(1.69, 5.6, 0.3);
+    me.event(Some(&[wl, wr]));
+    let names = ["liftOffLeft", "liftOffRight"];
+    let flag = |k: usize| {
+        let (mut b, vr) = ([0], [me.h.vr(names[k])]);
+        // SAFETY: live component, arrays of one.
+        assert_eq!(
+            unsafe { fmi2GetBoolean(me.h.c, vr.as_ptr(), 1, b.as_mut_ptr()) },
+            OK
+        );
+        b[0]
+    };
+    let mut x = me.h.states(me.nx());
+    let (mut t, h) = (0.0, 1e-3);
+    let mut z = me.indicators(t, &x);
+    // RK4 to the first landing; a lift-off on the way is taken as an event where it is seen.
+    let (k, t0, x0, z0) = loop {
+        assert!(t < 10.0, "a lifted track lands within 10 s");
+        let x1 = me.rk4(t, &x, h);
+        let z1 = me.indicators(t + h, &x1);
+        if let Some(k) = (0..me.nz).find(|&k| z[k] <= 0.0 && z1[k] > 0.0) {
+            break (k, t, x, z[k]);
+        }
+        if (0..me.nz).any(|k| z[k] > 0.0 && z1[k] <= 0.0) {
+            me.event(None);
+        }
+        (x, z, t) = (x1, z1, t + h);
+    };
+    assert_eq!(flag(k), 1, "lifted before the landing");
+    // Bisection to the first point past the root, then a scan of u, v and r by ulps around
+    // it for a state whose indicator is exactly zero.
+    let (mut lo, mut hi) = (0.0, h);
+    while hi - lo > 1e-15 {
+        let mid = 0.5 * (lo + hi);
+        let past = me.indicators(t0 + mid, &me.rk4(t0, &x0, mid))[k] > 0.0;
+        (lo, hi) = if past { (lo, mid) } else { (mid, hi) };
+    }
+    assert!(z0 <= 0.0);
+    let (te, xe) = (t0 + hi, me.rk4(t0, &x0, hi));
+    let (states, _) = me.h.state_vrs();
+    let at = |name: &str| states.iter().position(|&vr| vr == me.h.vr(name)).unwrap();
+    let on_zero = ["u", "v", "r"]
+        .iter()
+        .flat_map(|name| (-2000i64..2000).map(move |d| (at(name), d)))
+        .map(|(i, d)| {
+            let mut xs = xe.clone();
+            xs[i] = f64::from_bits(xs[i].to_bits().wrapping_add_signed(d));
+            xs
+        })
+        .find(|xs| me.indicators(te, xs)[k] == 0.0)
+        .expect("a state on the indicator's zero near the landing");
+    // The indicator rises through zero there, and in Continuous-Time Mode the flag holds.
+    let ahead = me.rk4(te, &on_zero, 1e-6);
+    assert!(me.indicators(te + 1e-6, &ahead)[k] > 0.0);
+    assert_eq!(me.indicators(te, &on_zero)[k], 0.0);
+    assert_eq!(flag(k), 1, "{}: held between events", names[k]);
+    // SAFETY: live component; the event info is writable.
+    unsafe {
+        assert_eq!(fmi2EnterEventMode(me.h.c), OK);
+        assert_eq!(flag(k), 0, "{}: down at the event", names[k]);
+        let mut info = event_info();
+        assert_eq!(fmi2NewDiscreteStates(me.h.c, &mut info), OK);
+        assert_eq!(fmi2EnterContinuousTimeMode(me.h.c), OK);
+    }
+    assert_eq!(flag(k), 0, "{}: down after the event", names[k]);
+    me.indicators(te + 1e-6, &ahead);
+    assert_eq!(flag(k), 0, "{}: down past the event", names[k]);
 }

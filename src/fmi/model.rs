@@ -443,6 +443,12 @@ pub trait ContinuousModel: FmuModel {
     fn derivatives(&self, t: f64, dx: &mut [f64]);
     /// The event indicators, `z.len() == N_EVENT_INDICATORS`; each finite.
     fn event_indicators(&self, t: f64, z: &mut [f64]);
+    /// Event Mode entered from Continuous-Time Mode at time `t`: the relations the importer's
+    /// integrator held frozen are evaluated again (FMI 2.0.4, section 3.2.2,
+    /// fmi2EnterEventMode). Default: nothing is frozen.
+    fn enter_event_mode(&mut self, t: f64) {
+        let _ = t;
+    }
     /// One round of event iteration at time `t` (a state event, a step event, or new inputs in
     /// Event Mode): update the discrete state and say what changed.
     fn event_update(&mut self, t: f64) -> EventUpdate;
@@ -486,6 +492,7 @@ pub struct ContinuousFns<M> {
     pub nominals: fn(&M, &mut [f64]),
     pub derivatives: fn(&M, f64, &mut [f64]),
     pub event_indicators: fn(&M, f64, &mut [f64]),
+    pub enter_event_mode: fn(&mut M, f64),
     pub event_update: fn(&mut M, f64) -> EventUpdate,
     pub directional_derivative: DirectionalFn<M>,
 }
@@ -508,6 +515,7 @@ impl<M: ContinuousModel> ContinuousFns<M> {
             nominals: M::nominals,
             derivatives: M::derivatives,
             event_indicators: M::event_indicators,
+            enter_event_mode: M::enter_event_mode,
             event_update: M::event_update,
             directional_derivative: M::directional_derivative,
         }

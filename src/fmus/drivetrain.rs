@@ -364,13 +364,19 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             "torqueLimitedLeft",
             "The left drive is at its torque or power limit",
             names.torque[0],
-            |_, o: &DriveOutputs<N>| o.side[0].limited,
+            |s: &Fmu<S, N>, o: &DriveOutputs<N>| {
+                s.held_conditions()
+                    .map_or(o.side[0].limited, |c| c & 1 != 0)
+            },
         ),
         flag(
             "torqueLimitedRight",
             "The right drive is at its torque or power limit",
             names.torque[1],
-            |_, o: &DriveOutputs<N>| o.side[1].limited,
+            |s: &Fmu<S, N>, o: &DriveOutputs<N>| {
+                s.held_conditions()
+                    .map_or(o.side[1].limited, |c| c & 0b10 != 0)
+            },
         ),
         param_field!(Fmu<S, N>; "sprocketRadius", "m", ranges::SPROCKET_RADIUS, "Sprocket pitch radius Rs (converts speedCommand into sprocket speeds)", sprocket_radius),
     ];

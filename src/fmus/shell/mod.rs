@@ -107,6 +107,9 @@ pub trait OdeFmu<const N: usize>:
     fn state_derivatives(o: &Self::Outputs) -> SVector<f64, N>;
 }
 
+/// The largest number of event indicators a system may have (they live on the stack).
+const MAX_INDICATORS: usize = 8;
+
 /// What a system switches on: event indicators, functions of the state (and the held inputs)
 /// that change sign exactly where the right-hand side or a discrete output switches (FMI 2.0.4,
 /// section 3.1), for a Model Exchange importer; and the discrete conditions the shell logs in
@@ -150,8 +153,14 @@ pub struct Shell<S: OdeFmu<N>, const N: usize> {
     pub state: SVector<f64, N>,
     integrator: S::Integrator,
     pub tolerance: Tolerance,
-    /// [`Switches::conditions`] at the last communication point.
+    /// [`Switches::conditions`] at the last communication point or event update.
     conditions: u32,
+    /// Whether the discrete outputs read `conditions` rather than the current state: from a
+    /// Model Exchange importer's first event update on. Its integrator moves the state between
+    /// events, and a discrete variable changes in Event Mode only (FMI 3.0.1's `variability`
+    /// attribute; FMI 2.0.4: "constant between external and internal events"), so they are
+    /// taken on entering Event Mode and at each event update, and held in between.
+    held: bool,
     /// The condition bits that changed since the events were last taken.
     changed: u32,
     /// The inputs' time derivatives (all zero: held over a step).
@@ -264,12 +273,43 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
         }
     }
 
-    /// Logs the conditions that changed since they were last looked at (Model Exchange events).
-    pub(super) fn update_conditions(&mut self) {
-        let now = self.system.conditions(&self.state);
+    /// The conditions a discrete output shows, where they are held (see `held`); `None`: the
+    /// current state's, which the output computes itself.
+    pub fn held_conditions(&self) -> Option<u32> {
+        self.held.then_some(self.conditions)
+    }
+
+    /// The conditions just after an event at the current state, held until the next one. An
+    /// indicator exactly at 0 is still in its `z <= 0` domain (FMI 2.0.4, section 3.1), though
+    /// an importer may have stopped there to cross it (its solver, restarted on the zero, does
+    /// not report the root again): the domain it enters is then read a short way along the flow.
+    fn conditions_after_event(&self, t: f64) -> u32 {
+        const { assert!(S::INDICATORS.len() <= MAX_INDICATORS) };
+        let mut z = [0.0; MAX_INDICATORS];
+        let z = &mut z[..S::INDICATORS.len()];
+        self.system.indicators(&self.state, z);
+        if !z.contains(&0.0) {
+            return self.system.conditions(&self.state);
+        }
+        let mut dy = SVector::zeros();
+        self.system.rhs(t, &self.state, &mut dy);
+        // The fastest state moves by 1e-9 of its nominal: far below any tolerance, far above
+        // the indicators' round-off.
+        let rate = (0..N).fold(0.0, |m: f64, i| m.max(dy[i].abs() / S::ATOL_SCALE[i]));
+        if !(rate > 0.0 && rate.is_finite()) {
+            return self.system.conditions(&self.state);
+        }
+        self.system.conditions(&(self.state + dy * (1e-9 / rate)))
+    }
+
+    /// Model Exchange's Event Mode (entered, or an event update): the conditions after the
+    /// event, held from here on.
+    pub(super) fn update_held_conditions(&mut self, t: f64) {
+        let now = self.conditions_after_event(t);
         if now != self.conditions {
             self.log_condition_changes(now);
         }
+        self.held = true;
     }
 
     fn log_condition_changes(&mut self, now: u32) {
@@ -312,6 +352,7 @@ impl<S: OdeFmu<N>, const N: usize> FmuModel for Shell<S, N> {
                 experiment: None,
             },
             conditions: 0,
+            held: false,
             changed: 0,
             input_rates: Default::default(),
             part: None,

@@ -60,10 +60,15 @@ impl<S: OdeFmu<N>, const N: usize> ContinuousModel for Shell<S, N> {
         self.system.indicators(&self.state, z);
     }
 
-    fn event_update(&mut self, _t: f64) -> EventUpdate {
+    fn enter_event_mode(&mut self, t: f64) {
+        self.update_held_conditions(t);
+    }
+
+    fn event_update(&mut self, t: f64) -> EventUpdate {
         // No discrete state changes the equations: an event only tells the importer's
-        // integrator where the right-hand side bends, and the conditions are logged.
-        self.update_conditions();
+        // integrator where the right-hand side bends; the conditions (the discrete outputs)
+        // are logged and held until the next event.
+        self.update_held_conditions(t);
         EventUpdate::default()
     }
 

@@ -5,9 +5,9 @@ use super::super::shell::{derivative, param_field, relative_tolerance, state, Sh
 use super::super::table::{boolean_parameter, flag, integer_parameter, output, tunable};
 use super::lift_off::lift_flags;
 use super::{VehicleSystem, HEADING, POSITION, VELOCITY, YAW_RATE};
-use crate::fmi::model::{FmuModel, Variable};
+use crate::fmi::model::Variable;
+use crate::physics::idx;
 use crate::physics::params::ranges;
-use crate::physics::{idx, Outputs};
 
 /// Knowns that every track force depends on (besides mass, for the forces themselves).
 macro_rules! force_deps {
@@ -58,11 +58,11 @@ pub fn body_derivatives<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<S
 }
 
 /// Every output computed from the vehicle's [`Outputs`]: motion, both tracks, lift-off.
-pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> Vec<Variable<M>> {
+pub fn vehicle_outputs<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
     macro_rules! track {
         ($side:literal, $f:ident, $u_t:literal, $deps_slip:expr) => {
             vec![
-                output::<M>(
+                output::<Shell<S, N>>(
                     concat!("Fx", $side),
                     "N",
                     None,
@@ -70,7 +70,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
                     force_deps!("mass"),
                     |_, o| o.forces.$f.fx,
                 ),
-                output::<M>(
+                output::<Shell<S, N>>(
                     concat!("Fy", $side),
                     "N",
                     None,
@@ -78,7 +78,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
                     force_deps!("mass"),
                     |_, o| o.forces.$f.fy,
                 ),
-                output::<M>(
+                output::<Shell<S, N>>(
                     concat!("Mz", $side),
                     "N.m",
                     None,
@@ -89,7 +89,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
                     force_deps!("mass"),
                     |_, o| o.forces.$f.mz,
                 ),
-                output::<M>(
+                output::<Shell<S, N>>(
                     concat!("Fz", $side),
                     "N",
                     None,
@@ -97,7 +97,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
                     force_deps!("mass"),
                     |_, o| o.forces.$f.fz,
                 ),
-                output::<M>(
+                output::<Shell<S, N>>(
                     concat!("slip", $side),
                     "m/s",
                     None,
@@ -111,7 +111,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
                     $deps_slip,
                     |_, o| o.forces.$f.slip,
                 ),
-                output::<M>(
+                output::<Shell<S, N>>(
                     concat!("sprocketTorque", $side),
                     "N.m",
                     None,
@@ -124,7 +124,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
                     force_deps!("mass"),
                     |_, o| o.forces.$f.sprocket_torque,
                 ),
-                output::<M>(
+                output::<Shell<S, N>>(
                     concat!("sprocketPower", $side),
                     "W",
                     None,
@@ -138,7 +138,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
                     force_deps!("mass"),
                     |_, o| o.forces.$f.sprocket_power,
                 ),
-                output::<M>(
+                output::<Shell<S, N>>(
                     concat!("slidingPower", $side),
                     "W",
                     None,
@@ -150,7 +150,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
         };
     }
     let mut rows = vec![
-        output::<M>(
+        output::<Shell<S, N>>(
             "speed",
             "m/s",
             Some("km/h"),
@@ -158,7 +158,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
             &["u", "v"],
             |_, o| o.speed,
         ),
-        output::<M>(
+        output::<Shell<S, N>>(
             "sideslip",
             "rad",
             Some("deg"),
@@ -166,7 +166,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
             &["u", "v"],
             |_, o| o.sideslip,
         ),
-        output::<M>(
+        output::<Shell<S, N>>(
             "latac",
             "m/s2",
             Some("g"),
@@ -174,7 +174,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
             force_deps!("psi", "slopeHeading"),
             |_, o| o.latac,
         ),
-        output::<M>(
+        output::<Shell<S, N>>(
             "longac",
             "m/s2",
             Some("g"),
@@ -182,7 +182,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
             force_deps!("psi", "slopeHeading"),
             |_, o| o.longac,
         ),
-        output::<M>(
+        output::<Shell<S, N>>(
             "VX",
             "m/s",
             None,
@@ -190,7 +190,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
             &["psi", "u", "v"],
             |_, o| o.vx,
         ),
-        output::<M>(
+        output::<Shell<S, N>>(
             "VY",
             "m/s",
             None,
@@ -198,7 +198,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
             &["psi", "u", "v"],
             |_, o| o.vy,
         ),
-        output::<M>(
+        output::<Shell<S, N>>(
             "curvature",
             "1/m",
             None,
@@ -206,7 +206,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
             &["u", "v", "r"],
             |_, o| o.curvature,
         ),
-        output::<M>(
+        output::<Shell<S, N>>(
             "turnRadius",
             "m",
             None,
@@ -228,7 +228,7 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
         &["omegaRight", "u", "r", "trackGauge", "sprocketRadius"]
     ));
     rows.extend([
-        output::<M>(
+        output::<Shell<S, N>>(
             "slidingPower",
             "W",
             None,
@@ -236,23 +236,32 @@ pub fn vehicle_outputs<M: FmuModel<Outputs = Outputs<N>>, const N: usize>() -> V
             force_deps!("mass"),
             |_, o| o.sliding_power,
         ),
-        flag::<M>(
+        flag::<Shell<S, N>>(
             "liftOff",
             "A track has lifted off: its load would be negative and is held at zero",
             force_deps!(),
-            |_, o| o.forces.lift_off,
+            |s, o| {
+                s.held_conditions()
+                    .map_or(o.forces.lift_off, |c| c & 0b11 != 0)
+            },
         ),
-        flag::<M>(
+        flag::<Shell<S, N>>(
             "liftOffLeft",
             "The left track has lifted off (carries no load)",
             force_deps!(),
-            |_, o| lift_flags(&o.forces).0,
+            |s, o| {
+                s.held_conditions()
+                    .map_or(lift_flags(&o.forces).0, |c| c & 1 != 0)
+            },
         ),
-        flag::<M>(
+        flag::<Shell<S, N>>(
             "liftOffRight",
             "The right track has lifted off (carries no load)",
             force_deps!(),
-            |_, o| lift_flags(&o.forces).1,
+            |s, o| {
+                s.held_conditions()
+                    .map_or(lift_flags(&o.forces).1, |c| c & 0b10 != 0)
+            },
         ),
     ]);
     rows

@@ -241,9 +241,11 @@ impl<M: FmuModel> Instance<M> {
 
 impl<M: FmuModel> ModelExchange for Instance<M> {
     fn enter_event_mode(&mut self) -> Status {
-        if let Err(s) = self.enter_continuous(Func::EnterEventMode) {
-            return s;
-        }
+        let c = match self.enter_continuous(Func::EnterEventMode) {
+            Ok(c) => c,
+            Err(s) => return s,
+        };
+        (c.enter_event_mode)(&mut self.sim.model, self.sim.time);
         self.sim.state = State::EventMode;
         self.done(Func::EnterEventMode)
     }
