@@ -28,6 +28,7 @@ import shutil
 import struct
 import subprocess
 import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -187,12 +188,29 @@ def hosts(tmp_path_factory):
                            check=True)
         return run + [str(exe)], env
 
-    return build
+    # One wineserver for the module, and wine's services started once without our pipes: each
+    # host then ends when it does (about 2.5 s sooner: else its wineserver and services start
+    # with it and hold its output open until they time out).
+    wineserver = shutil.which("wineserver")
+    if wineserver:
+        subprocess.run([wineserver, "-p"], env=wine_env)
+        subprocess.run([wine, "winepath", "-w", "/"], env=wine_env, stdin=subprocess.DEVNULL,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    yield build
+    if wineserver:
+        subprocess.run([wineserver, "-k"], env=wine_env)
 
 
 def native_path(platform, path):
     """A path as the host on `platform` names it (wine: the Z: drive)."""
     return "Z:" + str(path).replace("/", "\\") if platform == "win64" else str(path)
+
+
+def in_parallel(job, items):
+    """{name: rows} of `job(item) -> (name, rows)` over `items`, two processes at a time (a
+    wine or qemu host spends most of its time starting up)."""
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return dict(pool.map(job, items))
 
 
 def run_host(hosts, platform, source, *args, timeout=900):
@@ -346,8 +364,8 @@ def platform_runs(hosts, libs, linux64_runs):
 
     @functools.cache
     def run(platform):
-        out = {}
-        for name, (plan, model, _) in linux64_runs.items():
+        def one(item):
+            name, (plan, model, _) = item
             if platform == "win64":
                 lib = plan.parent / f"binaries/win64/{model}.dll"
                 if model == "TrackedVehicle":
@@ -357,8 +375,8 @@ def platform_runs(hosts, libs, linux64_runs):
             p = run_host(hosts, platform, "trajectory.c", lib, plan)
             assert p.returncode == 0 and p.stdout.endswith("END\n"), \
                 p.stdout[-3000:] + p.stderr[-2000:]
-            out[name] = parse(p.stdout)
-        return out
+            return name, parse(p.stdout)
+        return in_parallel(one, linux64_runs.items())
 
     return run
 
@@ -528,14 +546,13 @@ def runs3(hosts, libs3, tmp_path_factory):
 
     @functools.cache
     def run(platform):
-        out = {}
-        for name in PLANS3:
+        def one(name):
             p = run_host(hosts, platform, "trajectory3.c", libs3[platform, model_of(name)],
                          d / f"{name}.txt")
             assert p.returncode == 0 and p.stdout.endswith("END\n"), \
                 f"{platform} {name}:\n" + p.stdout[-3000:] + p.stderr[-2000:]
-            out[name] = parse(p.stdout)
-        return out
+            return name, parse(p.stdout)
+        return in_parallel(one, PLANS3)
 
     run.plans = d
     return run
