@@ -57,7 +57,8 @@ pub fn body_derivatives<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<S
     ]
 }
 
-/// Every output computed from the vehicle's [`Outputs`]: motion, both tracks, lift-off.
+/// Every output computed from the vehicle's [`Outputs`](crate::physics::Outputs): motion, both
+/// tracks, lift-off (its flags held between Model Exchange events: [`Shell::held_conditions`]).
 pub fn vehicle_outputs<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
     macro_rules! track {
         ($side:literal, $f:ident, $u_t:literal, $deps_slip:expr) => {
