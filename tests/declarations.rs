@@ -16,15 +16,6 @@ fn drives() -> impl Iterator<Item = &'static Model> {
     models().iter().filter(|m| m.has("torqueLimitedLeft"))
 }
 
-fn flag(h: &Host, name: &str) -> bool {
-    let vr = [h.vr(name)];
-    let mut b = [0];
-    // SAFETY: one vr, one slot.
-    let s = unsafe { fmi2GetBoolean(h.c, vr.as_ptr(), 1, b.as_mut_ptr()) };
-    assert_eq!(s, OK);
-    b[0] != 0
-}
-
 /// The inputs at time `t`: 10 m/s commanded for 2 s, then 0 (the drive runs up past its corner
 /// speed, saturated, and back); a sprocket speed input follows the command with a lag.
 fn inputs(m: &Model, t: f64) -> Vec<f64> {
@@ -60,7 +51,7 @@ fn drives_log_each_change_of_their_conditions_in_log_events() {
             OK
         );
         let names = ["torqueLimitedLeft", "torqueLimitedRight"];
-        let mut before = names.map(|n| flag(&h, n));
+        let mut before = names.map(|n| h.get_bool(n));
         let (mut changes, mut corner) = (0, 0);
         for k in 0..400 {
             h.set_inputs(&inputs(m, k as f64 * 0.01));
@@ -71,7 +62,7 @@ fn drives_log_each_change_of_their_conditions_in_log_events() {
                 .filter(|r| r.category == "logEvents")
                 .map(|r| r.message)
                 .collect();
-            let now = names.map(|n| flag(&h, n));
+            let now = names.map(|n| h.get_bool(n));
             for (i, name) in names.iter().enumerate() {
                 let logged = lines.iter().filter(|l| l.contains(name)).count();
                 let changed = usize::from(now[i] != before[i]);

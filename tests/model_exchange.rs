@@ -197,27 +197,21 @@ fn lift_off_is_an_event_located_where_the_load_reaches_zero() {
                     ze[k]
                 );
                 let names = ["liftOffLeft", "liftOffRight"];
-                let flag = || {
-                    let (mut b, vr) = ([0], [me.h.vr(names[k])]);
-                    // SAFETY: live component, arrays of one.
-                    let s = unsafe { fmi2GetBoolean(me.h.c, vr.as_ptr(), 1, b.as_mut_ptr()) };
-                    assert_eq!(s, OK);
-                    b[0]
-                };
+                let flag = || me.h.get_bool(names[k]);
                 // A discrete output changes in Event Mode only: past the root, in
                 // Continuous-Time Mode, the flag still says what it said at the last event.
-                assert_eq!(flag(), 0, "{id}: {} before the event", names[k]);
+                assert!(!flag(), "{id}: {} before the event", names[k]);
                 // The event: the flag follows, and logEvents says so.
                 // SAFETY: live component; the event info is writable.
                 unsafe {
                     assert_eq!(fmi2EnterEventMode(me.h.c), OK);
-                    assert_eq!(flag(), 1, "{id}: {} at the event", names[k]);
+                    assert!(flag(), "{id}: {} at the event", names[k]);
                     let mut info = event_info();
                     assert_eq!(fmi2NewDiscreteStates(me.h.c, &mut info), OK);
                     assert_eq!(info.newDiscreteStatesNeeded, 0);
                     assert_eq!(fmi2EnterContinuousTimeMode(me.h.c), OK);
                 }
-                assert_eq!(flag(), 1, "{id}: {} after the event", names[k]);
+                assert!(flag(), "{id}: {} after the event", names[k]);
                 located = Some(t + hi);
             }
             (x, z, t) = (x1, z1, t + h);
@@ -590,15 +584,7 @@ fn a_landing_located_exactly_at_zero_load_puts_the_track_down_at_that_event() {
     let (wl, wr) = tracked_vehicle::physics::sprocket_speeds(1.69, 5.6, 0.3);
     me.event(Some(&[wl, wr]));
     let names = ["liftOffLeft", "liftOffRight"];
-    let flag = |k: usize| {
-        let (mut b, vr) = ([0], [me.h.vr(names[k])]);
-        // SAFETY: live component, arrays of one.
-        assert_eq!(
-            unsafe { fmi2GetBoolean(me.h.c, vr.as_ptr(), 1, b.as_mut_ptr()) },
-            OK
-        );
-        b[0]
-    };
+    let flag = |k: usize| me.h.get_bool(names[k]);
     let mut x = me.h.states(me.nx());
     let (mut t, h) = (0.0, 1e-3);
     let mut z = me.indicators(t, &x);
@@ -615,7 +601,7 @@ fn a_landing_located_exactly_at_zero_load_puts_the_track_down_at_that_event() {
         }
         (x, z, t) = (x1, z1, t + h);
     };
-    assert_eq!(flag(k), 1, "lifted before the landing");
+    assert!(flag(k), "lifted before the landing");
     // Bisection to the first point past the root, then a scan of u, v and r by ulps around
     // it for a state whose indicator is exactly zero.
     let (mut lo, mut hi) = (0.0, h);
@@ -642,16 +628,16 @@ fn a_landing_located_exactly_at_zero_load_puts_the_track_down_at_that_event() {
     let ahead = me.rk4(te, &on_zero, 1e-6);
     assert!(me.indicators(te + 1e-6, &ahead)[k] > 0.0);
     assert_eq!(me.indicators(te, &on_zero)[k], 0.0);
-    assert_eq!(flag(k), 1, "{}: held between events", names[k]);
+    assert!(flag(k), "{}: held between events", names[k]);
     // SAFETY: live component; the event info is writable.
     unsafe {
         assert_eq!(fmi2EnterEventMode(me.h.c), OK);
-        assert_eq!(flag(k), 0, "{}: down at the event", names[k]);
+        assert!(!flag(k), "{}: down at the event", names[k]);
         let mut info = event_info();
         assert_eq!(fmi2NewDiscreteStates(me.h.c, &mut info), OK);
         assert_eq!(fmi2EnterContinuousTimeMode(me.h.c), OK);
     }
-    assert_eq!(flag(k), 0, "{}: down after the event", names[k]);
+    assert!(!flag(k), "{}: down after the event", names[k]);
     me.indicators(te + 1e-6, &ahead);
-    assert_eq!(flag(k), 0, "{}: down past the event", names[k]);
+    assert!(!flag(k), "{}: down past the event", names[k]);
 }

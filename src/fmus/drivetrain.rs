@@ -364,19 +364,13 @@ fn drive_rows<S: DriveSystem<N>, const N: usize>(
             "torqueLimitedLeft",
             "The left drive is at its torque or power limit",
             names.torque[0],
-            |s: &Fmu<S, N>, o: &DriveOutputs<N>| {
-                s.held_conditions()
-                    .map_or(o.side[0].limited, |c| c & 1 != 0)
-            },
+            |s: &Fmu<S, N>, o: &DriveOutputs<N>| s.discrete(1, o.side[0].limited),
         ),
         flag(
             "torqueLimitedRight",
             "The right drive is at its torque or power limit",
             names.torque[1],
-            |s: &Fmu<S, N>, o: &DriveOutputs<N>| {
-                s.held_conditions()
-                    .map_or(o.side[1].limited, |c| c & 0b10 != 0)
-            },
+            |s: &Fmu<S, N>, o: &DriveOutputs<N>| s.discrete(0b10, o.side[1].limited),
         ),
         param_field!(Fmu<S, N>; "sprocketRadius", "m", ranges::SPROCKET_RADIUS, "Sprocket pitch radius Rs (converts speedCommand into sprocket speeds)", sprocket_radius),
     ];

@@ -274,6 +274,16 @@ impl Host {
         out[0]
     }
 
+    pub fn get_bool(&self, name: &str) -> bool {
+        let r = [self.vr(name)];
+        let mut out = [0];
+        // SAFETY: one vr, one slot.
+        let s = unsafe { fmi2GetBoolean(self.c, r.as_ptr(), 1, out.as_mut_ptr()) };
+        assert_eq!(s, OK, "{:?}", self.take());
+        assert!(out[0] == 0 || out[0] == 1, "{name}: fmi2Boolean {}", out[0]);
+        out[0] != 0
+    }
+
     /// Every Real variable, as bits (for bit-identical comparisons).
     pub fn all_reals(&self) -> Vec<u64> {
         let vrs = self.model.real_vrs();

@@ -273,10 +273,14 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
         }
     }
 
-    /// The conditions a discrete output shows, where they are held (see `held`); `None`: the
-    /// current state's, which the output computes itself.
-    pub fn held_conditions(&self) -> Option<u32> {
-        self.held.then_some(self.conditions)
+    /// A discrete output of the condition bits `mask` (any set): where they are held (see
+    /// `held`) the held bits, else `current`, the output's own value at the current state.
+    pub fn discrete(&self, mask: u32, current: bool) -> bool {
+        if self.held {
+            self.conditions & mask != 0
+        } else {
+            current
+        }
     }
 
     /// The conditions just after an event at the current state, held until the next one. An

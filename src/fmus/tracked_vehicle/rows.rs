@@ -58,7 +58,7 @@ pub fn body_derivatives<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<S
 }
 
 /// Every output computed from the vehicle's [`Outputs`](crate::physics::Outputs): motion, both
-/// tracks, lift-off (its flags held between Model Exchange events: [`Shell::held_conditions`]).
+/// tracks, lift-off (its flags held between Model Exchange events: [`Shell::discrete`]).
 pub fn vehicle_outputs<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Shell<S, N>>> {
     macro_rules! track {
         ($side:literal, $f:ident, $u_t:literal, $deps_slip:expr) => {
@@ -241,28 +241,19 @@ pub fn vehicle_outputs<S: VehicleSystem<N>, const N: usize>() -> Vec<Variable<Sh
             "liftOff",
             "A track has lifted off: its load would be negative and is held at zero",
             force_deps!(),
-            |s, o| {
-                s.held_conditions()
-                    .map_or(o.forces.lift_off, |c| c & 0b11 != 0)
-            },
+            |s, o| s.discrete(0b11, o.forces.lift_off),
         ),
         flag::<Shell<S, N>>(
             "liftOffLeft",
             "The left track has lifted off (carries no load)",
             force_deps!(),
-            |s, o| {
-                s.held_conditions()
-                    .map_or(lift_flags(&o.forces).0, |c| c & 1 != 0)
-            },
+            |s, o| s.discrete(1, lift_flags(&o.forces).0),
         ),
         flag::<Shell<S, N>>(
             "liftOffRight",
             "The right track has lifted off (carries no load)",
             force_deps!(),
-            |s, o| {
-                s.held_conditions()
-                    .map_or(lift_flags(&o.forces).1, |c| c & 0b10 != 0)
-            },
+            |s, o| s.discrete(0b10, lift_flags(&o.forces).1),
         ),
     ]);
     rows
