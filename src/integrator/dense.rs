@@ -4,7 +4,7 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 use super::error::all_finite;
-use super::pose::PoseArc;
+use super::pose::Arc;
 
 /// The last accepted step `(t0, y0, f0) -> (t1, y1, f1)`; the solver stands at its end and
 /// answers times inside it by interpolation. A start is the empty step at its point.
@@ -17,7 +17,7 @@ pub(crate) struct Segment<const N: usize> {
     pub(crate) y1: SVector<f64, N>,
     pub(crate) f1: SVector<f64, N>,
     /// The pose over the step, for a system that declares one.
-    pub(crate) arc: Option<PoseArc>,
+    pub(crate) arc: Option<Arc>,
     /// Whether the interpolant is as good as the step ([`slope_spread`] within the tolerance);
     /// where not, a caller stepping over points lands on the next one instead.
     pub(crate) smooth: bool,
@@ -60,7 +60,7 @@ impl<const N: usize> Segment<N> {
             + (dy * (1.0 - 2.0 * th) + self.f0 * ((th - 1.0) * h) + self.f1 * (th * h))
                 * (th * (th - 1.0));
         if let Some(arc) = &self.arc {
-            arc.write(th, &mut y);
+            arc.write(h, &self.y0, &self.y1, th, &mut y);
         }
         y
     }

@@ -11,17 +11,19 @@
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
-use super::dense::{slope_spread, Segment};
+use super::dense::Segment;
 use super::error::{all_finite, IntegratorError};
-use super::method::{Bound, Limit, Method, Point, Step, Work};
+use super::method::{Bound, Limit, Method, Point, Work};
 use super::options::Options;
-use super::pose::{max_step, Pose, PoseArc};
+use super::pose::max_step;
 use super::rosenbrock::Rosenbrock;
 use super::stats::Stats;
 use super::system::{step_rhs, OdeSystem};
 
 mod part;
+mod taken;
 pub use part::DenseCall;
+use taken::{estimate, finish, judge, Taken};
 
 /// Why [`Solver::step`] returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -314,8 +316,8 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
                 sys,
                 at,
                 Bound::Land(t_end),
-                None,
                 EndSlope::IfPose,
+                Inside::Never,
                 &mut budget,
             )?;
             t = step.step.t_new;
@@ -396,7 +398,8 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
     }
 
     /// `step()` spending attempts from `budget`; a step past `rough_end` whose interpolant
-    /// cannot be trusted is taken again, landing there. With `estimate`, a step that lands on
+    /// cannot be trusted is taken again, landing there, and a step that ends there keeps only
+    /// its end ([`Inside`]). With `estimate`, a step that lands on
     /// the stop time leaves its end slope estimated ([`estimate`]). The step in flight's end
     /// slope is exact ([`exact_end_slope`](Self::exact_end_slope)).
     fn step_within<S: OdeSystem<N>>(
@@ -421,6 +424,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             y: &y1,
             f: &f1_start,
         };
+        let inside = rough_end.map_or(Inside::Any, Inside::DenseTo);
         let end_slope = match (estimate, self.state.stop_time) {
             (true, Some(t_stop)) => EndSlope::EstimatedAt(t_stop),
             _ => EndSlope::Exact,
@@ -431,7 +435,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             arc,
             smooth,
             estimated,
-        } = self.take_step(sys, at, bound, rough_end, end_slope, budget)?;
+        } = self.take_step(sys, at, bound, end_slope, inside, budget)?;
         self.state.segment = Some(Segment {
             t0: t1,
             y0: y1,
@@ -454,15 +458,16 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
 
     /// One accepted step from `at`: the method's proposal within `bound` (and the pose's
     /// heading cap), `f` at its end as `end_slope` asks, the pose by quadrature, and the
-    /// method's commit. A proposal past `rough_end` that is not smooth is replaced by one that
-    /// lands there: its interpolant cannot be trusted there.
+    /// method's commit. In a dense call ([`Inside::DenseTo`]) a proposal past its point that
+    /// is not smooth is replaced by one that lands there: its interpolant cannot be trusted
+    /// there.
     fn take_step<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
         at: Point<'_, N>,
         bound: Bound,
-        rough_end: Option<f64>,
         end_slope: EndSlope,
+        inside: Inside,
         budget: &mut u64,
     ) -> Result<Taken<N>, IntegratorError> {
         if !(all_finite(at.y) && all_finite(at.f)) {
@@ -473,11 +478,13 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             Some(p) => max_step(self.options.rtol(), at.y[p.r], at.f[p.r]),
             None => f64::INFINITY,
         };
-        let mut taken = self.propose(sys, at, Limit { bound, h_pose }, end_slope, budget)?;
-        if let Some(t_end) = rough_end {
+        let limit = Limit { bound, h_pose };
+        let mut taken = self.propose(sys, at, limit, end_slope, inside, budget)?;
+        if let Inside::DenseTo(t_end) = inside {
             if taken.step.t_new > t_end && !taken.smooth {
                 let bound = Bound::Land(t_end);
-                taken = self.propose(sys, at, Limit { bound, h_pose }, end_slope, budget)?;
+                let limit = Limit { bound, h_pose };
+                taken = self.propose(sys, at, limit, end_slope, inside, budget)?;
             }
         }
         self.stats.n_accepted += 1;
@@ -492,6 +499,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         at: Point<'_, N>,
         limit: Limit,
         end_slope: EndSlope,
+        inside: Inside,
         budget: &mut u64,
     ) -> Result<Taken<N>, IntegratorError> {
         let mut work = Work {
@@ -500,9 +508,14 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             budget,
         };
         let step = self.method.propose(sys, &mut work, at, limit)?;
+        let defer = match inside {
+            Inside::Any => false,
+            Inside::DenseTo(t) => step.t_new == t,
+            Inside::Never => true,
+        };
         let taken = match end_slope {
             EndSlope::EstimatedAt(t) if step.t_new == t => {
-                estimate::<S, N>(&self.options, at, step)
+                estimate::<S, N>(&self.options, at, step, defer)
             }
             EndSlope::IfPose if S::POSE.is_none() => Taken {
                 step,
@@ -511,7 +524,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
                 smooth: true,
                 estimated: false,
             },
-            _ => finish(sys, &self.options, &mut self.stats, at, step),
+            _ => finish(sys, &self.options, &mut self.stats, at, step, defer),
         };
         if all_finite(&taken.f1) && all_finite(&taken.step.y_new) {
             Ok(taken)
@@ -567,111 +580,19 @@ enum EndSlope {
     EstimatedAt(f64),
 }
 
-/// A step as the solver takes it: the method's proposal, `f` at its end (`estimated` or
-/// exact), the pose's arc over it, and whether its interpolant is as good as the step.
-struct Taken<const N: usize> {
-    step: Step<N>,
-    f1: SVector<f64, N>,
-    arc: Option<PoseArc>,
-    smooth: bool,
-    estimated: bool,
+/// Which times inside a step its caller may ask for: the pose's arc is built for them, else
+/// deferred (`pose::ArcSource`: its end alone is computed).
+#[derive(Clone, Copy, PartialEq)]
+enum Inside {
+    Any,
+    /// A dense call's step towards its point: none if the step ends there (the next call goes
+    /// on from there), any if it runs past.
+    DenseTo(f64),
+    /// None: the step is not kept.
+    Never,
 }
 
 /// Relative tolerances from which a fresh landing estimates its end slope: the quadratic it
 /// interpolates is of the two-stage method's order, and its pose error (global `O(h^3)`)
 /// stays far below these tolerances.
 const LOOSE_RTOL: f64 = 1e-4;
-
-/// A step that ends without `f` at its end: the slope there is the quadratic's through `y0`,
-/// `f0`, `y1` (`2 (y1 - y0) / h - f0`), and the pose is the quadrature of that quadratic, or
-/// the chord for a velocity whose start slope does not fit its change (a stiff layer, where
-/// the quadratic would overshoot). Judged not smooth until [`Solver::exact_end_slope`].
-fn estimate<S: OdeSystem<N>, const N: usize>(
-    options: &Options<N>,
-    at: Point<'_, N>,
-    mut step: Step<N>,
-) -> Taken<N> {
-    let h = step.t_new - at.t;
-    let (y, f0) = (at.y, at.f);
-    let quadratic = |y_new: &SVector<f64, N>| (y_new - y) * (2.0 / h) - f0;
-    let arc = S::POSE.map(|p| {
-        let (s1, misfit) = (quadratic(&step.y_new), (f0 * h - (step.y_new - y)) * 0.25);
-        pose_arc(&p, options, at, &mut step, &s1, &misfit)
-    });
-    Taken {
-        f1: quadratic(&step.y_new),
-        step,
-        arc,
-        smooth: false,
-        estimated: true,
-    }
-}
-
-/// Evaluates `f` at the end of a proposed `step`, judges its interpolant ([`judge`]) and, for a
-/// system with a pose, replaces the method's pose by the quadrature of the velocities'
-/// interpolant.
-fn finish<S: OdeSystem<N>, const N: usize>(
-    sys: &S,
-    options: &Options<N>,
-    stats: &mut Stats,
-    at: Point<'_, N>,
-    mut step: Step<N>,
-) -> Taken<N> {
-    stats.n_rhs += 1;
-    let mut f1 = SVector::<f64, N>::zeros();
-    // With a pose the velocities' derivatives do not depend on it: f1's are final (the pose's
-    // X, Y rows as rhs_dynamics leaves them, as at the step's start).
-    step_rhs(sys, step.t_new, &step.y_new, &mut f1);
-    let (spread, smooth) = judge::<S, N>(options, step.t_new - at.t, at.y, &step.y_new, at.f, &f1);
-    let arc = S::POSE.map(|p| {
-        // A smooth step's velocities all follow their cubic.
-        let misfit = if smooth { SVector::zeros() } else { spread };
-        pose_arc(&p, options, at, &mut step, &f1, &misfit)
-    });
-    Taken {
-        step,
-        f1,
-        arc,
-        smooth,
-        estimated: false,
-    }
-}
-
-/// The interpolant's [`slope_spread`] over a step of `h`, and whether it is within the
-/// tolerance (`smooth`: as good as the step).
-fn judge<S: OdeSystem<N>, const N: usize>(
-    options: &Options<N>,
-    h: f64,
-    y0: &SVector<f64, N>,
-    y1: &SVector<f64, N>,
-    f0: &SVector<f64, N>,
-    f1: &SVector<f64, N>,
-) -> (SVector<f64, N>, bool) {
-    let spread = slope_spread(h, y0, y1, f0, f1);
-    let smooth = options.norm(y0, y1, &spread, S::POSE) <= 1.0;
-    (spread, smooth)
-}
-
-/// The pose's arc over `step` from the slopes `at.f` and `f1`, its end written into the step:
-/// a velocity whose `misfit` exceeds its error scale (a stiff mode, whose cubic overshoots, and
-/// the pose would integrate that) moves along its chord instead.
-fn pose_arc<const N: usize>(
-    p: &Pose,
-    options: &Options<N>,
-    at: Point<'_, N>,
-    step: &mut Step<N>,
-    f1: &SVector<f64, N>,
-    misfit: &SVector<f64, N>,
-) -> PoseArc {
-    let (h, y) = (step.t_new - at.t, at.y);
-    let (mut s0, mut s1) = (*at.f, *f1);
-    for i in [p.u, p.v, p.r] {
-        if misfit[i].abs() > options.scale(i, y, &step.y_new) {
-            let chord = (step.y_new[i] - y[i]) / h;
-            (s0[i], s1[i]) = (chord, chord);
-        }
-    }
-    let arc = PoseArc::new(p, h, y, &s0, &step.y_new, &s1, options.rtol());
-    arc.write(1.0, &mut step.y_new);
-    arc
-}

@@ -3,7 +3,7 @@
 use nalgebra::SVector;
 
 use crate::integrator::pose::{max_step, P};
-use crate::integrator::{OdeSystem, Options, Pose, Solver};
+use crate::integrator::{IntegratorError, OdeSystem, Options, Pose, Solver};
 
 /// Body velocities relaxing to `(u, v, r)` with a 1 s time constant, and their pose.
 struct Relaxing([f64; 3]);
@@ -83,4 +83,53 @@ fn a_turn_from_rest_is_within_the_tolerance_s_reach_in_far_fewer_steps() {
         3 * quad_steps < method_steps,
         "{quad_steps} vs {method_steps}"
     );
+}
+
+/// With new inputs at every call each step lands on the call's end and computes its pose there
+/// alone; a time inside the step still gets its pose (the arc, built when asked for) as close
+/// to the kinematics of the interpolated velocities as a built arc, and a serde round trip
+/// of the solver answers it with the same bits.
+#[test]
+fn a_landing_after_new_inputs_answers_times_inside_it_from_its_deferred_arc() {
+    let rtol = 1e-6;
+    let atol = SVector::<f64, 6>::new(1.0, 1.0, 1e-2, 1e-2, 1e-2, 1e-3) * rtol;
+    let mut integ = Solver::new(Options::new(rtol, atol).with_max_step(1.0));
+    let mut y = SVector::<f64, 6>::new(0.0, 0.0, 0.0, 4.0, 0.0, 0.2);
+    let h = 0.05;
+    for i in 0..40 {
+        let t = i as f64 * h;
+        let sys = Relaxing([5.0, -0.3 * (0.4 * t).sin(), 0.9 + 0.5 * (0.7 * t).sin()]);
+        integ.inputs_changed();
+        integ.advance_dense(&sys, t, &mut y, t + h).unwrap();
+    }
+    // The last step of the last call (it may have taken more than one).
+    let t1 = 40.0 * h;
+    let t0 = match integ.interpolate(39.0 * h) {
+        Err(IntegratorError::OutsideLastStep { t0, .. }) => t0,
+        _ => 39.0 * h,
+    };
+    let h = t1 - t0;
+    let copy: Solver<6> = postcard::from_bytes(&postcard::to_stdvec(&integ).unwrap()).unwrap();
+    // The kinematics over the step, by a fine midpoint rule on the interpolated velocities.
+    let start = integ.interpolate(t0).unwrap();
+    let n = 20_000;
+    let dt = h / n as f64;
+    let (mut x, mut yy, mut psi, mut len, mut worst) = (0.0f64, 0.0f64, start[2], 0.0f64, 0.0f64);
+    for k in 0..n {
+        let mid = integ.interpolate(t0 + (k as f64 + 0.5) * dt).unwrap();
+        let (s, c) = (psi + 0.5 * mid[5] * dt).sin_cos();
+        x += (mid[3] * c - mid[4] * s) * dt;
+        yy += (mid[3] * s + mid[4] * c) * dt;
+        psi += mid[5] * dt;
+        len += mid[3].hypot(mid[4]) * dt;
+        if (k + 1) % (n / 10) == 0 {
+            let at = integ.interpolate(t0 + (k + 1) as f64 * dt).unwrap();
+            worst = worst.max((at[0] - start[0] - x).hypot(at[1] - start[1] - yy));
+            let again = copy.interpolate(t0 + (k + 1) as f64 * dt).unwrap();
+            assert_eq!(at.map(f64::to_bits), again.map(f64::to_bits));
+        }
+    }
+    // The midpoint rule, with the heading advanced by its own midpoint, is good to ~1e-9 here.
+    assert!(worst / len < 1e-8, "{:e}", worst / len);
+    assert_eq!(integ.interpolate(t1).unwrap(), y);
 }

@@ -17,8 +17,23 @@
 //! tolerance, of the distance run; at the step's end the quadrature is exact to round-off for
 //! the arcs allowed (so that error does not accumulate; 4-point Gauss-Legendre is within 3e-13
 //! of the distance on the turns it is given).
+//!
+//! A step that lands on the caller's point (every step, with new inputs at every point) is
+//! read only at its end: it computes that end alone, by Gauss-Legendre at the same nodes, or at
+//! 2 where they are within a millionth of the tolerance of the distance
+//! ([`bounds::two_nodes_suffice`]: a millisecond step), and keeps what its arc is built from
+//! ([`ArcSource`]) for a time inside it, should one be asked for.
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
+
+mod bounds;
+mod nodes;
+mod trig;
+
+use bounds::{few_nodes_suffice, turn_bounds, two_nodes_suffice};
+use nodes::{LAGRANGE, LAGRANGE4, M, NODES, NODES2, NODES4, WEIGHTS, WEIGHTS2, WEIGHTS4};
+pub use trig::sin_cos;
+pub(crate) use trig::sin_cos_of_turn;
 
 /// Which states form a planar pose driven by body-frame velocities: `dX/dt = u cos psi -
 /// v sin psi`, `dY/dt = u sin psi + v cos psi`, `dpsi/dt = r`, where no derivative depends on
@@ -85,34 +100,16 @@ pub(crate) fn max_turn(rtol: f64) -> f64 {
     turn.clamp(MIN_TURN, MAX_TURN)
 }
 
-/// Whether 4 nodes interpolate the integrand `g = (u + iv) e^{i phi}` of a step within half a
-/// hundredth of `rtol` of the distance run, as [`max_turn`] holds 8 nodes: a cubic's
-/// interpolant at the nodes misses `g`'s `theta^4` term `g4` by `g4` times the node polynomial,
-/// whose integral over `[0, theta]` is at most [`FEW_NODES_ERROR`]; `|g4|` is bounded from the
-/// Hermite cubics of `u, v` and the turn's coefficients `a_k` (`e^{i phi}`'s Taylor terms), the
-/// larger of `|u|, |v|` at the start (within `sqrt 2` below the speed) taken as the distance's
-/// rate. Only for turns up to 0.5 rad, where the higher terms are smaller still. New inputs at
-/// every millisecond turn a step some 0.003 rad: half the sines and a quarter of the
-/// interpolant's products.
+/// How many nodes a step's end takes ([`ArcSource::write_end`]): 2 where they suffice, else as
+/// its arc would.
 #[inline(always)]
-fn few_nodes_suffice(hu: &[f64; 4], hv: &[f64; 4], psi: &[f64; 5], rtol: f64) -> bool {
-    let [a1, a2, a3, a4] = [psi[1].abs(), psi[2].abs(), psi[3].abs(), psi[4].abs()];
-    if a1 + a2 + a3 + a4 > 0.5 {
-        return false;
+fn end_nodes(hu: &[f64; 4], hv: &[f64; 4], psi: &[f64; 5], rtol: f64) -> usize {
+    match turn_bounds(hu, hv, psi) {
+        Some(b) if two_nodes_suffice(&b, rtol) => 2,
+        Some(b) if few_nodes_suffice(&b, rtol) => 4,
+        _ => M,
     }
-    // |E_k|, the theta^k coefficients of e^{i phi}, bounded term by term.
-    let e1 = a1;
-    let e2 = a2 + 0.5 * a1 * a1;
-    let e3 = a3 + a1 * a2 + a1 * a1 * a1 / 6.0;
-    let e4 = a4 + 0.5 * a2 * a2 + a1 * a3 + 0.5 * a1 * a1 * a2 + a1 * a1 * a1 * a1 / 24.0;
-    let w = |j: usize| hu[j].abs() + hv[j].abs();
-    let g4 = w(0) * e4 + w(1) * e3 + w(2) * e2 + w(3) * e1;
-    g4 * FEW_NODES_ERROR <= 0.005 * rtol * hu[0].abs().max(hv[0].abs())
 }
-
-/// `max |int_0^theta prod_k (t - theta_k) dt|` over `[0, 1]` for the 4 nodes `theta_k` (the
-/// steady turn's interior error, 2.45e-5 turn^4 of the distance, is this times `turn^4 / 24`).
-const FEW_NODES_ERROR: f64 = 5.9e-4;
 
 /// The longest step [s] the pose's interpolation allows from yaw rate `r` and yaw acceleration
 /// `dr` at relative tolerance `rtol`: the turn `|r| h` at most [`max_turn`], and the change of
@@ -135,92 +132,6 @@ const MAX_TURN: f64 = std::f64::consts::FRAC_PI_2;
 /// Largest `|dr/dt| h^2 / 2` over one step [rad] (see [`max_step`]).
 const MAX_CHIRP: f64 = 0.5;
 
-const M: usize = 8;
-
-/// Gauss-Legendre nodes on [-1, 1].
-#[allow(clippy::excessive_precision)]
-const NODES: [f64; M] = [
-    -0.960_289_856_497_536_3,
-    -0.796_666_477_413_626_7,
-    -0.525_532_409_916_329,
-    -0.183_434_642_495_649_8,
-    0.183_434_642_495_649_8,
-    0.525_532_409_916_329,
-    0.796_666_477_413_626_7,
-    0.960_289_856_497_536_3,
-];
-
-/// `LAGRANGE[j][k]`: coefficient of `s^j` in the Lagrange polynomial of node `k`, i.e. the
-/// inverse of the Vandermonde matrix `V[k][j] = s_k^j` (Gauss-Jordan at compile time).
-const LAGRANGE: [[f64; M]; M] = vandermonde_inverse(&NODES);
-
-/// The 4 Gauss-Legendre nodes of a short arc ([`few_nodes_suffice`]) and their Lagrange basis.
-#[allow(clippy::excessive_precision)]
-const NODES4: [f64; 4] = [
-    -0.861_136_311_594_052_6,
-    -0.339_981_043_584_856_3,
-    0.339_981_043_584_856_3,
-    0.861_136_311_594_052_6,
-];
-const LAGRANGE4: [[f64; 4]; 4] = vandermonde_inverse(&NODES4);
-
-const fn vandermonde_inverse<const M: usize>(s: &[f64; M]) -> [[f64; M]; M] {
-    let mut a = [[0.0; M]; M];
-    let mut inv = [[0.0; M]; M];
-    let mut k = 0;
-    while k < M {
-        let mut p = 1.0;
-        let mut j = 0;
-        while j < M {
-            a[k][j] = p;
-            p *= s[k];
-            j += 1;
-        }
-        inv[k][k] = 1.0;
-        k += 1;
-    }
-    // inv = V^-1 by Gauss-Jordan with partial pivoting on V.
-    let mut c = 0;
-    while c < M {
-        let mut piv = c;
-        let mut i = c + 1;
-        while i < M {
-            if a[i][c].abs() > a[piv][c].abs() {
-                piv = i;
-            }
-            i += 1;
-        }
-        let (ra, ri) = (a[c], inv[c]);
-        a[c] = a[piv];
-        inv[c] = inv[piv];
-        a[piv] = ra;
-        inv[piv] = ri;
-        let d = a[c][c];
-        let mut j = 0;
-        while j < M {
-            a[c][j] /= d;
-            inv[c][j] /= d;
-            j += 1;
-        }
-        let mut i = 0;
-        while i < M {
-            if i != c {
-                let f = a[i][c];
-                let mut j = 0;
-                while j < M {
-                    a[i][j] -= f * a[c][j];
-                    inv[i][j] -= f * inv[c][j];
-                    j += 1;
-                }
-            }
-            i += 1;
-        }
-        c += 1;
-    }
-    // V x = e gives x = V^-1 e: row j of V^-1 holds the s^j coefficients of every l_k.
-    inv
-}
-
 /// Cubic Hermite coefficients in `theta` on `[0, 1]` from end values and `h`-scaled slopes.
 #[inline]
 fn hermite(y0: f64, y1: f64, d0: f64, d1: f64) -> [f64; 4] {
@@ -233,103 +144,28 @@ fn horner<const K: usize>(c: &[f64; K], x: f64) -> f64 {
     c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci)
 }
 
-/// `(sin phi, cos phi)` within 6e-16 absolutely for a heading change `|phi| <= 2` (a step
-/// turns at most [`MAX_TURN`] and its Hermite little more), by the Taylor series of the half
-/// angle (`|phi / 2| <= 1`, the first term left out below 1e-17) and the double-angle
-/// formulas; IEEE arithmetic alone, so the same bits on every platform, in about a third of
-/// the `libm` crate's time, without range reduction. Beyond, the `libm` crate's.
-#[inline]
-fn half_angle_series(phi: f64) -> (f64, f64) {
-    if phi.is_nan() || phi.abs() > 2.0 {
-        return phi.sin_cos();
+/// The integrand `(u + iv) e^{i phi}` at the nodes `nodes` (real and imaginary parts), from
+/// the Hermite cubics of `u`, `v` and the turn polynomial `psi` in `theta`.
+#[inline(always)]
+fn node_values<const K: usize>(
+    nodes: &[f64; K],
+    hu: &[f64; 4],
+    hv: &[f64; 4],
+    psi: &[f64; 5],
+) -> ([f64; K], [f64; K]) {
+    let (mut ax, mut ay) = ([0.0; K], [0.0; K]);
+    for (k, &s) in nodes.iter().enumerate() {
+        let th = 0.5 * (1.0 + s);
+        let (u, v) = (horner(hu, th), horner(hv, th));
+        let phi = horner(psi, th) - psi[0];
+        let (sin, cos) = sin_cos_of_turn(phi);
+        (ax[k], ay[k]) = (u * cos - v * sin, u * sin + v * cos);
     }
-    let x = 0.5 * phi;
-    let z = x * x;
-    let (z2, z4) = (z * z, z * z * (z * z));
-    // sin x = x P(z), cos x = Q(z), Estrin's scheme in z, z^2, z^4, z^8.
-    const S: [f64; 9] = [
-        1.0,
-        -1.0 / 6.0,
-        1.0 / 120.0,
-        -1.0 / 5040.0,
-        1.0 / 362_880.0,
-        -1.0 / 39_916_800.0,
-        1.0 / 6_227_020_800.0,
-        -1.0 / 1_307_674_368_000.0,
-        1.0 / 355_687_428_096_000.0,
-    ];
-    const C: [f64; 10] = [
-        1.0,
-        -1.0 / 2.0,
-        1.0 / 24.0,
-        -1.0 / 720.0,
-        1.0 / 40_320.0,
-        -1.0 / 3_628_800.0,
-        1.0 / 479_001_600.0,
-        -1.0 / 87_178_291_200.0,
-        1.0 / 20_922_789_888_000.0,
-        -1.0 / 6_402_373_705_728_000.0,
-    ];
-    let pair = |c: &[f64], k: usize| c[k] + z * c[k + 1];
-    let p = (pair(&S, 0) + z2 * pair(&S, 2)) + z4 * ((pair(&S, 4) + z2 * pair(&S, 6)) + z4 * S[8]);
-    let q = (pair(&C, 0) + z2 * pair(&C, 2))
-        + z4 * ((pair(&C, 4) + z2 * pair(&C, 6)) + z4 * pair(&C, 8));
-    let (s, c) = (x * p, q);
-    // cos 2x = (c - s)(c + s): c - s is exact where it cancels (Sterbenz).
-    (2.0 * s * c, (c - s) * (c + s))
+    (ax, ay)
 }
 
-/// [`half_angle_series`] for the turn inside a step: where `|phi| <= 1/8` (a short step's
-/// turn, every node of it) five terms of each half-angle series, the terms left out below
-/// 3e-19 of each. The heading's [`sin_cos`] keeps the full series: its reduced angles spread
-/// over `[-pi/4, pi/4]`, where this branch would be a coin toss.
-#[inline]
-fn sin_cos_of_turn(phi: f64) -> (f64, f64) {
-    let x = 0.5 * phi;
-    let z = x * x;
-    if z <= 1.0 / 256.0 {
-        const S: [f64; 5] = [1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
-        const C: [f64; 5] = [1.0, -1.0 / 2.0, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0];
-        let p = 1.0 + z * (S[1] + z * (S[2] + z * (S[3] + z * S[4])));
-        let q = 1.0 + z * (C[1] + z * (C[2] + z * (C[3] + z * C[4])));
-        let s = x * p;
-        return (2.0 * s * q, (q - s) * (q + s));
-    }
-    half_angle_series(phi)
-}
-
-/// `(sin x, cos x)` within 5e-16 absolutely for `|x| <= 1e5` (a heading of 16,000 turns): `x`
-/// less `k pi/2` in three parts (the first two of 33 bits, so that `k` times each is exact and
-/// the first difference too), [`half_angle_series`] of the rest (`|r| <= pi/4`) and the quadrant.
-/// IEEE arithmetic alone, so the same bits on every platform, in about half the `libm` crate's
-/// time (its general reduction, kernels and call). Beyond, the `libm` crate's.
-#[inline]
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    use std::f64::consts::FRAC_2_PI;
-    // pi/2 = P1 + P2 + P3 (to 2^-119; from 60 digits).
-    const P1: f64 = 1.5707963267341256;
-    const P2: f64 = 6.077100506303966e-11;
-    const P3: f64 = 2.0222662487959506e-21;
-    // k = x / (pi/2) rounded: the shifted sum's low bits (its mantissa is 2^51 + k).
-    const SHIFT: f64 = 6755399441055744.0;
-    if x.is_nan() || x.abs() > 1e5 {
-        return x.sin_cos();
-    }
-    let shifted = x * FRAC_2_PI + SHIFT;
-    let k = shifted - SHIFT;
-    let r = ((x - k * P1) - k * P2) - k * P3;
-    let (s, c) = half_angle_series(r);
-    match shifted.to_bits() & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
-}
-
-/// The coefficients in `s` of the polynomial through the integrand `(u + iv) e^{i phi}` at the
-/// nodes `nodes` (real and imaginary parts), from the Hermite cubics of `u`, `v` and the turn
-/// polynomial `psi` in `theta`.
+/// The coefficients in `s` of the polynomial through the integrand at the nodes (see
+/// [`node_values`]).
 #[inline(always)]
 fn interpolant<const K: usize>(
     nodes: &[f64; K],
@@ -338,53 +174,76 @@ fn interpolant<const K: usize>(
     hv: &[f64; 4],
     psi: &[f64; 5],
 ) -> ([f64; K], [f64; K]) {
+    let (ax, ay) = node_values(nodes, hu, hv, psi);
     let (mut gx, mut gy) = ([0.0; K], [0.0; K]);
-    for (k, &s) in nodes.iter().enumerate() {
-        let th = 0.5 * (1.0 + s);
-        let (u, v) = (horner(hu, th), horner(hv, th));
-        let phi = horner(psi, th) - psi[0];
-        let (sin, cos) = sin_cos_of_turn(phi);
-        let (ax, ay) = (u * cos - v * sin, u * sin + v * cos);
+    for k in 0..K {
         for j in 0..K {
-            gx[j] += lagrange[j][k] * ax;
-            gy[j] += lagrange[j][k] * ay;
+            gx[j] += lagrange[j][k] * ax[k];
+            gy[j] += lagrange[j][k] * ay[k];
         }
     }
     (gx, gy)
 }
 
-/// The pose over one step `[t0, t0 + h]`, as polynomials in `theta = (t - t0) / h`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub(crate) struct PoseArc {
-    /// Which states it writes.
-    pose: Pose,
-    /// `psi(theta)`, degree 4.
-    psi: [f64; 5],
-    /// `X + iY = z0 + e^{i psi0} (G_x + i G_y)`; `G(s) = s P(s) + k`, `s = 2 theta - 1`.
-    x0: f64,
-    y0: f64,
-    cos0: f64,
-    sin0: f64,
-    gx: [f64; M],
-    gy: [f64; M],
-    kx: f64,
-    ky: f64,
+/// `sum_k weights[k] g(s_k)`: Gauss-Legendre on `[-1, 1]`, the integral of the interpolant
+/// at the step's end (see [`node_values`]).
+#[inline(always)]
+fn quadrature<const K: usize>(
+    nodes: &[f64; K],
+    weights: &[f64; K],
+    hu: &[f64; 4],
+    hv: &[f64; 4],
+    psi: &[f64; 5],
+) -> (f64, f64) {
+    let (ax, ay) = node_values(nodes, hu, hv, psi);
+    let (mut gx, mut gy) = (0.0, 0.0);
+    for k in 0..K {
+        gx += weights[k] * ax[k];
+        gy += weights[k] * ay[k];
+    }
+    (gx, gy)
 }
 
-impl PoseArc {
-    /// The arc from `(y0, f0)` to the velocities `y1, f1` over `h`, on 4 nodes where they
-    /// interpolate it within relative tolerance `rtol` ([`few_nodes_suffice`]), else on 8.
+/// What a step's pose is made of, beside the step's ends: the velocities' slopes `(u, v, r)`
+/// at both ends (a stiff velocity's chord in place of both) and the tolerance that chooses the
+/// nodes. A step that lands on the caller's point keeps this instead of its [`PoseArc`]: its
+/// end is all a caller reads, [`write_end`](Self::write_end) costs a third of the arc, and
+/// a time inside the step, if ever asked for, builds the arc from it, the same bits each time.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct ArcSource {
+    pose: Pose,
+    rtol: f64,
+    s0: [f64; 3],
+    s1: [f64; 3],
+}
+
+impl ArcSource {
     pub(crate) fn new<const N: usize>(
         p: &Pose,
-        h: f64,
-        y0: &SVector<f64, N>,
-        f0: &SVector<f64, N>,
-        y1: &SVector<f64, N>,
-        f1: &SVector<f64, N>,
+        s0: &SVector<f64, N>,
+        s1: &SVector<f64, N>,
         rtol: f64,
     ) -> Self {
-        let herm = |i: usize| hermite(y0[i], y1[i], h * f0[i], h * f1[i]);
-        let (hu, hv, hr) = (herm(p.u), herm(p.v), herm(p.r));
+        ArcSource {
+            pose: *p,
+            rtol,
+            s0: [s0[p.u], s0[p.v], s0[p.r]],
+            s1: [s1[p.u], s1[p.v], s1[p.r]],
+        }
+    }
+
+    /// The Hermite cubics of `u, v` and the turn `psi(theta)` over the step of `h` from `y0`
+    /// to `y1`'s velocities.
+    #[inline(always)]
+    fn polynomials<const N: usize>(
+        &self,
+        h: f64,
+        y0: &SVector<f64, N>,
+        y1: &SVector<f64, N>,
+    ) -> ([f64; 4], [f64; 4], [f64; 5]) {
+        let p = &self.pose;
+        let herm = |k: usize, i: usize| hermite(y0[i], y1[i], h * self.s0[k], h * self.s1[k]);
+        let (hu, hv, hr) = (herm(0, p.u), herm(1, p.v), herm(2, p.r));
         let psi = [
             y0[p.psi],
             h * hr[0],
@@ -392,8 +251,22 @@ impl PoseArc {
             h * hr[2] / 3.0,
             h * hr[3] / 4.0,
         ];
+        (hu, hv, psi)
+    }
+
+    /// The arc over the step of `h` from `y0` to `y1`, on 4 nodes where they interpolate it
+    /// within the tolerance ([`few_nodes_suffice`]), else on 8.
+    #[inline(always)]
+    pub(crate) fn arc<const N: usize>(
+        &self,
+        h: f64,
+        y0: &SVector<f64, N>,
+        y1: &SVector<f64, N>,
+    ) -> PoseArc {
+        let (hu, hv, psi) = self.polynomials(h, y0, y1);
+        let p = &self.pose;
         let (mut gx, mut gy) = ([0.0; M], [0.0; M]);
-        if few_nodes_suffice(&hu, &hv, &psi, rtol) {
+        if turn_bounds(&hu, &hv, &psi).is_some_and(|b| few_nodes_suffice(&b, self.rtol)) {
             let (x4, y4) = interpolant(&NODES4, &LAGRANGE4, &hu, &hv, &psi);
             gx[..4].copy_from_slice(&x4);
             gy[..4].copy_from_slice(&y4);
@@ -425,7 +298,102 @@ impl PoseArc {
         }
     }
 
+    /// Writes the pose at the step's end into `y1` (which holds its velocities): the
+    /// quadrature at the nodes [`arc`](Self::arc) would choose, without the interpolant.
+    pub(crate) fn write_end<const N: usize>(
+        &self,
+        h: f64,
+        y0: &SVector<f64, N>,
+        y1: &mut SVector<f64, N>,
+    ) {
+        let (hu, hv, psi) = self.polynomials(h, y0, y1);
+        let (gx, gy) = match end_nodes(&hu, &hv, &psi, self.rtol) {
+            2 => quadrature(&NODES2, &WEIGHTS2, &hu, &hv, &psi),
+            4 => quadrature(&NODES4, &WEIGHTS4, &hu, &hv, &psi),
+            _ => quadrature(&NODES, &WEIGHTS, &hu, &hv, &psi),
+        };
+        let (gx, gy) = (0.5 * h * gx, 0.5 * h * gy);
+        let (sin0, cos0) = sin_cos(psi[0]);
+        let p = &self.pose;
+        y1[p.x] = y0[p.x] + cos0 * gx - sin0 * gy;
+        y1[p.y] = y0[p.y] + sin0 * gx + cos0 * gy;
+        y1[p.psi] = horner(&psi, 1.0);
+    }
+
+    /// Whether it is for states of an `n`-state system, with finite slopes and tolerance.
+    pub(crate) fn is_valid(&self, n: usize) -> bool {
+        self.pose.fits(n)
+            && self.rtol.is_finite()
+            && self.s0.iter().chain(&self.s1).all(|v| v.is_finite())
+    }
+}
+
+/// A step's pose: its arc, or what it is built from (a step that lands on the caller's point).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) enum Arc {
+    Built(PoseArc),
+    Deferred(ArcSource),
+}
+
+impl Arc {
+    /// Writes `X, Y, psi` at `theta` inside the step of `h` from `y0` to `y1` into `y`.
+    pub(crate) fn write<const N: usize>(
+        &self,
+        h: f64,
+        y0: &SVector<f64, N>,
+        y1: &SVector<f64, N>,
+        theta: f64,
+        y: &mut SVector<f64, N>,
+    ) {
+        match self {
+            Arc::Built(arc) => arc.write(theta, y),
+            Arc::Deferred(source) => source.arc(h, y0, y1).write(theta, y),
+        }
+    }
+
+    pub(crate) fn is_valid(&self, n: usize) -> bool {
+        match self {
+            Arc::Built(arc) => arc.is_valid(n),
+            Arc::Deferred(source) => source.is_valid(n),
+        }
+    }
+}
+
+/// The pose over one step `[t0, t0 + h]`, as polynomials in `theta = (t - t0) / h`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct PoseArc {
+    /// Which states it writes.
+    pose: Pose,
+    /// `psi(theta)`, degree 4.
+    psi: [f64; 5],
+    /// `X + iY = z0 + e^{i psi0} (G_x + i G_y)`; `G(s) = s P(s) + k`, `s = 2 theta - 1`.
+    x0: f64,
+    y0: f64,
+    cos0: f64,
+    sin0: f64,
+    gx: [f64; M],
+    gy: [f64; M],
+    kx: f64,
+    ky: f64,
+}
+
+impl PoseArc {
+    /// The arc from `(y0, f0)` to the velocities `y1, f1` over `h` ([`ArcSource::arc`]).
+    #[cfg(test)]
+    pub(crate) fn new<const N: usize>(
+        p: &Pose,
+        h: f64,
+        y0: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        y1: &SVector<f64, N>,
+        f1: &SVector<f64, N>,
+        rtol: f64,
+    ) -> Self {
+        ArcSource::new(p, f0, f1, rtol).arc(h, y0, y1)
+    }
+
     /// Writes `X, Y, psi` at `theta` into `y`.
+    #[inline(always)]
     pub(crate) fn write<const N: usize>(&self, theta: f64, y: &mut SVector<f64, N>) {
         let p = &self.pose;
         let s = 2.0 * theta - 1.0;
@@ -471,71 +439,6 @@ mod tests {
                 let want = if i == k { 1.0 } else { 0.0 };
                 assert!((horner(&col, s) - want).abs() < 1e-12, "{k} {i}");
             }
-        }
-    }
-
-    #[test]
-    fn the_turns_sine_and_cosine_agree_with_the_libm_crates() {
-        let mut worst = 0.0f64;
-        for i in -400_000..=400_000 {
-            let phi = i as f64 * 5e-6 + 1e-9 * (i % 7) as f64;
-            let (s, c) = sin_cos_of_turn(phi);
-            worst = worst
-                .max((s - libm::sin(phi)).abs())
-                .max((c - libm::cos(phi)).abs());
-        }
-        assert!(worst <= 6e-16, "{worst:e}");
-        // A short step's turn (the short series): the sine to a couple of ulps, relatively.
-        let mut worst = 0.0f64;
-        for i in 1..=100_000 {
-            let phi = i as f64 * 1.25e-6 * (1.0 + 1e-7 * (i % 11) as f64);
-            let want = libm::sin(phi);
-            worst = worst.max(((sin_cos_of_turn(phi).0 - want) / want).abs());
-        }
-        assert!(worst <= 4.5e-16, "{worst:e}");
-        assert_eq!(sin_cos_of_turn(0.0), (0.0, 1.0));
-        assert_eq!(sin_cos_of_turn(-0.0).0.to_bits(), (-0.0f64).to_bits());
-        // Beyond 2 rad the library's, bit for bit.
-        for phi in [2.0 + 1e-15, -7.5, 1e6, f64::NAN] {
-            let (s, c) = sin_cos_of_turn(phi);
-            assert_eq!((s.to_bits(), c.to_bits()), {
-                let (s, c) = phi.sin_cos();
-                (s.to_bits(), c.to_bits())
-            });
-        }
-    }
-
-    #[test]
-    fn the_headings_sine_and_cosine_agree_with_the_libm_crates() {
-        // Spread over +-1e5, beside multiples of pi/2 (the quadrants' edges, where the
-        // reduction cancels most) and at the bound.
-        let mut xs: Vec<f64> = (-200_000..=200_000)
-            .map(|i| i as f64 * 0.499_999_7 + 1e-7 * (i % 11) as f64)
-            .collect();
-        for k in -63_000i32..=63_000 {
-            let x = k as f64 * std::f64::consts::FRAC_PI_2;
-            xs.extend([x, x.next_up(), x.next_down(), x + 1e-9]);
-        }
-        xs.extend([1e5, -1e5, 5e-324, -5e-324, 1e-300]);
-        let mut worst = 0.0f64;
-        for &x in &xs {
-            let (s, c) = sin_cos(x);
-            worst = worst
-                .max((s - libm::sin(x)).abs())
-                .max((c - libm::cos(x)).abs());
-        }
-        assert!(worst <= 5e-16, "{worst:e}");
-        assert_eq!(sin_cos(0.0), (0.0, 1.0));
-        assert_eq!(sin_cos(-0.0).0.to_bits(), (-0.0f64).to_bits());
-        // Beyond 1e5 the library's, bit for bit.
-        for x in [1e5 + 0.02, -3e7, 1e300, f64::INFINITY, f64::NAN] {
-            let (s, c) = sin_cos(x);
-            let (ls, lc) = x.sin_cos();
-            assert_eq!(
-                (s.to_bits(), c.to_bits()),
-                (ls.to_bits(), lc.to_bits()),
-                "{x}"
-            );
         }
     }
 
@@ -664,6 +567,60 @@ mod tests {
             four > 20 && eight > 20,
             "{four} arcs on 4 nodes, {eight} on 8"
         );
+    }
+
+    #[test]
+    fn a_steps_end_by_its_quadrature_is_within_a_millionth_of_the_tolerance() {
+        // The end alone (write_end) against the arc's end and against the fine midpoint rule,
+        // over steps from a millisecond (2 nodes) to the longest allowed (8).
+        let mut taken = [0usize; 9];
+        for rtol in [1e-3, 1e-5, 1e-7, 1e-9] {
+            for (u0, du, r0, dr) in [
+                (5.0, 0.0, 0.85, 0.0),
+                (1.5, 1.0, 2.8, 0.5),
+                (6.0, -3.0, 2.0, -1.0),
+                (0.2, 8.0, -0.5, 20.0),
+            ] {
+                for h in [1e-3, 3e-3, 1e-2, 0.1, max_step(rtol, r0, dr)] {
+                    if h > max_step(rtol, r0, dr) {
+                        continue;
+                    }
+                    let v = -0.3 * u0;
+                    let y0 = SVector::<f64, 6>::new(1.0, -2.0, 0.4, u0, v, r0);
+                    let mut y1 = SVector::<f64, 6>::new(0.0, 0.0, 0.0, u0 + du * h, v, r0 + dr * h);
+                    let f = SVector::<f64, 6>::new(0.0, 0.0, 0.0, du, 0.0, dr);
+                    let source = ArcSource::new(&P, &f, &f, rtol);
+                    let (hu, hv, psi) = source.polynomials(h, &y0, &y1);
+                    taken[end_nodes(&hu, &hv, &psi, rtol)] += 1;
+                    let mut by_arc = y1;
+                    source.arc(h, &y0, &y1).write(1.0, &mut by_arc);
+                    source.write_end(h, &y0, &mut y1);
+                    let (mut x, mut y, mut len) = (0.0f64, 0.0f64, 0.0f64);
+                    let n = 200_000;
+                    let dt = h / n as f64;
+                    for i in 0..n {
+                        let t = (i as f64 + 0.5) * dt;
+                        let (s, c) = (0.4 + r0 * t + 0.5 * dr * t * t).sin_cos();
+                        let u = u0 + du * t;
+                        x += (u * c - v * s) * dt;
+                        y += (u * s + v * c) * dt;
+                        len += u.hypot(v) * dt;
+                    }
+                    let case = format!("rtol {rtol}, h {h}, {u0} {du} {r0} {dr}");
+                    let to_arc = (y1[0] - by_arc[0]).hypot(y1[1] - by_arc[1]) / len;
+                    assert!(to_arc <= 1e-6 * rtol + 1e-14, "{case}: {to_arc:e}");
+                    // The midpoint rule is good to ~(dt turn rate)^2 / 24 of the distance.
+                    let to_reference = (y1[0] - y0[0] - x).hypot(y1[1] - y0[1] - y) / len;
+                    assert!(
+                        to_reference <= 1e-6 * rtol + 1e-11,
+                        "{case}: {to_reference:e}"
+                    );
+                    assert_eq!(y1[2], by_arc[2], "{case}");
+                }
+            }
+        }
+        // Each rule was taken.
+        assert!(taken[2] > 5 && taken[4] > 5 && taken[8] > 5, "{taken:?}");
     }
 
     #[test]
