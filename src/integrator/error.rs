@@ -53,6 +53,37 @@ impl std::fmt::Display for IntegratorError {
 
 impl std::error::Error for IntegratorError {}
 
+/// Branch-free (checked several times a step): `v - v` is 0 for a finite `v` and NaN for an
+/// infinite or NaN one, so the sum is 0 exactly when every entry is finite.
+#[inline]
+#[allow(clippy::eq_op)] // v - v is the test
 pub(crate) fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
-    m.iter().all(|v| v.is_finite())
+    m.iter().fold(0.0, |sum, v| sum + (v - v)) == 0.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::SVector;
+
+    #[test]
+    fn all_finite_is_false_exactly_where_an_entry_is_infinite_or_nan() {
+        let edge = [
+            0.0,
+            -0.0,
+            5e-324,
+            -f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            1.0,
+        ];
+        assert!(all_finite(&SVector::<f64, 7>::from(edge)));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN] {
+            for i in 0..7 {
+                let mut v = SVector::<f64, 7>::from(edge);
+                v[i] = bad;
+                assert!(!all_finite(&v), "{bad} at {i}");
+            }
+        }
+    }
 }

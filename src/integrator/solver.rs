@@ -287,7 +287,15 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         &mut self,
         f: impl FnOnce(&mut Self) -> Result<T, IntegratorError>,
     ) -> Result<T, IntegratorError> {
-        let saved = (self.method.clone(), self.state, self.stats.clone());
+        // After new inputs there is no step in flight: its ~500 bytes are copied only if there is.
+        let state = match &self.state.segment {
+            Some(_) => self.state,
+            None => SolverState {
+                segment: None,
+                stop_time: self.state.stop_time,
+            },
+        };
+        let saved = (self.method.clone(), state, self.stats.clone());
         f(self).inspect_err(|_| (self.method, self.state, self.stats) = saved)
     }
 
