@@ -281,6 +281,35 @@ mod tests {
     }
 
     #[test]
+    fn the_paper_is_every_option_at_its_default_and_no_other_value() {
+        let p = Params::default();
+        assert!(p.is_paper());
+        assert!(Params {
+            cg_offset: -0.0,
+            slope_angle: -0.0,
+            ..p
+        }
+        .is_paper());
+        type Change = fn(&mut Params);
+        let changes: [Change; 9] = [
+            |p| p.slope_angle = 5e-324,
+            |p| p.rolling_resistance = -1e-300,
+            |p| p.cg_offset = f64::NAN,
+            |p| p.longitudinal_weight_transfer = true,
+            |p| p.mu_right_factor = 1.0f64.next_up(),
+            |p| p.mu_right_factor = -1.0,
+            |p| p.mu_right_factor = 0.0,
+            |p| p.track_model = 1,
+            |p| p.track_model = 1 << 31,
+        ];
+        for (i, change) in changes.iter().enumerate() {
+            let mut q = p;
+            change(&mut q);
+            assert!(!q.is_paper(), "change {i}");
+        }
+    }
+
+    #[test]
     fn each_bad_parameter_is_named_with_its_value() {
         type Spoil = fn(&mut Params);
         let cases: [(Spoil, &str); 12] = [

@@ -37,7 +37,14 @@ impl Vehicle {
     /// Track forces for body velocities `(u, v, r)` and sprocket speeds `omega` (the inputs
     /// are not read).
     pub fn forces_at<T: Real>(&self, u: T, v: T, r: T, omega: [T; 2]) -> Forces<T> {
-        if !self.params.is_paper() {
+        self.forces_on(self.params.is_paper(), u, v, r, omega)
+    }
+
+    /// [`forces_at`](Self::forces_at), told whether the parameters are the paper's (a rhs
+    /// asks once for the forces and the accelerations).
+    #[inline(always)]
+    fn forces_on<T: Real>(&self, paper: bool, u: T, v: T, r: T, omega: [T; 2]) -> Forces<T> {
+        if !paper {
             return self.option_forces(u, v, r, omega).0;
         }
         let p = &self.params;
@@ -78,9 +85,14 @@ impl Vehicle {
 
     /// `(du/dt, dv/dt, dr/dt)` from the forces (eqs. 11-13), at heading `psi` (on a slope
     /// gravity's components in body axes depend on it).
-    fn accelerations<T: Real>(&self, u: T, v: T, r: T, psi: T, f: &Forces<T>) -> (T, T, T) {
+    fn accelerations<T: Real>(
+        &self,
+        paper: bool,
+        (u, v, r, psi): (T, T, T, T),
+        f: &Forces<T>,
+    ) -> (T, T, T) {
         let p = &self.params;
-        if !p.is_paper() {
+        if !paper {
             // Running resistance at each track's centre line, gravity at the centre of mass.
             let (sin_t, cos_t) = (psi - p.slope_heading).sin_cos();
             let mgs = p.mass * p.gravity * p.slope_sin_cos().0;
@@ -126,8 +138,9 @@ impl Vehicle {
         omega: [T; 2],
     ) -> ([T; N_STATES], Forces<T>) {
         let (psi, u, v, r) = (y[idx::PSI], y[idx::U], y[idx::V], y[idx::R]);
-        let f = self.forces_at(u, v, r, omega);
-        let (du, dv, dr) = self.accelerations(u, v, r, psi, &f);
+        let paper = self.params.is_paper();
+        let f = self.forces_on(paper, u, v, r, omega);
+        let (du, dv, dr) = self.accelerations(paper, (u, v, r, psi), &f);
         let zero = T::cst(0.0);
         ([zero, zero, r, du, dv, dr], f)
     }
