@@ -73,4 +73,4 @@ pub(super) fn two_nodes_suffice(b: &TurnBounds, rtol: f64) -> bool {
 
 /// `max |int_0^theta prod_k (t - theta_k) dt|` over `[0, 1]` for the 4 nodes `theta_k` (the
 /// steady turn's interior error, 2.45e-5 turn^4 of the distance, is this times `turn^4 / 24`).
-pub(super) const FEW_NODES_ERROR: f64 = 5.9e-4;
+const FEW_NODES_ERROR: f64 = 5.9e-4;
