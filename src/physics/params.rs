@@ -250,6 +250,18 @@ impl Params {
             && self.track_model == 0
     }
 
+    /// Which code path a rhs takes, asked once a rhs: [`Params::is_paper`], else the options'
+    /// with the slope's `(sin, cos)` (the forces read one, the accelerations the other).
+    pub fn path(&self) -> Path {
+        if self.is_paper() {
+            Path::Paper
+        } else {
+            Path::Options {
+                slope: self.slope_sin_cos(),
+            }
+        }
+    }
+
     /// True with the shear-displacement law (trackModel 1).
     pub fn is_shear(&self) -> bool {
         self.track_model == 1
@@ -259,6 +271,15 @@ impl Params {
     pub fn track_mu(&self) -> (f64, f64) {
         (self.mu, self.mu * self.mu_right_factor)
     }
+}
+
+/// The right-hand side's code path ([`Params::path`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Path {
+    /// The paper's model ([`Params::is_paper`]): a code path of its own.
+    Paper,
+    /// Any option set; `slope`: `(sin, cos)` of the slope angle.
+    Options { slope: (f64, f64) },
 }
 
 /// Checks `value` against `range`, naming `field` (for parameter structs beside [`Params`]).

@@ -1,6 +1,7 @@
 //! Lateral weight transfer (eqs. 14-15): the normal loads of both tracks, their lift-off clamp,
 //! and the loads before the clamp (the event indicators of lift-off).
 use super::super::dual::Real;
+use super::super::params::Path;
 use super::super::track::coefficients_pair;
 use super::types::Vehicle;
 
@@ -57,8 +58,8 @@ impl Vehicle {
     /// lift-off clamp ([`unclamped_track_loads`]): the event indicators of lift-off, by the
     /// same arithmetic as [`Vehicle::forces`]. Without weight transfer both are `W / 2`.
     pub fn unclamped_loads(&self, u: f64, v: f64, r: f64) -> (f64, f64) {
-        if !self.params.is_paper() {
-            return self.option_forces(u, v, r, self.inputs.omegas()).1;
+        if let Path::Options { slope } = self.params.path() {
+            return self.option_forces(u, v, r, self.inputs.omegas(), slope.1).1;
         }
         let p = &self.params;
         let (kin_l, kin_r) = self.sliding(u, v, r, self.inputs.omegas());

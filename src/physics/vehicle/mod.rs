@@ -11,6 +11,7 @@
 //! beyond the paper; `jacobian.rs` the vehicle as the integrator's ODE, with its exact
 //! Jacobian.
 use super::dual::Real;
+use super::params::Path;
 use super::track::{coefficients_pair, ForceCoefficients, Sliding};
 
 mod jacobian;
@@ -37,15 +38,15 @@ impl Vehicle {
     /// Track forces for body velocities `(u, v, r)` and sprocket speeds `omega` (the inputs
     /// are not read).
     pub fn forces_at<T: Real>(&self, u: T, v: T, r: T, omega: [T; 2]) -> Forces<T> {
-        self.forces_on(self.params.is_paper(), u, v, r, omega)
+        self.forces_on(self.params.path(), u, v, r, omega)
     }
 
-    /// [`forces_at`](Self::forces_at), told whether the parameters are the paper's (a rhs
-    /// asks once for the forces and the accelerations).
+    /// [`forces_at`](Self::forces_at) on the path a rhs asked for once, for the forces and
+    /// the accelerations.
     #[inline(always)]
-    fn forces_on<T: Real>(&self, paper: bool, u: T, v: T, r: T, omega: [T; 2]) -> Forces<T> {
-        if !paper {
-            return self.option_forces(u, v, r, omega).0;
+    fn forces_on<T: Real>(&self, path: Path, u: T, v: T, r: T, omega: [T; 2]) -> Forces<T> {
+        if let Path::Options { slope } = path {
+            return self.option_forces(u, v, r, omega, slope.1).0;
         }
         let p = &self.params;
         let l = p.half_length();
@@ -87,15 +88,15 @@ impl Vehicle {
     /// gravity's components in body axes depend on it).
     fn accelerations<T: Real>(
         &self,
-        paper: bool,
+        path: Path,
         (u, v, r, psi): (T, T, T, T),
         f: &Forces<T>,
     ) -> (T, T, T) {
         let p = &self.params;
-        if !paper {
+        if let Path::Options { slope } = path {
             // Running resistance at each track's centre line, gravity at the centre of mass.
             let (sin_t, cos_t) = (psi - p.slope_heading).sin_cos();
-            let mgs = p.mass * p.gravity * p.slope_sin_cos().0;
+            let mgs = p.mass * p.gravity * slope.0;
             let (fgx, fgy) = (-(cos_t * mgs), sin_t * mgs);
             let (l, r_) = (&f.left, &f.right);
             let fx = l.fx + r_.fx + l.rolling + r_.rolling + fgx;
@@ -138,9 +139,9 @@ impl Vehicle {
         omega: [T; 2],
     ) -> ([T; N_STATES], Forces<T>) {
         let (psi, u, v, r) = (y[idx::PSI], y[idx::U], y[idx::V], y[idx::R]);
-        let paper = self.params.is_paper();
-        let f = self.forces_on(paper, u, v, r, omega);
-        let (du, dv, dr) = self.accelerations(paper, (u, v, r, psi), &f);
+        let path = self.params.path();
+        let f = self.forces_on(path, u, v, r, omega);
+        let (du, dv, dr) = self.accelerations(path, (u, v, r, psi), &f);
         let zero = T::cst(0.0);
         ([zero, zero, r, du, dv, dr], f)
     }

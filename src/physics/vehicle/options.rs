@@ -15,12 +15,14 @@ impl Vehicle {
     /// `x_p` ([`super::load`]): `a`, or with longitudinal transfer the pitch balance's
     /// `x_p = a - H (Fx + R) / (m g cos theta)` (the longitudinal specific force is that of the
     /// track forces and running resistance; gravity's share acts at the centre of mass).
+    /// `slope_cos`: `cos` of the slope angle ([`Path::Options`](super::super::params::Path)).
     pub(super) fn option_forces<T: Real>(
         &self,
         u: T,
         v: T,
         r: T,
         omega: [T; 2],
+        slope_cos: f64,
     ) -> (Forces<T>, (T, T)) {
         let p = &self.params;
         let (l, rs, eps, a) = (
@@ -37,7 +39,7 @@ impl Vehicle {
         });
         let (mu_l, mu_r) = p.track_mu();
         let mu = [mu_l, mu_r];
-        let weight = p.mass * p.gravity * p.slope_sin_cos().1;
+        let weight = p.mass * p.gravity * slope_cos;
         let k = self.transfer();
         // Running resistance per unit load, at each track's forward speed u_t.
         let u_t = [u + r * p.half_gauge(), u - r * p.half_gauge()];
