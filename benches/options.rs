@@ -1,50 +1,82 @@
 //! `cargo bench --bench options`: the right-hand side with the options beyond the paper
-//! (docs/model.md section 10) against the paper's, over 64 turning states; medians of 7 runs of the same
-//! process, so the ratios are what to read (the machines here are shared).
+//! (docs/model.md section 10) against the paper's, over 64 turning states: each case's runs
+//! alternate with the paper's and the ratio is the median of the rounds' (the machines here are
+//! shared).
 use nalgebra::SVector;
 use std::hint::black_box;
 use std::time::Instant;
 use tracked_vehicle::integrator::OdeSystem;
 use tracked_vehicle::physics::{sprocket_speeds, Inputs, Params, Vehicle};
 
-/// Median over 7 runs of the nanoseconds per rhs over a spread of turning states.
-fn ns_per_rhs(p: Params) -> f64 {
-    let (ol, or) = sprocket_speeds(1.69, 5.6, p.sprocket_radius);
-    let inputs = Inputs {
-        omega_left: ol,
-        omega_right: or,
-    };
-    let veh = Vehicle::new(p, inputs);
-    let states: Vec<SVector<f64, 6>> = (0..64)
-        .map(|i| {
-            let t = i as f64 * 0.37;
-            let (u, v, r) = (
-                1.0 + 4.0 * t.sin().abs(),
-                -2.0 * t.cos(),
-                2.5 * (1.3 * t).sin(),
-            );
-            SVector::from([0.0, 0.0, t, u, v, r])
-        })
-        .collect();
-    let mut dy = SVector::zeros();
-    // About 20 ms a run whatever one rhs costs.
-    let start = Instant::now();
-    veh.rhs(0.0, &states[0], &mut dy);
-    let reps = (2e7 / (start.elapsed().as_nanos() as f64 * 64.0)).clamp(2.0, 300.0) as usize;
-    let mut runs: Vec<f64> = (0..7)
-        .map(|_| {
-            let start = Instant::now();
-            for _ in 0..reps {
-                for y in &states {
-                    veh.rhs(0.0, black_box(y), &mut dy);
-                    black_box(&dy);
-                }
+/// One rhs over a spread of turning states, timed a run at a time.
+struct Runs {
+    veh: Vehicle,
+    states: Vec<SVector<f64, 6>>,
+    reps: usize,
+}
+
+impl Runs {
+    fn new(p: Params) -> Self {
+        let (ol, or) = sprocket_speeds(1.69, 5.6, p.sprocket_radius);
+        let inputs = Inputs {
+            omega_left: ol,
+            omega_right: or,
+        };
+        let veh = Vehicle::new(p, inputs);
+        let states = (0..64)
+            .map(|i| {
+                let t = i as f64 * 0.37;
+                let (u, v, r) = (
+                    1.0 + 4.0 * t.sin().abs(),
+                    -2.0 * t.cos(),
+                    2.5 * (1.3 * t).sin(),
+                );
+                SVector::from([0.0, 0.0, t, u, v, r])
+            })
+            .collect();
+        let mut runs = Self {
+            veh,
+            states,
+            reps: 1,
+        };
+        // About 10 ms a run whatever one rhs costs.
+        let once = runs.run();
+        runs.reps = (1e7 / (once * 64.0)).clamp(2.0, 300.0) as usize;
+        runs
+    }
+
+    /// Nanoseconds per rhs over one run.
+    fn run(&self) -> f64 {
+        let mut dy = SVector::zeros();
+        let start = Instant::now();
+        for _ in 0..self.reps {
+            for y in &self.states {
+                self.veh.rhs(0.0, black_box(y), &mut dy);
+                black_box(&dy);
             }
-            start.elapsed().as_nanos() as f64 / (reps * states.len()) as f64
-        })
-        .collect();
-    runs.sort_by(f64::total_cmp);
-    runs[3]
+        }
+        start.elapsed().as_nanos() as f64 / (self.reps * self.states.len()) as f64
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Rounds of one run of the paper's rhs and one of the case's, back to back: the medians of
+/// the case's times and of the ratios in each round. A slow stretch of the shared machine
+/// then spoils a round's ratio, not the median.
+fn against_paper(paper: &Runs, case: &Runs) -> (f64, f64) {
+    const ROUNDS: usize = 15;
+    let (mut times, mut ratios) = (Vec::new(), Vec::new());
+    for _ in 0..ROUNDS {
+        let base = paper.run();
+        let t = case.run();
+        times.push(t);
+        ratios.push(t / base);
+    }
+    (median(times), median(ratios))
 }
 
 /// Every option of docs/model.md section 10 on, Coulomb's law kept.
@@ -69,7 +101,7 @@ fn main() {
     if std::env::args().any(|a| a == "--list") {
         return;
     }
-    println!("one rhs over 64 turning states, median of 7 runs; ratio to the paper's rhs (defaults) in the same run");
+    println!("one rhs over 64 turning states, median of 15 runs; ratio: median over the rounds of a run of the case after one of the paper's rhs (defaults)");
     println!(
         "  {:<58} {:>10} {:>10} {:>8}",
         "", "nSections", "ns", "x paper"
@@ -99,21 +131,11 @@ fn main() {
                 shear(every_option(paper)),
             ),
         ];
-        // The paper's rhs measured beside each case, its least taken: a slow first run (the
-        // clock ramping up) would otherwise flatter every ratio.
-        let mut base = f64::INFINITY;
-        let times: Vec<f64> = cases
-            .iter()
-            .map(|&(_, p)| {
-                base = base.min(ns_per_rhs(paper));
-                ns_per_rhs(p)
-            })
-            .collect();
-        base = base.min(times[0]);
-        for (i, ((what, _), ns)) in cases.into_iter().zip(times).enumerate() {
-            let ns = if i == 0 { base } else { ns };
-            println!("  {what:<58} {n:>10} {ns:>10.0} {:>8.2}", ns / base);
-            ratios.push((n, i, ns / base));
+        let base = Runs::new(paper);
+        for (i, (what, p)) in cases.into_iter().enumerate() {
+            let (ns, ratio) = against_paper(&base, &Runs::new(p));
+            println!("  {what:<58} {n:>10} {ns:>10.0} {ratio:>8.2}");
+            ratios.push((n, i, ratio));
         }
     }
     // The budgets (docs/model.md section 10): 2x the paper's for Coulomb's law with the
