@@ -92,57 +92,139 @@ fn every_option(p: Params) -> Params {
     }
 }
 
+/// The cases of one section count `n`, the paper's first.
+fn cases(n: u32) -> [(&'static str, Params); 5] {
+    let paper = Params {
+        n_sections: n,
+        ..Params::default()
+    };
+    let shear = |p: Params| Params {
+        track_model: 1,
+        ..p
+    };
+    [
+        ("the paper (defaults)", paper),
+        ("every Coulomb option", every_option(paper)),
+        ("every Coulomb option but longitudinal transfer", {
+            Params {
+                longitudinal_weight_transfer: false,
+                ..every_option(paper)
+            }
+        }),
+        ("shear displacement (trackModel 1) alone", shear(paper)),
+        (
+            "shear displacement with every option",
+            shear(every_option(paper)),
+        ),
+    ]
+}
+
+/// Repetitions of the 64 states that a counted run takes.
+const COUNTED_REPS: usize = 8;
+
+/// The run callgrind counts (`--toggle-collect`): nothing else is inside it.
+#[inline(never)]
+fn counted(runs: &Runs) -> f64 {
+    runs.run()
+}
+
+/// Instructions per rhs of each case (`cases(n)[i]`), by re-running this binary under
+/// callgrind, counting [`counted`] alone: `None` without valgrind or where a run fails.
+fn instructions(n: u32, i: usize) -> Option<f64> {
+    let exe = std::env::current_exe().ok()?;
+    let out = std::env::temp_dir().join(format!("tvfmu-options-{}-{n}-{i}.cg", std::process::id()));
+    let status = std::process::Command::new("valgrind")
+        .arg("--tool=callgrind")
+        .arg(format!("--callgrind-out-file={}", out.display()))
+        .args(["--collect-atstart=no", "--toggle-collect=options::counted"])
+        .arg(&exe)
+        .args(["--count", &n.to_string(), &i.to_string()])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .ok()?;
+    let text = std::fs::read_to_string(&out).ok();
+    let _ = std::fs::remove_file(&out);
+    if !status.success() {
+        return None;
+    }
+    // The profile's last line: "totals: <Ir>".
+    let total: f64 = text?
+        .lines()
+        .find_map(|l| l.strip_prefix("totals:"))?
+        .trim()
+        .parse()
+        .ok()?;
+    Some(total / (COUNTED_REPS * 64) as f64)
+}
+
 fn main() {
-    if std::env::args().any(|a| a == "--help" || a == "-h") {
-        println!("cargo bench --bench options: the rhs with the options beyond the paper against the paper's (medians, ratios, the budgets' verdicts)");
+    let args: Vec<String> = std::env::args().collect();
+    if args.iter().any(|a| a == "--help" || a == "-h") {
+        println!("cargo bench --bench options [-- --no-callgrind]: the rhs with the options beyond the paper against the paper's (medians, ratios, instructions where valgrind is installed, the budgets' verdicts)");
         return;
     }
     // cargo nextest lists every target (--list): a bench has no tests to list.
-    if std::env::args().any(|a| a == "--list") {
+    if args.iter().any(|a| a == "--list") {
         return;
     }
+    // Child mode (under callgrind): one counted run of one case.
+    if let Some(k) = args.iter().position(|a| a == "--count") {
+        let (n, i): (u32, usize) = match (args.get(k + 1), args.get(k + 2)) {
+            (Some(n), Some(i)) => (n.parse().expect("n"), i.parse().expect("case")),
+            _ => panic!("--count N CASE"),
+        };
+        let mut runs = Runs::new(cases(n)[i].1);
+        runs.reps = COUNTED_REPS;
+        black_box(counted(&runs));
+        return;
+    }
+    let callgrind = !args.iter().any(|a| a == "--no-callgrind")
+        && std::process::Command::new("valgrind")
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success());
     println!("one rhs over 64 turning states, median of 15 runs; ratio: median over the rounds of a run of the case after one of the paper's rhs (defaults)");
+    if callgrind {
+        println!("instructions: callgrind, inside {COUNTED_REPS} x 64 rhs (load-independent)");
+    } else {
+        println!("instructions: not counted (valgrind not found, or --no-callgrind)");
+    }
     println!(
-        "  {:<58} {:>10} {:>10} {:>8}",
-        "", "nSections", "ns", "x paper"
+        "  {:<58} {:>10} {:>10} {:>8} {:>10} {:>8}",
+        "", "nSections", "ns", "x paper", "Ir", "x paper"
     );
     let mut ratios = Vec::new();
     for n in [0, 10] {
-        let paper = Params {
-            n_sections: n,
-            ..Params::default()
-        };
-        let shear = |p: Params| Params {
-            track_model: 1,
-            ..p
-        };
-        let cases = [
-            ("the paper (defaults)", paper),
-            ("every Coulomb option", every_option(paper)),
-            ("every Coulomb option but longitudinal transfer", {
-                Params {
-                    longitudinal_weight_transfer: false,
-                    ..every_option(paper)
-                }
-            }),
-            ("shear displacement (trackModel 1) alone", shear(paper)),
-            (
-                "shear displacement with every option",
-                shear(every_option(paper)),
-            ),
-        ];
-        let base = Runs::new(paper);
+        let cases = cases(n);
+        let base = Runs::new(cases[0].1);
+        let base_ir = if callgrind { instructions(n, 0) } else { None };
         for (i, (what, p)) in cases.into_iter().enumerate() {
             let (ns, ratio) = against_paper(&base, &Runs::new(p));
-            println!("  {what:<58} {n:>10} {ns:>10.0} {ratio:>8.2}");
-            ratios.push((n, i, ratio));
+            let ir = if i == 0 {
+                base_ir
+            } else if callgrind {
+                instructions(n, i)
+            } else {
+                None
+            };
+            let ir_ratio = ir.zip(base_ir).map(|(a, b)| a / b);
+            let show =
+                |x: Option<f64>, prec: usize| x.map_or("-".to_string(), |x| format!("{x:.prec$}"));
+            println!(
+                "  {what:<58} {n:>10} {ns:>10.0} {ratio:>8.2} {:>10} {:>8}",
+                show(ir, 0),
+                show(ir_ratio, 2)
+            );
+            ratios.push((n, i, ratio, ir_ratio));
         }
     }
     // The budgets (docs/model.md section 10): 2x the paper's for Coulomb's law with the
-    // options, 20x for the shear law alone in the continuous limit at the default tolerance.
+    // options, 20x for the shear law alone in the continuous limit at the default tolerance;
+    // the verdict on the time, the instructions' ratio beside it.
     let verdict = |x: f64, bound: f64| if x <= bound { "MET" } else { "MISSED" };
-    println!("budgets (x the paper's rhs, same run)");
-    for (n, i, x) in ratios {
+    println!("budgets (x the paper's rhs, same run; verdict on the time, instructions beside)");
+    for (n, i, x, ir_ratio) in ratios {
         let bound = match i {
             1 | 2 => 2.0,
             3 if n == 0 => 20.0,
@@ -154,8 +236,9 @@ fn main() {
             "every Coulomb option but longitudinal transfer",
             "shear displacement alone",
         ][i];
+        let ir = ir_ratio.map_or(String::new(), |r| format!("   (instructions {r:.2})"));
         println!(
-            "  {what:<58} {n:>10} {x:>10.2} <= {bound:<4} {}",
+            "  {what:<58} {n:>10} {x:>10.2} <= {bound:<4} {}{ir}",
             verdict(x, bound)
         );
     }
