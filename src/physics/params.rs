@@ -305,6 +305,7 @@ mod tests {
     fn the_paper_is_every_option_at_its_default_and_no_other_value() {
         let p = Params::default();
         assert!(p.is_paper());
+        assert_eq!(p.path(), Path::Paper);
         assert!(Params {
             cg_offset: -0.0,
             slope_angle: -0.0,
@@ -327,7 +328,18 @@ mod tests {
             let mut q = p;
             change(&mut q);
             assert!(!q.is_paper(), "change {i}");
+            // The options' path carries the slope's own sin_cos (5e-324: its sine, not 0).
+            let want = Path::Options {
+                slope: q.slope_sin_cos(),
+            };
+            assert_eq!(q.path(), want, "change {i}");
         }
+        let (s, c) = crate::integrator::sin_cos(0.3);
+        let q = Params {
+            slope_angle: 0.3,
+            ..p
+        };
+        assert_eq!(q.path(), Path::Options { slope: (s, c) });
     }
 
     #[test]
