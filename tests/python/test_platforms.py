@@ -179,21 +179,15 @@ def hosts(tmp_path_factory):
                           [qemu, "-L", "/usr/aarch64-linux-gnu"], None),
     }
 
-    # Hosts run two at a time (in_parallel): one builds a host while the other waits for it,
-    # and the host appears under its name only once linked, so none runs a half-written one.
-    lock = threading.Lock()
-
+    lock = threading.Lock()  # hosts run two at a time (in_parallel): one builds, the other waits
     def build(platform, source):
         cc, run, env = platforms[platform]
         exe = d / f"{Path(source).stem}-{platform}{'.exe' if platform == 'win64' else ''}"
         with lock:
             if not exe.exists():
-                part = exe.with_name("partial-" + exe.name)
-                subprocess.run([cc[0], "-O1", "-Wall", "-Werror", "-o", str(part),
+                subprocess.run([cc[0], "-O1", "-Wall", "-Werror", "-o", str(exe),
                                 str(ROOT / "tests/c" / source), f"-I{headers}", f"-I{headers3}",
-                                *cc[1:], "-lm"],
-                               check=True)
-                part.replace(exe)
+                                *cc[1:], "-lm"], check=True)
         return run + [str(exe)], env
 
     # One wineserver for the module, and wine's services started once without our pipes: each
