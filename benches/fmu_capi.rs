@@ -54,6 +54,8 @@ use callgrind::{callgrind_section, point_section};
 use calls::per_call_costs;
 #[path = "fmu_capi/rhs.rs"]
 mod rhs;
+#[path = "shared/callgrind.rs"]
+mod shared_callgrind;
 use rhs::{rhs_ns, rhs_ns_fixed};
 
 /// What a master reads every step (the tvfmu sweeps read the same nine).

@@ -8,6 +8,11 @@ use std::time::Instant;
 use tracked_vehicle::integrator::OdeSystem;
 use tracked_vehicle::physics::{sprocket_speeds, Inputs, Params, Vehicle};
 
+#[allow(dead_code)] // the profile's text and the child's output: fmu_capi reads them, not this bench
+#[path = "shared/callgrind.rs"]
+mod shared_callgrind;
+use shared_callgrind::count_child;
+
 /// One rhs over a spread of turning states, timed a run at a time.
 struct Runs {
     veh: Vehicle,
@@ -131,31 +136,9 @@ fn counted(runs: &Runs) -> f64 {
 /// Instructions per rhs of each case (`cases(n)[i]`), by re-running this binary under
 /// callgrind, counting [`counted`] alone: `None` without valgrind or where a run fails.
 fn instructions(n: u32, i: usize) -> Option<f64> {
-    let exe = std::env::current_exe().ok()?;
-    let out = std::env::temp_dir().join(format!("tvfmu-options-{}-{n}-{i}.cg", std::process::id()));
-    let status = std::process::Command::new("valgrind")
-        .arg("--tool=callgrind")
-        .arg(format!("--callgrind-out-file={}", out.display()))
-        .args(["--collect-atstart=no", "--toggle-collect=options::counted"])
-        .arg(&exe)
-        .args(["--count", &n.to_string(), &i.to_string()])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .status()
-        .ok()?;
-    let text = std::fs::read_to_string(&out).ok();
-    let _ = std::fs::remove_file(&out);
-    if !status.success() {
-        return None;
-    }
-    // The profile's last line: "totals: <Ir>".
-    let total: f64 = text?
-        .lines()
-        .find_map(|l| l.strip_prefix("totals:"))?
-        .trim()
-        .parse()
-        .ok()?;
-    Some(total / (COUNTED_REPS * 64) as f64)
+    let args = ["--count".to_string(), n.to_string(), i.to_string()];
+    let p = count_child(&args, "options::counted").ok()?;
+    Some(p.total as f64 / (COUNTED_REPS * 64) as f64)
 }
 
 fn main() {
@@ -198,16 +181,13 @@ fn main() {
     for n in [0, 10] {
         let cases = cases(n);
         let base = Runs::new(cases[0].1);
-        let base_ir = if callgrind { instructions(n, 0) } else { None };
+        let mut base_ir = None;
         for (i, (what, p)) in cases.into_iter().enumerate() {
             let (ns, ratio) = against_paper(&base, &Runs::new(p));
-            let ir = if i == 0 {
-                base_ir
-            } else if callgrind {
-                instructions(n, i)
-            } else {
-                None
-            };
+            let ir = callgrind.then(|| instructions(n, i)).flatten();
+            if i == 0 {
+                base_ir = ir; // the paper's, first
+            }
             let ir_ratio = ir.zip(base_ir).map(|(a, b)| a / b);
             let show =
                 |x: Option<f64>, prec: usize| x.map_or("-".to_string(), |x| format!("{x:.prec$}"));

@@ -1,6 +1,6 @@
 //! fmu_capi: instructions inside fmi2DoStep, by re-running this binary under callgrind.
+use super::shared_callgrind::count_child;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use super::point::{fmi3_fmu, point_counts, point_json, print_point, Api};
 use super::*;
@@ -125,43 +125,14 @@ fn model_share(profile: &str) -> u64 {
 /// Instructions executed inside `toggle` (and what it calls) while this binary runs with
 /// `args` (a child mode) and `--fmu fmu_path`, and what the child printed; or why not.
 pub(super) fn count(args: &[String], fmu_path: &Path, toggle: &str) -> Result<Counted, String> {
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let out = std::env::temp_dir().join(format!(
-        "tvfmu-callgrind-{}-{}.out",
-        std::process::id(),
-        args.join("-").replace(['/', '.'], "_")
-    ));
-    let status = Command::new("valgrind")
-        .arg("--tool=callgrind")
-        .arg(format!("--callgrind-out-file={}", out.display()))
-        .arg("--collect-atstart=no")
-        .arg(format!("--toggle-collect={toggle}"))
-        .arg(&exe)
-        .args(args)
-        .arg("--fmu")
-        .arg(fmu_path)
-        .output()
-        .map_err(|e| format!("valgrind: {e}"))?;
-    if !status.status.success() {
-        return Err(format!(
-            "valgrind failed: {}",
-            String::from_utf8_lossy(&status.stderr)
-        ));
-    }
-    let text = std::fs::read_to_string(&out).map_err(|e| e.to_string())?;
-    let _ = std::fs::remove_file(&out);
-    let total = text
-        .lines()
-        .find_map(|l| {
-            l.strip_prefix("totals:")
-                .or_else(|| l.strip_prefix("summary:"))
-        })
-        .and_then(|v| v.split_whitespace().next()?.parse::<u64>().ok())
-        .ok_or("no totals in the callgrind output")?;
+    let mut args = args.to_vec();
+    args.push("--fmu".into());
+    args.push(fmu_path.display().to_string());
+    let p = count_child(&args, toggle)?;
     Ok(Counted {
-        total,
-        model: model_share(&text),
-        stdout: String::from_utf8_lossy(&status.stdout).into_owned(),
+        total: p.total,
+        model: model_share(&p.text),
+        stdout: p.stdout,
     })
 }
 
