@@ -85,7 +85,7 @@ pub fn exp(x: f64) -> f64 {
     // Adding and taking away 1.5 * 2^52 rounds to the nearest integer.
     const SHIFT: f64 = 6755399441055744.0;
     if !(x > -708.0 && x < 709.0) {
-        return f64::exp(x);
+        return rare(f64::exp, x);
     }
     let kf = (x * INV_LN2_64 + SHIFT) - SHIFT;
     let k = kf as i64;
@@ -171,6 +171,14 @@ const TWO_J_64_SYM: [(f64, f64); 64] = [
     (1.3989796725383112, 0.3989796725383111),
 ];
 
+/// `f(x)` on a rare path, out of line: left inline, the compiler may call the platform's
+/// function on every call, where the result is thrown away but for the rare argument.
+#[cold]
+#[inline(never)]
+fn rare(f: fn(f64) -> f64, x: f64) -> f64 {
+    f(x)
+}
+
 /// `e^x - 1` within `4 eps` of its own size; outside `(-708, 709)` the `libm` crate's.
 #[inline]
 pub fn exp_m1(x: f64) -> f64 {
@@ -193,7 +201,7 @@ pub fn exp_m1_lanes<const N: usize>(x: [f64; N]) -> [f64; N] {
     if !in_range {
         for i in 0..N {
             if !ok(x[i]) {
-                y[i] = f64::exp_m1(x[i]);
+                y[i] = rare(f64::exp_m1, x[i]);
             }
         }
     }
@@ -378,7 +386,7 @@ pub fn ln_lanes<const N: usize>(x: [f64; N]) -> [f64; N] {
     if !normal {
         for i in 0..N {
             if !ok(x[i]) {
-                y[i] = f64::ln(x[i]);
+                y[i] = rare(f64::ln, x[i]);
             }
         }
     }

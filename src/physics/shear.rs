@@ -245,8 +245,10 @@ impl<T: Real, const K: usize> Sums<T, K> {
 
     /// The panel from `p` to `q` (either way), graded from `p` on the scale `scale`: the
     /// rule on `theta` in `[0, ln(1 + |q - p| / scale)]`, `|x - p| = scale (exp(theta) - 1)`,
-    /// so the nodes' spacing grows as `|x - p| + scale`; load densities `dens(x)`.
+    /// so the nodes' spacing grows as `|x - p| + scale`; load densities `dens(x)`. Inlined: so
+    /// that [`continuous_avx2`] compiles the nodes for AVX2.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn graded(
         &mut self,
         k: Sliding<T>,
@@ -347,6 +349,43 @@ impl<T: Real, const K: usize> Sums<T, K> {
 /// scale [`feature_scale`], `m0` and `m1` where the spacings from both sides meet. Every
 /// point and scale is a continuous function of the state and the node count is fixed.
 fn continuous<T: Real, const K: usize>(
+    k: Sliding<T>,
+    belt: &Belt<T>,
+    l: f64,
+    eps: f64,
+    contact: (T, T),
+    dens: impl Fn(T) -> [T; K],
+) -> [ForceCoefficients<T>; K] {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2.
+        return unsafe { continuous_avx2(k, belt, l, eps, contact, dens) };
+    }
+    continuous_on(k, belt, l, eps, contact, dens)
+}
+
+/// [`continuous`] compiled for AVX2: the same IEEE operations (no fused ones) on four lanes
+/// where SSE2 has two, so the same bits in about 30 % fewer instructions. The FMU's baseline
+/// stays x86-64 (any processor loads it); this is taken where the processor has AVX2.
+///
+/// # Safety
+/// The processor must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn continuous_avx2<T: Real, const K: usize>(
+    k: Sliding<T>,
+    belt: &Belt<T>,
+    l: f64,
+    eps: f64,
+    contact: (T, T),
+    dens: impl Fn(T) -> [T; K],
+) -> [ForceCoefficients<T>; K] {
+    continuous_on(k, belt, l, eps, contact, dens)
+}
+
+/// [`continuous`]'s body, inlined into each of its builds.
+#[inline(always)]
+fn continuous_on<T: Real, const K: usize>(
     k: Sliding<T>,
     belt: &Belt<T>,
     l: f64,

@@ -389,3 +389,68 @@ fn the_factors_at_once_are_each_points_bit_for_bit() {
         }
     }
 }
+
+/// Both builds of [`continuous`] on one state and load, as bits (the portable one and the
+/// AVX2 one), where the processor has AVX2.
+#[cfg(target_arch = "x86_64")]
+fn both_builds<T: Real>(
+    k: Sliding<T>,
+    belt: &Belt<T>,
+    contact: (f64, f64),
+    bits: impl Fn(T) -> Vec<u64>,
+) -> [Vec<u64>; 2] {
+    let dens = |x: T| [T::cst(0.5 / L), x * (1.5 / (L * L * L))];
+    let contact = (T::cst(contact.0), T::cst(contact.1));
+    let all = |c: [ForceCoefficients<T>; 2]| {
+        c.iter()
+            .flat_map(|c| [bits(c.x), bits(c.y), bits(c.m)].concat())
+            .collect()
+    };
+    let portable = continuous_on(k, belt, L, EPS, contact, dens);
+    // SAFETY: the caller has checked that the processor has AVX2.
+    let wide = unsafe { continuous_avx2(k, belt, L, EPS, contact, dens) };
+    [all(portable), all(wide)]
+}
+
+#[test]
+fn the_avx2_build_of_the_continuous_limit_gives_the_portable_bits() {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use crate::physics::dual::Dual;
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("this processor has no AVX2: the FMU takes the portable build only");
+            return;
+        }
+        let mut compared = 0;
+        for (k, w, m, x_p) in random_states(400) {
+            let contact = if x_p.abs() <= L / 3.0 {
+                (-L, L)
+            } else {
+                let (_, x0, x1) = triangular_contact(x_p, L);
+                (x0, x1)
+            };
+            for rtol in [1e-2, 1e-6, 1e-10] {
+                let [a, b] = both_builds(k, &Belt::new(w, EPS, m, rtol), contact, |x| {
+                    vec![x.to_bits()]
+                });
+                assert_eq!(a, b, "{k:?} {w} {m} {x_p} {rtol:e}");
+                // With derivatives along u_s, v and r, as the Jacobian takes them.
+                let kd = Sliding {
+                    u_s: Dual::<3>::variable(k.u_s, 0),
+                    v: Dual::variable(k.v, 1),
+                    r: Dual::variable(k.r, 2),
+                };
+                let belt = Belt::new(Dual::constant(w), EPS, m, rtol);
+                let [a, b] = both_builds(kd, &belt, contact, |x| {
+                    std::iter::once(x.re)
+                        .chain(x.eps)
+                        .map(f64::to_bits)
+                        .collect()
+                });
+                assert_eq!(a, b, "{k:?} {w} {m} {x_p} {rtol:e} (dual)");
+                compared += 2;
+            }
+        }
+        assert_eq!(compared, 2400);
+    }
+}
