@@ -390,8 +390,9 @@ fn the_factors_at_once_are_each_points_bit_for_bit() {
     }
 }
 
-/// Both builds of [`continuous`] on one state and load, as bits (the portable one and the
-/// AVX2 one), where the processor has AVX2.
+/// Both builds of [`continuous`] on one state and contact, as bits (the portable one and the
+/// AVX2 one), where the processor has AVX2: with the linear load's two densities and with the
+/// triangular load's one (each its own instantiation, as [`coefficients`] takes them).
 #[cfg(target_arch = "x86_64")]
 fn both_builds<T: Real>(
     k: Sliding<T>,
@@ -399,17 +400,27 @@ fn both_builds<T: Real>(
     contact: (f64, f64),
     bits: impl Fn(T) -> Vec<u64>,
 ) -> [Vec<u64>; 2] {
-    let dens = |x: T| [T::cst(0.5 / L), x * (1.5 / (L * L * L))];
+    let linear = |x: T| [T::cst(0.5 / L), x * (1.5 / (L * L * L))];
+    let len2 = (contact.1 - contact.0) * (contact.1 - contact.0);
+    let triangular = |x: T| [(x - contact.0) * (2.0 / len2)];
     let contact = (T::cst(contact.0), T::cst(contact.1));
-    let all = |c: [ForceCoefficients<T>; 2]| {
+    let all = |c: &[ForceCoefficients<T>]| -> Vec<u64> {
         c.iter()
             .flat_map(|c| [bits(c.x), bits(c.y), bits(c.m)].concat())
             .collect()
     };
-    let portable = continuous_on(k, belt, L, EPS, contact, dens);
+    let portable = [
+        all(&continuous_on(k, belt, L, EPS, contact, linear)),
+        all(&continuous_on(k, belt, L, EPS, contact, triangular)),
+    ];
     // SAFETY: the caller has checked that the processor has AVX2.
-    let wide = unsafe { continuous_avx2(k, belt, L, EPS, contact, dens) };
-    [all(portable), all(wide)]
+    let wide = unsafe {
+        [
+            all(&continuous_avx2(k, belt, L, EPS, contact, linear)),
+            all(&continuous_avx2(k, belt, L, EPS, contact, triangular)),
+        ]
+    };
+    [portable.concat(), wide.concat()]
 }
 
 #[test]
