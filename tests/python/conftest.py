@@ -1,12 +1,15 @@
 """Shared fixtures and helpers of the Python tests: the built FMUs, their model description and
-unpacked folder, the FMU's log lines, the FMI 2.0 headers and the standard's function list, and
-python/ (our tvfmu package) on sys.path."""
+unpacked folder, the FMU's log lines, the FMI 2.0 headers and the standard's function list,
+python/ (our tvfmu package) on sys.path, and one temporary folder for the session."""
 
+import contextlib
 import glob
 import os
 import re
+import shutil
 import subprocess
 import sys
+import tempfile
 import zipfile
 from pathlib import Path
 
@@ -14,6 +17,28 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
+
+# What the tests and their subprocesses leave in the temporary folder (an FMU that fmpy.extract
+# unpacked is 9 MB) goes to one folder, removed when the session ends: a run leaves nothing in
+# /tmp, whatever a test or a killed worker forgot.
+SESSION_TMP = tempfile.mkdtemp(prefix="tvfmu-tests-")
+os.environ["TMPDIR"] = tempfile.tempdir = SESSION_TMP
+
+
+def pytest_unconfigure(config):
+    shutil.rmtree(SESSION_TMP, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def unpacked(path):
+    """The FMU at `path` unpacked (fmpy.extract) into a folder removed afterwards."""
+    from fmpy import extract
+
+    d = extract(str(path))
+    try:
+        yield d
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
 
 from tvfmu.fmu import fmu_path as _fmu_path  # noqa: E402  (after the sys.path line)
 

@@ -89,7 +89,7 @@ def test_a_command_step_reaches_the_vehicle_when_it_happens(cosim, reference):
     assert on_time < late / 2, (late, on_time)
 
 
-def test_the_plain_master_is_gauss_seidel_with_the_commands_of_the_step_start(cosim):
+def test_the_plain_master_is_gauss_seidel_with_the_commands_of_the_step_start(cosim, tmp_path):
     """Without derivatives, Newton or command feedthrough the master is what it is in every
     importer: the same as a bare fmpy loop, bit for bit."""
     from fmpy import extract, read_model_description
@@ -103,8 +103,9 @@ def test_the_plain_master_is_gauss_seidel_with_the_commands_of_the_step_start(co
     f, vr = {}, {}
     for key, mid in (("drive", system.drive_id), ("vehicle", system.vehicle_id)):
         md = read_model_description(str(fmu_path(mid)))
-        f[key] = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_path(mid))),
-                           modelIdentifier=mid, instanceName=key)
+        unzipped = extract(str(fmu_path(mid)), str(tmp_path / key))
+        f[key] = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=mid,
+                           instanceName=key)
         f[key].instantiate()
         f[key].setupExperiment(tolerance=1e-6, startTime=0.0, stopTime=n * h)
         f[key].enterInitializationMode()

@@ -22,7 +22,7 @@ start), read by unit from each FMU's modelDescription.
 import numpy as np
 import pytest
 
-from conftest import built
+from conftest import built, unpacked
 
 MODELS = ["TrackedVehicle", "TrackedVehicleTorque", "Drivetrain", "DrivetrainTorque"]
 STEP, DURATION, TIGHT, AGREE = 0.01, 1.0, 1e-10, 1e-3
@@ -86,13 +86,18 @@ def bounds(md):
 
 def run(path, md, settings, tolerance):
     """The states after each step (fewer rows if a step is discarded) and how the run ended."""
-    from fmpy import extract
-    from fmpy.fmi1 import FMICallException
     from fmpy.fmi2 import FMU2Slave
 
     var = {v.name: v for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bounds")
+    with unpacked(path) as d:
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=d,
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bounds")
+        return _run(fmu, var, md, settings, tolerance)
+
+
+def _run(fmu, var, md, settings, tolerance):
+    from fmpy.fmi1 import FMICallException
+
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
     if "u" in var:

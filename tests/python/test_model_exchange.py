@@ -14,7 +14,7 @@ integrator at relativeTolerance 1e-10, inputs held over the same segments).
 import numpy as np
 import pytest
 
-from conftest import built
+from conftest import built, unpacked
 
 MODELS = ["TrackedVehicle", "TrackedVehicleTorque", "Drivetrain", "DrivetrainTorque"]
 SEGMENT = 0.5  # s: inputs are piecewise constant over segments of this length
@@ -81,27 +81,28 @@ def states(md):
 
 def co_simulation(path, md, start, names, segs):
     """The final states of a Co-Simulation run at relativeTolerance 1e-10."""
-    from fmpy import extract
     from fmpy.fmi2 import FMU2Slave
 
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="cs")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.setReal([vr[k] for k in start] + [vr["relativeTolerance"]], list(start.values()) + [1e-10])
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    t = 0.0
-    for values in segs:
-        fmu.setReal([vr[n] for n in names], list(values))
-        for _ in range(10):
-            fmu.doStep(t, SEGMENT / 10)
-            t += SEGMENT / 10
-    final = fmu.getReal([vr[s] for s in states(md)])
-    fmu.terminate()
-    fmu.freeInstance()
-    return np.array(final)
+    with unpacked(path) as d:
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=d,
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName="cs")
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.setReal([vr[k] for k in start] + [vr["relativeTolerance"]],
+                    list(start.values()) + [1e-10])
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        t = 0.0
+        for values in segs:
+            fmu.setReal([vr[n] for n in names], list(values))
+            for _ in range(10):
+                fmu.doStep(t, SEGMENT / 10)
+                t += SEGMENT / 10
+        final = fmu.getReal([vr[s] for s in states(md)])
+        fmu.terminate()
+        fmu.freeInstance()
+        return np.array(final)
 
 
 def model_exchange(path, start, names, segs, solver, **kw):
@@ -166,26 +167,26 @@ def lift_off(r, md):
 
 def event_indicators(path, md, start, names, values, x):
     """The FMU's event indicators at states `x` and inputs `values` (fmpy's FMU2Model)."""
-    from fmpy import extract
     from fmpy.fmi2 import FMU2Model
 
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(path),
-                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="me")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.setReal([vr[k] for k in start], list(start.values()))
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    fmu.setReal([vr[n] for n in names], list(values))
-    fmu.newDiscreteStates()
-    fmu.enterContinuousTimeMode()
-    fmu.setContinuousStates((ctypes_array(x)), len(x))
-    z = np.zeros(md.numberOfEventIndicators)
-    fmu.getEventIndicators(z.ctypes.data_as(ctypes_real_pointer()), len(z))
-    fmu.terminate()
-    fmu.freeInstance()
-    return z
+    with unpacked(path) as d:
+        fmu = FMU2Model(guid=md.guid, unzipDirectory=d,
+                        modelIdentifier=md.modelExchange.modelIdentifier, instanceName="me")
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.setReal([vr[k] for k in start], list(start.values()))
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        fmu.setReal([vr[n] for n in names], list(values))
+        fmu.newDiscreteStates()
+        fmu.enterContinuousTimeMode()
+        fmu.setContinuousStates((ctypes_array(x)), len(x))
+        z = np.zeros(md.numberOfEventIndicators)
+        fmu.getEventIndicators(z.ctypes.data_as(ctypes_real_pointer()), len(z))
+        fmu.terminate()
+        fmu.freeInstance()
+        return z
 
 
 def ctypes_array(x):
