@@ -101,3 +101,22 @@ def test_an_unknown_option_is_one_line_before_any_work(sandbox, script):
     assert p.stdout == "", p.stdout
     lines = p.stderr.splitlines()
     assert len(lines) == 1 and "--no-such-option" in lines[0], p.stderr
+
+
+def test_the_test_command_refuses_a_disk_without_room_in_one_line_before_any_work(sandbox,
+                                                                                  tmp_path):
+    """A disk with 1 MiB free (and nothing built yet): scripts/test says so and stops, where it
+    would otherwise fail minutes into its builds."""
+    stubs = tmp_path / "stubs"
+    (stubs / "df").write_text("#!/bin/sh\necho 'Filesystem 1024-blocks Used Available Capacity "
+                              "Mounted on'\necho '/dev/x 1000000 999000 1024 100% /x'\n")
+    (stubs / "du").write_text("#!/bin/sh\nfor d in \"$@\"; do case \"$d\" in -*) ;; "
+                              "*) echo \"0\t$d\" ;; esac; done\n")
+    for tool in ("df", "du"):
+        (stubs / tool).chmod(0o755)
+    p, _ = sandbox(ROOT / "scripts" / "test")
+    assert p.returncode == 1, (p.returncode, p.stdout, p.stderr)
+    assert p.stdout == "", p.stdout
+    lines = p.stderr.splitlines()
+    assert len(lines) == 1 and "1 MiB free on /x" in lines[0] and "needs 7168 MiB" in lines[0], \
+        p.stderr
