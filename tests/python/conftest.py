@@ -18,6 +18,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
 
+from tvfmu.fmu import fmu_path as _fmu_path  # noqa: E402  (after the sys.path line)
+
 # What the tests and their subprocesses leave in the temporary folder (an FMU that fmpy.extract
 # unpacked is 9 MB) goes to one folder, removed when the session ends: a run leaves nothing in
 # /tmp, whatever a test or a killed worker forgot.
@@ -39,8 +41,6 @@ def unpacked(path):
         yield d
     finally:
         shutil.rmtree(d, ignore_errors=True)
-
-from tvfmu.fmu import fmu_path as _fmu_path  # noqa: E402  (after the sys.path line)
 
 
 def _source_guid(model_identifier):
