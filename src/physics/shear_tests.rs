@@ -423,45 +423,43 @@ fn both_builds<T: Real>(
     [portable.concat(), wide.concat()]
 }
 
+#[cfg(target_arch = "x86_64")]
 #[test]
 fn the_avx2_build_of_the_continuous_limit_gives_the_portable_bits() {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use crate::physics::dual::Dual;
-        if !std::is_x86_feature_detected!("avx2") {
-            eprintln!("this processor has no AVX2: the FMU takes the portable build only");
-            return;
-        }
-        let mut compared = 0;
-        for (k, w, m, x_p) in random_states(400) {
-            let contact = if x_p.abs() <= L / 3.0 {
-                (-L, L)
-            } else {
-                let (_, x0, x1) = triangular_contact(x_p, L);
-                (x0, x1)
-            };
-            for rtol in [1e-2, 1e-6, 1e-10] {
-                let [a, b] = both_builds(k, &Belt::new(w, EPS, m, rtol), contact, |x| {
-                    vec![x.to_bits()]
-                });
-                assert_eq!(a, b, "{k:?} {w} {m} {x_p} {rtol:e}");
-                // With derivatives along u_s, v and r, as the Jacobian takes them.
-                let kd = Sliding {
-                    u_s: Dual::<3>::variable(k.u_s, 0),
-                    v: Dual::variable(k.v, 1),
-                    r: Dual::variable(k.r, 2),
-                };
-                let belt = Belt::new(Dual::constant(w), EPS, m, rtol);
-                let [a, b] = both_builds(kd, &belt, contact, |x| {
-                    std::iter::once(x.re)
-                        .chain(x.eps)
-                        .map(f64::to_bits)
-                        .collect()
-                });
-                assert_eq!(a, b, "{k:?} {w} {m} {x_p} {rtol:e} (dual)");
-                compared += 2;
-            }
-        }
-        assert_eq!(compared, 2400);
+    use crate::physics::dual::Dual;
+    if !std::is_x86_feature_detected!("avx2") {
+        eprintln!("this processor has no AVX2: the FMU takes the portable build only");
+        return;
     }
+    let mut compared = 0;
+    for (k, w, m, x_p) in random_states(400) {
+        let contact = if x_p.abs() <= L / 3.0 {
+            (-L, L)
+        } else {
+            let (_, x0, x1) = triangular_contact(x_p, L);
+            (x0, x1)
+        };
+        for rtol in [1e-2, 1e-6, 1e-10] {
+            let [a, b] = both_builds(k, &Belt::new(w, EPS, m, rtol), contact, |x| {
+                vec![x.to_bits()]
+            });
+            assert_eq!(a, b, "{k:?} {w} {m} {x_p} {rtol:e}");
+            // With derivatives along u_s, v and r, as the Jacobian takes them.
+            let kd = Sliding {
+                u_s: Dual::<3>::variable(k.u_s, 0),
+                v: Dual::variable(k.v, 1),
+                r: Dual::variable(k.r, 2),
+            };
+            let belt = Belt::new(Dual::constant(w), EPS, m, rtol);
+            let [a, b] = both_builds(kd, &belt, contact, |x| {
+                std::iter::once(x.re)
+                    .chain(x.eps)
+                    .map(f64::to_bits)
+                    .collect()
+            });
+            assert_eq!(a, b, "{k:?} {w} {m} {x_p} {rtol:e} (dual)");
+            compared += 2;
+        }
+    }
+    assert_eq!(compared, 2400);
 }
