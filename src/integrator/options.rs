@@ -110,6 +110,7 @@ impl<const N: usize> Options<N> {
 
     /// Scaled RMS norm of `e` over a step `y -> y_new` ([`scale`](Self::scale)), a pose's own
     /// states left out.
+    #[inline(always)]
     pub(crate) fn norm(
         &self,
         y: &SVector<f64, N>,
@@ -132,6 +133,7 @@ impl<const N: usize> Options<N> {
 
     /// The [`norm`](Self::norm) of a step's error estimate `e`, a pose's velocities held
     /// tighter ([`Pose::tighten`]).
+    #[inline(always)]
     pub(crate) fn error_norm(
         &self,
         y: &SVector<f64, N>,

@@ -320,14 +320,12 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
                 None => self.evaluate(sys, t, &yl)?,
             };
             let at = Point { t, y: &yl, f: &f0 };
-            let step = self.take_step(
-                sys,
-                at,
-                Bound::Land(t_end),
-                EndSlope::IfPose,
-                Inside::Never,
-                &mut budget,
-            )?;
+            let mut step = Taken::unset();
+            let needs = Needs {
+                slope: EndSlope::IfPose,
+                inside: Inside::Never,
+            };
+            self.take_step(sys, at, Bound::Land(t_end), needs, &mut budget, &mut step)?;
             t = step.step.t_new;
             yl = step.step.y_new;
             f = S::POSE.map(|_| step.f1);
@@ -432,18 +430,22 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             y: &y1,
             f: &f1_start,
         };
-        let inside = rough_end.map_or(Inside::Any, Inside::DenseTo);
-        let end_slope = match (estimate, self.state.stop_time) {
-            (true, Some(t_stop)) => EndSlope::EstimatedAt(t_stop),
-            _ => EndSlope::Exact,
+        let needs = Needs {
+            slope: match (estimate, self.state.stop_time) {
+                (true, Some(t_stop)) => EndSlope::EstimatedAt(t_stop),
+                _ => EndSlope::Exact,
+            },
+            inside: rough_end.map_or(Inside::Any, Inside::DenseTo),
         };
+        let mut taken = Taken::unset();
+        self.take_step(sys, at, bound, needs, budget, &mut taken)?;
         let Taken {
             step,
             f1,
             arc,
             smooth,
             estimated,
-        } = self.take_step(sys, at, bound, end_slope, inside, budget)?;
+        } = taken;
         self.state.segment = Some(Segment {
             t0: t1,
             y0: y1,
@@ -465,7 +467,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
     }
 
     /// One accepted step from `at`: the method's proposal within `bound` (and the pose's
-    /// heading cap), `f` at its end as `end_slope` asks, the pose by quadrature, and the
+    /// heading cap), `f` at its end as `needs.slope` asks, the pose by quadrature, and the
     /// method's commit. In a dense call ([`Inside::DenseTo`]) a proposal past its point that
     /// is not smooth is replaced by one that lands there: its interpolant cannot be trusted
     /// there.
@@ -474,10 +476,10 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         sys: &S,
         at: Point<'_, N>,
         bound: Bound,
-        end_slope: EndSlope,
-        inside: Inside,
+        needs: Needs,
         budget: &mut u64,
-    ) -> Result<Taken<N>, IntegratorError> {
+        taken: &mut Taken<N>,
+    ) -> Result<(), IntegratorError> {
         if !(all_finite(at.y) && all_finite(at.f)) {
             return Err(IntegratorError::NonFiniteState { t: at.t });
         }
@@ -487,17 +489,17 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             None => f64::INFINITY,
         };
         let limit = Limit { bound, h_pose };
-        let mut taken = self.propose(sys, at, limit, end_slope, inside, budget)?;
-        if let Inside::DenseTo(t_end) = inside {
+        self.propose(sys, at, limit, needs, budget, taken)?;
+        if let Inside::DenseTo(t_end) = needs.inside {
             if taken.step.t_new > t_end && !taken.smooth {
                 let bound = Bound::Land(t_end);
                 let limit = Limit { bound, h_pose };
-                taken = self.propose(sys, at, limit, end_slope, inside, budget)?;
+                self.propose(sys, at, limit, needs, budget, taken)?;
             }
         }
         self.stats.n_accepted += 1;
         self.method.accept(&self.options, &taken.step);
-        Ok(taken)
+        Ok(())
     }
 
     /// The method's proposal from `at`, finished (see [`take_step`](Self::take_step)).
@@ -506,22 +508,23 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         sys: &S,
         at: Point<'_, N>,
         limit: Limit,
-        end_slope: EndSlope,
-        inside: Inside,
+        needs: Needs,
         budget: &mut u64,
-    ) -> Result<Taken<N>, IntegratorError> {
+        taken: &mut Taken<N>,
+    ) -> Result<(), IntegratorError> {
         let mut work = Work {
             options: &self.options,
             stats: &mut self.stats,
             budget,
         };
         let step = self.method.propose(sys, &mut work, at, limit)?;
-        let defer = match inside {
+        let defer = match needs.inside {
             Inside::Any => false,
             Inside::DenseTo(t) => step.t_new == t,
             Inside::Never => true,
         };
-        let taken = match end_slope {
+        // Written in place: a Taken moved through a Result is a memcpy of ~400 bytes.
+        *taken = match needs.slope {
             EndSlope::EstimatedAt(t) if step.t_new == t => {
                 estimate::<S, N>(&self.options, at, step, defer)
             }
@@ -535,7 +538,7 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             _ => finish(sys, &self.options, &mut self.stats, at, step, defer),
         };
         if all_finite(&taken.f1) && all_finite(&taken.step.y_new) {
-            Ok(taken)
+            Ok(())
         } else {
             Err(IntegratorError::NonFiniteState {
                 t: taken.step.t_new,
@@ -575,6 +578,13 @@ fn check_interval(t: f64, t_end: f64) -> Result<(), IntegratorError> {
     } else {
         Err(IntegratorError::InvalidInterval { t, t_end })
     }
+}
+
+/// What a step's caller needs of it: `f` at its end, and times inside it.
+#[derive(Clone, Copy)]
+struct Needs {
+    slope: EndSlope,
+    inside: Inside,
 }
 
 /// Which `f` a step takes at its end.

@@ -19,6 +19,26 @@ pub(super) struct Taken<const N: usize> {
     pub(super) estimated: bool,
 }
 
+impl<const N: usize> Taken<N> {
+    /// A slot for a step to be written into.
+    pub(super) fn unset() -> Self {
+        Taken {
+            step: Step {
+                t_new: 0.0,
+                y_new: SVector::zeros(),
+                h: 0.0,
+                error: 0.0,
+                h_wanted: 0.0,
+                after_reject: false,
+            },
+            f1: SVector::zeros(),
+            arc: None,
+            smooth: false,
+            estimated: false,
+        }
+    }
+}
+
 /// A step that ends without `f` at its end: the slope there is the quadratic's through `y0`,
 /// `f0`, `y1` (`2 (y1 - y0) / h - f0`), and the pose is the quadrature of that quadratic, or
 /// the chord for a velocity whose start slope does not fit its change (a stiff layer, where
