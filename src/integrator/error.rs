@@ -58,7 +58,13 @@ impl std::error::Error for IntegratorError {}
 #[inline]
 #[allow(clippy::eq_op)] // v - v is the test
 pub(crate) fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
-    m.iter().fold(0.0, |sum, v| sum + (v - v)) == 0.0
+    // Two lanes (one vector register): a single sum is a chain of dependent adds as long as
+    // the vector, on every step's path.
+    let mut lanes = [0.0; 2];
+    for (k, v) in m.iter().enumerate() {
+        lanes[k % 2] += v - v;
+    }
+    lanes[0] + lanes[1] == 0.0
 }
 
 #[cfg(test)]
