@@ -30,6 +30,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import platform
 import sys
 import time
 from pathlib import Path
@@ -97,6 +98,18 @@ def _inputs(a):
     return capi, extra
 
 
+def _cpu_model():
+    """The processor's name (Linux's /proc/cpuinfo, else the platform's): absolute times move
+    with it, the same-run ratios much less."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine() or "unknown processor"
+
+
 def main(argv=None):
     a = parser().parse_args(argv)
     capi, extra = _inputs(a)
@@ -116,7 +129,8 @@ def main(argv=None):
     def stage(what):
         print(f"tvfmu.bench: [{time.perf_counter() - t0:5.1f} s] {what}", file=sys.stderr, flush=True)
 
-    meta = {"when": time.strftime("%Y-%m-%d %H:%M"), "cores": os.cpu_count(), "quick": a.quick,
+    meta = {"when": time.strftime("%Y-%m-%d %H:%M"), "cpu": _cpu_model(), "cores": os.cpu_count(),
+            "quick": a.quick,
             "load_start": "%.1f" % os.getloadavg()[0]}
     sections = [10] if a.quick else [10, 100]
     rhs_sections = sorted(r["n_sections"] for r in capi["rhs"])

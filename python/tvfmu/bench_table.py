@@ -33,7 +33,7 @@ def print_table(capi, fmpy_rows, sweep, scipy_rows, cosim, rhs_py, meta, out=sys
     w = out.write
     line = "-" * 118 + "\n"
     w(line)
-    w(f"TrackedVehicle FMU benchmark   {meta['when']}   {meta['cores']} cores   "
+    w(f"TrackedVehicle FMU benchmark   {meta['when']}   {meta.get('cpu', '?')}, {meta['cores']} cores   "
       f"load {meta['load_start']} -> {meta['load_end']}   {'quick' if meta['quick'] else 'full'}\n")
     w("medians over repeated runs; ratios against baselines measured in this same run\n")
     verdicts = {}
