@@ -23,6 +23,7 @@ import itertools
 import os
 import shutil
 import sys
+import tempfile
 import threading
 import zipfile
 from pathlib import Path
@@ -194,7 +195,10 @@ class FMU:
     fmpy's wrappers cost too much.
     """
 
-    def __init__(self, path, instance_name="tvfmu", logging=False):
+    def __init__(self, path, instance_name="tvfmu", logging=False, unpack_in=None):
+        """``unpack_in``: the folder the FMU is unpacked under (default: the temporary folder).
+        A dask worker gives its own, which dask removes where the worker's exit skips atexit
+        (forked workers)."""
         from fmpy import extract
 
         self.path = str(path)
@@ -204,7 +208,7 @@ class FMU:
         self.real = "Float64" if self.fmi3 else "Real"  # fmi2GetReal, fmi3GetFloat64
         self.model = self.md.coSimulation.modelIdentifier
         self.variables = {v.name: v for v in self.md.modelVariables}
-        self.unzipdir = extract(self.path)
+        self.unzipdir = extract(self.path, tempfile.mkdtemp(dir=unpack_in))
         atexit.register(shutil.rmtree, self.unzipdir, True)
         self.name, self.log = log_sink(instance_name)
         kw = dict(guid=self.md.guid, unzipDirectory=self.unzipdir, modelIdentifier=self.model,

@@ -80,16 +80,17 @@ class FMUSlave:
     next.
     """
 
-    def __init__(self, fmu_path, instance_name="tvfmu", channels=DEFAULT_CHANNELS, logging=False):
+    def __init__(self, fmu_path, instance_name="tvfmu", channels=DEFAULT_CHANNELS, logging=False,
+                 unpack_in=None):
         self.path = str(fmu_path)
         check_vehicle(read_model_description(self.path), self.path)
         self.inputs = INPUTS
-        self._name, self._logging = instance_name, logging
+        self._name, self._logging, self._unpack_in = instance_name, logging, unpack_in
         self.channels = tuple(channels)
         self._open()
 
     def _open(self):
-        self.f = FMU(self.path, self._name, self._logging)
+        self.f = FMU(self.path, self._name, self._logging, self._unpack_in)
         self.md, self.variables = self.f.md, self.f.variables
         self._step = self.f.raw_step()
         self._in_vr, self._in_val = self.f.real_buffer(self.inputs)
@@ -246,8 +247,9 @@ _cache: dict = {}
 _cache_lock = threading.Lock()
 
 
-def cached_slave(fmu_path) -> FMUSlave:
-    """The FMUSlave for this file in this thread, created on first use (keyed by mtime too)."""
+def cached_slave(fmu_path, unpack_in=None) -> FMUSlave:
+    """The FMUSlave for this file in this thread, created on first use (keyed by mtime too),
+    unpacked under ``unpack_in`` (:class:`tvfmu.fmu.FMU`)."""
     p = os.path.abspath(str(fmu_path))
     try:
         key = (p, os.stat(p).st_mtime_ns, threading.get_ident())
@@ -256,7 +258,8 @@ def cached_slave(fmu_path) -> FMUSlave:
     with _cache_lock:
         s = _cache.get(key)
         if s is None:
-            s = FMUSlave(p, instance_name=f"tvfmu-{os.getpid()}-{threading.get_ident()}")
+            s = FMUSlave(p, instance_name=f"tvfmu-{os.getpid()}-{threading.get_ident()}",
+                         unpack_in=unpack_in)
             _cache[key] = s
     return s
 

@@ -46,14 +46,15 @@ def describe(case):
     return f"n = {case['n']!r}, Vn = {case['Vn']!r}" + (f", {p}" if p else "")
 
 
-def run_case(case, fmu_path):
-    """One fixed-steer run to steady state on this thread's cached FMU; returns a flat dict.
-    An FMU that refuses the case raises FMUError naming the case and the FMU's message; the
-    next case on this slave starts from a new instance (FMUSlave.reset)."""
+def run_case(case, fmu_path, unpack_in=None):
+    """One fixed-steer run to steady state on this thread's cached FMU (unpacked under
+    ``unpack_in``); returns a flat dict. An FMU that refuses the case raises FMUError naming the
+    case and the FMU's message; the next case on this slave starts from a new instance
+    (FMUSlave.reset)."""
     from .manoeuvre import run_fixed_steer
     from .slave import cached_slave
 
-    slave = cached_slave(fmu_path)
+    slave = cached_slave(fmu_path, unpack_in)
     kw = {k: case[k] for k in RUN_KEYS if k in case}
     try:
         res = run_fixed_steer(slave, case["n"], case["Vn"], params=case.get("params"), **kw)
@@ -64,15 +65,19 @@ def run_case(case, fmu_path):
     return row
 
 
-def _worker_fmu_file(fmu_bytes, digest):
-    """Path of this worker's copy of the FMU (written once per worker process)."""
+def _worker_folder():
+    """This dask worker's own folder (dask removes it with the worker), else the temporary one."""
     try:
         from distributed import get_worker
 
-        base = Path(get_worker().local_directory)
+        return Path(get_worker().local_directory)
     except Exception:  # not on a dask worker
-        base = Path(tempfile.gettempdir())
-    path = base / f"TrackedVehicle-{digest[:16]}.fmu"
+        return Path(tempfile.gettempdir())
+
+
+def _worker_fmu_file(fmu_bytes, digest):
+    """Path of this worker's copy of the FMU (written once per worker process)."""
+    path = _worker_folder() / f"TrackedVehicle-{digest[:16]}.fmu"
     if not path.exists():
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_bytes(fmu_bytes)
@@ -83,7 +88,9 @@ def _worker_fmu_file(fmu_bytes, digest):
 def _run_case_on_worker(case, fmu_bytes, digest):
     # A refused case comes back as a value: dask would log a traceback for a raised one.
     try:
-        return run_case(case, _worker_fmu_file(fmu_bytes, digest))
+        # Unpacked in the worker's folder too: a forked worker exits without running atexit,
+        # which would leave the unpacked FMU in the temporary folder.
+        return run_case(case, _worker_fmu_file(fmu_bytes, digest), _worker_folder())
     except FMUError as e:
         return FMUError(str(e))
 

@@ -9,6 +9,7 @@ import re
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -241,6 +242,26 @@ def test_a_bad_case_on_a_dask_worker_spoils_no_other(fmu_path):
     for i in (0, 3):
         assert "mu = -1.0" in rows[i]["error"] and "illegal call sequence" not in rows[i]["error"]
     assert rows[1:3] == serial and rows[4:6] == serial
+
+
+def test_a_sweep_on_forked_dask_workers_leaves_no_unpacked_fmu(fmu_path):
+    """A forked worker exits without running atexit: what it unpacked goes with its folder."""
+    import tempfile
+
+    import dask
+    from distributed import Client, LocalCluster
+
+    from tvfmu.sweep import fig9_cases, run_sweep
+
+    tmp = Path(tempfile.gettempdir())
+    before = set(tmp.iterdir())
+    with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}), \
+            LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as c, \
+            Client(c) as client:
+        rows = run_sweep(fig9_cases([1.0]), fmu_path, client=client, progress=False)
+    assert len(rows) == 1 and rows[0]["steady"]
+    left = [p for p in set(tmp.iterdir()) - before if (p / "modelDescription.xml").exists()]
+    assert not left, left
 
 
 @pytest.mark.parametrize("flag", ["--help", "-h"])
