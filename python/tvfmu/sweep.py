@@ -75,9 +75,9 @@ def _worker_folder():
         return Path(tempfile.gettempdir())
 
 
-def _worker_fmu_file(fmu_bytes, digest):
-    """Path of this worker's copy of the FMU (written once per worker process)."""
-    path = _worker_folder() / f"TrackedVehicle-{digest[:16]}.fmu"
+def _worker_fmu_file(folder, fmu_bytes, digest):
+    """Path of this worker's copy of the FMU in its `folder` (written once per worker process)."""
+    path = folder / f"TrackedVehicle-{digest[:16]}.fmu"
     if not path.exists():
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_bytes(fmu_bytes)
@@ -90,7 +90,8 @@ def _run_case_on_worker(case, fmu_bytes, digest):
     try:
         # Unpacked in the worker's folder too: a forked worker exits without running atexit,
         # which would leave the unpacked FMU in the temporary folder.
-        return run_case(case, _worker_fmu_file(fmu_bytes, digest), _worker_folder())
+        folder = _worker_folder()
+        return run_case(case, _worker_fmu_file(folder, fmu_bytes, digest), folder)
     except FMUError as e:
         return FMUError(str(e))
 
