@@ -243,7 +243,8 @@ fn a_discard_respects_fmi3_logging_settings_and_errors_are_always_sent() {
 // --- TrackedVehicle through the C API -------------------------------------------------------
 
 /// TrackedVehicle with 1000 track sections (the declared maximum) at relativeTolerance 1e-12,
-/// turning (sprocket speeds 20 and 14 rad/s): its work bound discards a 20 s step at t = 0.4 s.
+/// turning (sprocket speeds 20 and 14 rad/s): its work bound discards a 10^4 s step at t = 0.4 s
+/// (steps of at most 1 s, [`STEP_CAP`](tracked_vehicle::fmus::shell::STEP_CAP)).
 fn many_sections() -> Host3 {
     let mut h = Host3::cs(common::tracked_vehicle());
     let vr = [h.vr("nSections")];
@@ -276,7 +277,7 @@ fn trackedvehicle_retries_a_shorter_step_after_its_work_bound_discarded() {
     let saved = h.get_state();
     let before = h.serialize(saved);
     let values = h.get_all(&outputs);
-    let (t, hstep, retry) = (h.time, 20.0, 0.01);
+    let (t, hstep, retry) = (h.time, 1e4, 0.01);
     let (mut event, mut terminate, mut early, mut last) = (true, true, true, f64::NAN);
     // SAFETY: a live instance; writable out-arguments.
     let s = unsafe {

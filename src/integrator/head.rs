@@ -1,5 +1,5 @@
-//! What an FMU's shell integrates with ([`Integrate`]): a [`Solver`] of all `N` states, or a
-//! [`HeadSolver`] that integrates only the first `M` of them while the system holds the rest
+//! What an FMU's shell integrates with ([`Integrate`]): a [`Solver`] of all `N` states (by
+//! [`Auto`](super::Auto): ROS34PW2 and the BDF), or a [`HeadSolver`] that integrates only the first `M` of them while the system holds the rest
 //! constant ([`OdeSystem::constant_states`]). Such a system (an option whose states a Model
 //! Exchange interface always declares) then costs what the `M`-state system costs, with the
 //! same arithmetic: an `N`-state solver would pay for `N`-sized LUs, products and copies.
@@ -8,6 +8,7 @@ use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::fmt::Debug;
 
 use super::error::IntegratorError;
+use super::method::Method;
 use super::options::Options;
 use super::pose::Pose;
 use super::solver::{DenseCall, Solver};
@@ -43,9 +44,12 @@ pub trait Integrate<const N: usize>: Clone + Debug + Serialize + DeserializeOwne
     ) -> Result<Option<f64>, IntegratorError>;
 }
 
-impl<const N: usize> Integrate<N> for Solver<N> {
+impl<const N: usize, Meth> Integrate<N> for Solver<N, Meth>
+where
+    Meth: Method<N> + Default + Debug + Serialize + DeserializeOwned,
+{
     fn new(options: Options<N>) -> Self {
-        Solver::new(options)
+        Solver::with_method(options, Meth::default())
     }
     fn options(&self) -> &Options<N> {
         Solver::options(self)
@@ -136,7 +140,7 @@ impl<const N: usize, const M: usize> Integrate<N> for HeadSolver<N, M> {
     fn new(options: Options<N>) -> Self {
         HeadSolver {
             options,
-            solver: Which::All(Solver::new(options)),
+            solver: Which::All(Integrate::new(options)),
         }
     }
     fn options(&self) -> &Options<N> {
@@ -171,9 +175,9 @@ impl<const N: usize, const M: usize> Integrate<N> for HeadSolver<N, M> {
         let head = Self::head_of(constant);
         if head != self.steps_head() {
             self.solver = if head {
-                Which::Head(Solver::new(self.options.head()))
+                Which::Head(Integrate::new(self.options.head()))
             } else {
-                Which::All(Solver::new(self.options))
+                Which::All(Integrate::new(self.options))
             };
         }
     }

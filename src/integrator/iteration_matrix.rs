@@ -163,6 +163,11 @@ impl<const N: usize> IterationMatrix<N> {
         self.main.valid.then_some(self.main.h)
     }
 
+    /// Whether `J` was evaluated at the point the current step starts from.
+    pub fn is_fresh(&self) -> bool {
+        self.jac_valid && self.jac_age == 0
+    }
+
     /// The system changed: `J`, `df/dt` and the factorisation are all stale.
     pub fn invalidate(&mut self) {
         self.jac_valid = false;

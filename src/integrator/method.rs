@@ -1,8 +1,9 @@
 //! What an integration method is to the [`Solver`](super::Solver): it proposes a step from a
 //! point the solver gives it, retrying rejected attempts itself, and commits what the solver
 //! accepts; the solver keeps the point, the dense output, the pose's quadrature, the options
-//! and the counters. [`Rosenbrock`](super::Rosenbrock) (ROS34PW2, with a two-stage first try
-//! on landings) is the one method; a method's memory (step-size history, Jacobian, a multistep
+//! and the counters. The methods: [`Rosenbrock`](super::Rosenbrock) (ROS34PW2, with a
+//! two-stage first try on landings), [`Bdf`](super::Bdf), and [`Auto`](super::Auto), which
+//! chooses between the two; a method's memory (step-size history, Jacobian, a multistep
 //! history) is its own serde value, part of the solver's.
 use nalgebra::SVector;
 
@@ -62,6 +63,9 @@ pub struct Step<const N: usize> {
     pub h_wanted: f64,
     /// Whether this proposal followed rejected attempts (then the next step may not grow).
     pub after_reject: bool,
+    /// The method's own slope at `t_new` (a multistep method's interpolating polynomial), which
+    /// the solver then takes for the dense output instead of evaluating `f` there; `None`: `f`.
+    pub slope: Option<SVector<f64, N>>,
 }
 
 /// An integration method the [`Solver`](super::Solver) drives.

@@ -2,18 +2,25 @@
 //! verbs): a model implements [`OdeSystem`]; a [`Solver`] advances it with a [`Method`],
 //! [`Options`] the caller chooses, and [`Stats`] of what it cost.
 //!
-//! Why the method, ROS34PW2 (an L-stable Rosenbrock-W method, [`Rosenbrock`]): the slip
-//! regularisation makes straight running stiff (time constant ~0.1 ms), so an explicit method
-//! needs ~10^4 rhs evaluations per simulated second. A Rosenbrock method is linearly implicit
-//! (one LU per step, no Newton iteration), and the W property keeps order 3 with *any*
-//! Jacobian approximation, so one Jacobian and one LU can be reused over many steps and many
-//! FMU communication steps.
+//! Why the methods: the slip regularisation makes straight running stiff (time constant ~0.1
+//! ms), so an explicit method needs ~10^4 rhs evaluations per simulated second. The FMUs step
+//! with [`Auto`], two implicit methods:
+//! - ROS34PW2 (an L-stable Rosenbrock-W method, [`Rosenbrock`]) where a step lands on a point
+//!   it starts fresh from, as every step does when a master sets new inputs at every point: one
+//!   step needs no history, it is linearly implicit (one LU, no Newton iteration), and the W
+//!   property keeps order 3 with *any* Jacobian, so one Jacobian and LU serve many steps and
+//!   points, across new inputs too;
+//! - a variable-order BDF ([`Bdf`], the NDF's coefficients) where the solution goes on over
+//!   points with the inputs held: one implicit solve a step, usually one rhs evaluation,
+//!   against ROS34PW2's three stages, at orders up to 5 (docs/benchmarks.md counts both).
 //!
 //! | file | job |
 //! |---|---|
 //! | `system.rs` | [`OdeSystem`]: `f(t, y)`, its Jacobian and `df/dt`, the pose it declares |
 //! | `solver.rs` | [`Solver`]: `start`, `step`, `set_stop_time`, `interpolate`; `advance(_dense)` |
 //! | `method.rs` | [`Method`]: what a method supplies (`propose`, `accept`); its [`Step`] |
+//! | `auto.rs` | [`Auto`], the FMUs' method: ROS34PW2 for a fresh landing, the BDF where the solution goes on |
+//! | `bdf.rs` | [`Bdf`]: the NDF's step, its history and its rescaling, the Newton iteration, the pieces it hands the solver |
 //! | `rosenbrock/` | ROS34PW2: the stages, its tableau, the step-size controller; ROS2, the two-stage step a landing tries first at loose tolerances |
 //! | `iteration_matrix.rs` | `I/(h gamma) - J`: `J`, `df/dt`, their LU and when to reuse them |
 //! | `dense.rs` | the dense output of the last step (cubic Hermite), whichever method took it |
@@ -28,6 +35,8 @@
 //! `Clone` + serde value: it is part of the FMU state, and a copy continues bit for bit.
 //! Nothing allocates on the heap.
 
+mod auto;
+mod bdf;
 mod dense;
 mod error;
 mod head;
@@ -47,6 +56,8 @@ mod system;
 #[cfg(test)]
 mod tests;
 
+pub use auto::Auto;
+pub use bdf::Bdf;
 pub use error::IntegratorError;
 pub use head::{HeadSolver, Integrate};
 pub use method::{Bound, Limit, Method, Point, Step, Work};

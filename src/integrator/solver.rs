@@ -11,12 +11,12 @@
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
+use super::auto::Auto;
 use super::dense::Segment;
 use super::error::{all_finite, IntegratorError};
 use super::method::{Bound, Limit, Method, Point, Work};
 use super::options::Options;
 use super::pose::max_step;
-use super::rosenbrock::Rosenbrock;
 use super::stats::Stats;
 use super::system::{step_rhs, OdeSystem};
 
@@ -74,9 +74,10 @@ impl<const N: usize> SolverState<N> {
     }
 }
 
-/// An integration of an `N`-state system by method `M` (ROS34PW2 unless chosen otherwise).
+/// An integration of an `N`-state system by method `M` ([`Auto`]: ROS34PW2 and the BDF, unless
+/// chosen otherwise).
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Solver<const N: usize, M = Rosenbrock<N>> {
+pub struct Solver<const N: usize, M = Auto<N>> {
     options: Options<N>,
     method: M,
     state: SolverState<N>,
@@ -84,9 +85,9 @@ pub struct Solver<const N: usize, M = Rosenbrock<N>> {
 }
 
 impl<const N: usize> Solver<N> {
-    /// A ROS34PW2 solver with `options`; not started.
+    /// A solver of the FMUs' method ([`Auto`]) with `options`; not started.
     pub fn new(options: Options<N>) -> Self {
-        Self::with_method(options, Rosenbrock::default())
+        Self::with_method(options, Auto::default())
     }
 }
 
@@ -525,6 +526,9 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
         };
         // Written in place: a Taken moved through a Result is a memcpy of ~400 bytes.
         *taken = match needs.slope {
+            _ if step.slope.is_some() => {
+                finish(sys, &self.options, &mut self.stats, at, step, defer)
+            }
             EndSlope::EstimatedAt(t) if step.t_new == t => {
                 estimate::<S, N>(&self.options, at, step, defer)
             }

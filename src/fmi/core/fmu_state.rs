@@ -9,7 +9,7 @@
 //! is simply set. Logging settings are the
 //! host's configuration, not the simulation's state, and are left as they are.
 //!
-//! # Serialized form (format version 8, [`FORMAT_VERSION`])
+//! # Serialized form (format version 9, [`FORMAT_VERSION`])
 //!
 //! Pointer-free, little-endian, the same on every platform:
 //!
@@ -35,7 +35,7 @@ use crate::fmi::model::FmuModel;
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: [u8; 8] = *b"RSFMI2ST";
-pub const FORMAT_VERSION: u32 = 8;
+pub const FORMAT_VERSION: u32 = 9;
 pub const HEADER_LEN: usize = 28;
 
 /// The FMU's own time: the start time plus every step size it was given, summed exactly

@@ -104,6 +104,7 @@ impl<const N: usize> Method<N> for Rosenbrock<N> {
                 error,
                 h_wanted: h_ctrl,
                 after_reject,
+                slope: None,
             };
             // A step cut to land on the bound, first try: two stages may meet the tolerance.
             if land && !after_reject && self.trial.due(opts, &self.matrix) {
@@ -306,6 +307,6 @@ fn plan<const N: usize>(opts: &Options<N>, t: f64, h_ctrl: f64, limit: Limit) ->
 }
 
 /// Smallest step size resolvable at `t`.
-fn h_min(t: f64) -> f64 {
+pub(super) fn h_min(t: f64) -> f64 {
     (H_MIN_REL * t.abs()).max(H_MIN_ABS)
 }

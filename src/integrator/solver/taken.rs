@@ -30,6 +30,7 @@ impl<const N: usize> Taken<N> {
                 error: 0.0,
                 h_wanted: 0.0,
                 after_reject: false,
+                slope: None,
             },
             f1: SVector::zeros(),
             arc: None,
@@ -65,7 +66,7 @@ pub(super) fn estimate<S: OdeSystem<N>, const N: usize>(
     }
 }
 
-/// Evaluates `f` at the end of a proposed `step`, judges its interpolant ([`judge`]) and, for a
+/// Evaluates `f` at the end of a proposed `step` (or takes the method's slope there), judges its interpolant ([`judge`]) and, for a
 /// system with a pose, replaces the method's pose by the quadrature of the velocities'
 /// interpolant.
 pub(super) fn finish<S: OdeSystem<N>, const N: usize>(
@@ -76,12 +77,20 @@ pub(super) fn finish<S: OdeSystem<N>, const N: usize>(
     mut step: Step<N>,
     defer: bool,
 ) -> Taken<N> {
-    stats.n_rhs += 1;
-    let mut f1 = SVector::<f64, N>::zeros();
-    // With a pose the velocities' derivatives do not depend on it: f1's are final (the pose's
-    // X, Y rows as rhs_dynamics leaves them, as at the step's start).
-    step_rhs(sys, step.t_new, &step.y_new, &mut f1);
-    let (spread, smooth) = judge::<S, N>(options, step.t_new - at.t, at.y, &step.y_new, at.f, &f1);
+    let f1 = step.slope.unwrap_or_else(|| {
+        stats.n_rhs += 1;
+        let mut f1 = SVector::<f64, N>::zeros();
+        // With a pose the velocities' derivatives do not depend on it: f1's are final (the
+        // pose's X, Y rows as rhs_dynamics leaves them, as at the step's start).
+        step_rhs(sys, step.t_new, &step.y_new, &mut f1);
+        f1
+    });
+    // A method's own slopes are those of its interpolating polynomial, which it sized the
+    // step for: no stiff mode's slope in them to overshoot.
+    let (spread, smooth) = match step.slope {
+        Some(_) => (SVector::zeros(), true),
+        None => judge::<S, N>(options, step.t_new - at.t, at.y, &step.y_new, at.f, &f1),
+    };
     let arc = S::POSE.map(|p| {
         // A smooth step's velocities all follow their cubic.
         let misfit = if smooth { SVector::zeros() } else { spread };

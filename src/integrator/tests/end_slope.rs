@@ -3,10 +3,9 @@
 use nalgebra::SVector;
 
 use super::problems::*;
-use crate::integrator::Solver;
 
 /// `n` calls of 10 ms from call `k0`, each after new inputs if `new_inputs`.
-fn calls(integ: &mut Solver<6>, y: &mut SVector<f64, 6>, k0: usize, n: usize, new_inputs: bool) {
+fn calls(integ: &mut Ros<6>, y: &mut SVector<f64, 6>, k0: usize, n: usize, new_inputs: bool) {
     for k in k0..k0 + n {
         if new_inputs {
             integ.inputs_changed();
@@ -71,7 +70,7 @@ fn an_estimated_end_slope_round_trips() {
         let mut a = solver::<6>(1e-3, 1e-5);
         let mut y = start();
         calls(&mut a, &mut y, 0, 37, true);
-        let mut c: Solver<6> = postcard::from_bytes(&postcard::to_stdvec(&a).unwrap()).unwrap();
+        let mut c: Ros<6> = postcard::from_bytes(&postcard::to_stdvec(&a).unwrap()).unwrap();
         assert!(c.check_restored(u64::MAX).is_ok());
         let (mut ya, mut yc) = (y, y);
         calls(&mut a, &mut ya, 37, 200, new_inputs);

@@ -3,7 +3,7 @@
 use nalgebra::{SVector, Vector1, Vector2, Vector3};
 
 use super::problems::*;
-use crate::integrator::{Method, OdeSystem, Options, Rosenbrock, Solver, Stats};
+use crate::integrator::{Method, OdeSystem, Options, Rosenbrock, Stats};
 
 /// The step size carries across calls: a tiny interval (1e-12) is taken in one step and leaves
 /// the carried step size untouched; with the carried h larger than the communication step each
@@ -122,7 +122,7 @@ impl OdeSystem<1> for HeldInput {
 
 /// Runs 1000 points with `w = sin(t)` set before each; `changed` is how the solver is told.
 /// Returns the largest error against the exact solution and the counts.
-fn held_input_run(changed: fn(&mut Solver<1>)) -> (f64, Stats) {
+fn held_input_run(changed: fn(&mut Ros<1>)) -> (f64, Stats) {
     let (h, lambda) = (1e-3, -50.0);
     let mut integ = solver::<1>(1e-6, 1e-9);
     let mut sys = HeldInput { w: 0.0 };
@@ -143,8 +143,8 @@ fn held_input_run(changed: fn(&mut Solver<1>)) -> (f64, Stats) {
 /// ages (every `jacobian_max_age` steps) instead of one a point.
 #[test]
 fn new_inputs_keep_the_jacobian_and_the_accuracy() {
-    let (err_kept, kept) = held_input_run(Solver::inputs_changed);
-    let (err_fresh, fresh) = held_input_run(Solver::system_changed);
+    let (err_kept, kept) = held_input_run(Ros::inputs_changed);
+    let (err_fresh, fresh) = held_input_run(Ros::system_changed);
     println!("inputs_changed: {err_kept:e} {kept:?}\nsystem_changed: {err_fresh:e} {fresh:?}");
     assert!(fresh.n_jac >= 1000, "{fresh:?}");
     assert!(kept.n_jac <= 60 && kept.n_lu <= 70, "{kept:?}");

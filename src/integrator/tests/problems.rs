@@ -191,12 +191,16 @@ impl OdeSystem<1> for Dahlquist {
 
 /// A ROS34PW2 solver with tolerances `rtol` and `atol` (every state), steps over points at most
 /// 1 s long.
-pub(super) fn solver<const N: usize>(rtol: f64, atol: f64) -> Solver<N> {
-    Solver::new(Options::new(rtol, SVector::from_element(atol)).with_max_step(1.0))
+pub(super) fn solver<const N: usize>(rtol: f64, atol: f64) -> Ros<N> {
+    let options = Options::new(rtol, SVector::from_element(atol)).with_max_step(1.0);
+    Solver::with_method(options, Rosenbrock::default())
 }
 
+/// A ROS34PW2 solver (the method these tests are of, beside the BDF's in `bdf.rs`).
+pub(super) type Ros<const N: usize> = Solver<N, Rosenbrock<N>>;
+
 /// The solver's options changed by `f`.
-pub(super) fn set<const N: usize>(s: &mut Solver<N>, f: impl FnOnce(Options<N>) -> Options<N>) {
+pub(super) fn set<const N: usize>(s: &mut Ros<N>, f: impl FnOnce(Options<N>) -> Options<N>) {
     s.set_options(f(*s.options()));
 }
 

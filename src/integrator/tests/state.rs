@@ -3,9 +3,8 @@
 use nalgebra::SVector;
 
 use super::problems::*;
-use crate::integrator::Solver;
 
-fn run_calls(integ: &mut Solver<6>, y: &mut SVector<f64, 6>, k0: usize, n: usize) {
+fn run_calls(integ: &mut Ros<6>, y: &mut SVector<f64, 6>, k0: usize, n: usize) {
     for k in k0..k0 + n {
         integ
             .advance(&VehicleLike, k as f64 * 0.01, y, (k + 1) as f64 * 0.01)
@@ -23,7 +22,7 @@ fn clone_and_serde_round_trip_continue_bit_identically() {
     run_calls(&mut a, &mut y, 0, 137);
     let mut b = a.clone();
     let bytes = postcard::to_stdvec(&a).unwrap();
-    let mut c: Solver<6> = postcard::from_bytes(&bytes).unwrap();
+    let mut c: Ros<6> = postcard::from_bytes(&bytes).unwrap();
     let (mut ya, mut yb, mut yc) = (y, y, y);
     run_calls(&mut a, &mut ya, 137, 300);
     run_calls(&mut b, &mut yb, 137, 300);
@@ -46,14 +45,14 @@ fn clone_and_serde_round_trip_continue_bit_identically() {
 fn dense_mode_state_round_trips_and_is_dropped_on_change() {
     let mut a = solver::<6>(1e-6, 1e-8);
     let mut y = SVector::<f64, 6>::from([0.0, 0.0, 0.0, VL_U, 0.0, 0.0]);
-    let dense = |i: &mut Solver<6>, y: &mut SVector<f64, 6>, k0: usize, n: usize| {
+    let dense = |i: &mut Ros<6>, y: &mut SVector<f64, 6>, k0: usize, n: usize| {
         for k in k0..k0 + n {
             let (t0, t1) = (k as f64 * 0.01, (k + 1) as f64 * 0.01);
             i.advance_dense(&VehicleLike, t0, y, t1).unwrap();
         }
     };
     dense(&mut a, &mut y, 0, 1234);
-    let mut c: Solver<6> = postcard::from_bytes(&postcard::to_stdvec(&a).unwrap()).unwrap();
+    let mut c: Ros<6> = postcard::from_bytes(&postcard::to_stdvec(&a).unwrap()).unwrap();
     assert!(c.check_restored(u64::MAX).is_ok());
     let (mut ya, mut yc) = (y, y);
     dense(&mut a, &mut ya, 1234, 500);
