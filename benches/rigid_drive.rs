@@ -1,6 +1,6 @@
 //! `cargo bench --bench rigid_drive`: what the rigid default of the TrackedVehicle FMU (its
 //! compliant final drive's four states held constant) costs beside the six-state vehicle it
-//! integrates exactly as: Fig. 11, 60 s in 10 ms points, rtol 1e-6, ROS34PW2; medians of
+//! integrates exactly as: Fig. 11, 60 s in 10 ms points, rtol 1e-6, the FMUs' method; medians of
 //! interleaved runs, so the ratios are read within one run of a shared machine.
 //!
 //! - six-state vehicle: a six-state [`Solver`] of [`Vehicle`] in a bare loop (the state

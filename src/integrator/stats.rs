@@ -10,7 +10,7 @@ pub struct Stats {
     pub n_jac: u64,
     /// LU factorisations of the iteration matrix `I/(h gamma) - J`.
     pub n_lu: u64,
-    /// Accepted steps.
+    /// Accepted steps (of the BDF: the pieces it hands the dense output, see `bdf.rs`).
     pub n_accepted: u64,
     /// Rejected step attempts (error too large, non-finite values, or a singular matrix).
     pub n_rejected: u64,

@@ -180,8 +180,8 @@ fn run(veh: &Vehicle, y0: &State, rtol: f64, pose_by_quadrature: bool) -> Run {
     }
 }
 
-/// The FMU's integrator (ROS34PW2, the pose by quadrature) as the FMU calls it at 10 ms:
-/// final state, accepted steps, rhs evaluations, Jacobians.
+/// The FMU's integrator (ROS34PW2 and the BDF, the pose by quadrature) as the FMU calls it at
+/// 10 ms: final state, accepted steps, rhs evaluations, Jacobians.
 fn fmu_run(veh: &Vehicle, y0: &State, rtol: f64) -> (State, u64, u64, u64) {
     let h = 0.01;
     let options = Options::new(rtol, State::from(ATOL_SCALE) * rtol)
@@ -224,7 +224,8 @@ fn main() {
         "Fig. 11, 60 s: CVODE on 6 states against CVODE on (u, v, r) with the pose by quadrature"
     );
     println!("counts: steps/rhs (before {T_SPLIT} s / total); error as in the benchmark, against CVODE rtol 1e-13");
-    println!("(6: CVODE on the six states; 3: CVODE on (u, v, r) + quadrature; FMU: ROS34PW2 + quadrature at 10 ms, rhs+Jacobians)");
+    println!("(6: CVODE on the six states; 3: CVODE on (u, v, r) + quadrature; FMU: its integrator at 10 ms, ROS34PW2 then the BDF + quadrature,");
+    println!(" steps counting the BDF's pieces, rhs+Jacobians)");
     println!(
         "{:>7}  {:>8} {:>10} {:>10}  {:>8} {:>10} {:>10}  {:>8} {:>6} {:>9}",
         "rtol",
