@@ -6,8 +6,8 @@ Stated tolerances:
   rounding -- two independent implementations of the same closed forms (seen: 2e-15);
 * trajectories (the Fig. 11 transient, 20 s at 10 ms communication steps) against the reference
   at rtol 1e-11: at the FMU's default relativeTolerance 1e-6 within 1e-4 in u, v [m/s] and
-  r [rad/s] and 1e-3 m in X, Y (seen with the Rosenbrock-W integrator: 1.1e-5 and 1.2e-5 m);
-  at 1e-9 within 1e-6 and 1e-5 m (seen: about 4e-8);
+  r [rad/s] and 1e-3 m in X, Y (seen: 4.0e-6 m/s and 1.3e-5 m);
+  at 1e-9 within 1e-6 and 1e-5 m (seen: 1.5e-8 and 3.8e-8);
 * steady states (run to steady state, both sides): radius and latac within 1e-6 (relative).
 The first block checks the reference itself (continuous limit against 40-digit quadrature).
 """
