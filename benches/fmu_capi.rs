@@ -37,7 +37,7 @@ use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
 use tracked_vehicle::fmus::shell::STEP_CAP;
 use tracked_vehicle::fmus::tracked_vehicle::max_steps;
-use tracked_vehicle::integrator::{OdeSystem, Options, Solver, Stats};
+use tracked_vehicle::integrator::{Auto, OdeSystem, Options, Solver, Stats};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
 
@@ -215,7 +215,7 @@ fn run_direct(case: &Case) -> (State, Stats) {
     let options = Options::new(RTOL, atol)
         .with_max_steps(max_steps(case.n_sections))
         .with_max_step(STEP_CAP);
-    let mut solver = Solver::new(options);
+    let mut solver = Solver::with_method(options, Auto::default());
     let mut y = case.y0();
     for i in 0..case.steps() {
         let t = i as f64 * case.h;

@@ -3,7 +3,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 use tracked_vehicle::integrator::lu::Lu;
-use tracked_vehicle::integrator::{OdeSystem, Options, Solver};
+use tracked_vehicle::integrator::{Auto, OdeSystem, Options, Solver};
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
 
 /// Median of `reps` timings of `f`, in seconds.
@@ -47,13 +47,13 @@ fn rhs_ns(n_sections: u32) -> f64 {
 
 /// 60 s in 10 ms communication steps, as an FMU importer would run it: landing on each point
 /// (`advance`), or stepping over them and interpolating (`advance_dense`, what the FMU does).
-fn run_60s(vehicle: &Vehicle, vn: f64, dense: bool) -> (f64, Solver<6>) {
+fn run_60s(vehicle: &Vehicle, vn: f64, dense: bool) -> (f64, Solver<6, Auto<6>>) {
     let rtol = 1e-6;
     let atol = State::new(1.0, 1.0, 1e-2, 1e-2, 1e-2, 1e-3) * rtol;
     let options = Options::new(rtol, atol).with_max_step(1.0);
-    let mut last = Solver::new(options);
+    let mut last = Solver::with_method(options, Auto::default());
     let secs = median_secs(21, || {
-        let mut solver = Solver::new(options);
+        let mut solver = Solver::with_method(options, Auto::default());
         let mut y = State::zeros();
         y[idx::U] = vn;
         for i in 0..6000 {

@@ -1,6 +1,6 @@
 //! `cargo bench --bench rigid_drive`: what the rigid default of the TrackedVehicle FMU (its
 //! compliant final drive's four states held constant) costs beside the six-state vehicle it
-//! integrates exactly as: Fig. 11, 60 s in 10 ms points, rtol 1e-6, the FMUs' method; medians of
+//! integrates exactly as: Fig. 11, 60 s in 10 ms points, rtol 1e-6, ROS34PW2 and the BDF; medians of
 //! interleaved runs, so the ratios are read within one run of a shared machine.
 //!
 //! - six-state vehicle: a six-state [`Solver`] of [`Vehicle`] in a bare loop (the state
@@ -18,7 +18,7 @@ use tracked_vehicle::fmus::shell::STEP_CAP;
 use tracked_vehicle::fmus::tracked_vehicle::lift_off::{can_lift_off, lift_flags};
 use tracked_vehicle::fmus::tracked_vehicle::max_steps;
 use tracked_vehicle::fmus::TrackedVehicle;
-use tracked_vehicle::integrator::{OdeSystem, Options, Solver};
+use tracked_vehicle::integrator::{Auto, OdeSystem, Options, Solver};
 use tracked_vehicle::physics::final_drive::N_SPEED_STATES;
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, Vehicle};
@@ -40,7 +40,7 @@ fn bare<S: OdeSystem<N>, const N: usize>(
         .with_max_step(STEP_CAP)
         .with_max_steps(max_steps(0));
     let start = Instant::now();
-    let mut solver = Solver::new(options);
+    let mut solver = Solver::with_method(options, Auto::default());
     let mut state = SVector::<f64, N>::zeros();
     state[idx::U] = U0;
     for i in 0..POINTS {

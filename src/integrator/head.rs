@@ -1,5 +1,5 @@
-//! What an FMU's shell integrates with ([`Integrate`]): a [`Solver`] of all `N` states (by
-//! [`Auto`](super::Auto): ROS34PW2 and the BDF), or a [`HeadSolver`] that integrates only the first `M` of them while the system holds the rest
+//! What an FMU's shell integrates with ([`Integrate`]): a [`Solver`] of all `N` states, or a
+//! [`HeadSolver`] that integrates only the first `M` of them while the system holds the rest
 //! constant ([`OdeSystem::constant_states`]). Such a system (an option whose states a Model
 //! Exchange interface always declares) then costs what the `M`-state system costs, with the
 //! same arithmetic: an `N`-state solver would pay for `N`-sized LUs, products and copies.
@@ -7,6 +7,7 @@ use nalgebra::{SMatrix, SVector};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::fmt::Debug;
 
+use super::auto::Auto;
 use super::error::IntegratorError;
 use super::method::Method;
 use super::options::Options;
@@ -100,10 +101,14 @@ pub struct HeadSolver<const N: usize, const M: usize> {
     solver: Which<N, M>,
 }
 
+/// The head steps with [`Auto`] (ROS34PW2 and the BDF: the six-state vehicle, whose modes the
+/// BDF was measured on), all `N` with ROS34PW2: the compliant final drive's shaft is a lightly
+/// damped stiff oscillation, outside the BDF's stability sector at orders 3 to 5 (at
+/// `shaftStiffness` 1e9 the default tolerance ended 1e-3 off a tight one).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 enum Which<const N: usize, const M: usize> {
     All(Solver<N>),
-    Head(Solver<M>),
+    Head(Solver<M, Auto<M>>),
 }
 
 impl<const N: usize, const M: usize> HeadSolver<N, M> {

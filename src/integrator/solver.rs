@@ -11,12 +11,12 @@
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
-use super::auto::Auto;
 use super::dense::Segment;
 use super::error::{all_finite, IntegratorError};
 use super::method::{Bound, Limit, Method, Point, Work};
 use super::options::Options;
 use super::pose::max_step;
+use super::rosenbrock::Rosenbrock;
 use super::stats::Stats;
 use super::system::{step_rhs, OdeSystem};
 
@@ -74,10 +74,10 @@ impl<const N: usize> SolverState<N> {
     }
 }
 
-/// An integration of an `N`-state system by method `M` ([`Auto`]: ROS34PW2 and the BDF, unless
-/// chosen otherwise).
+/// An integration of an `N`-state system by method `M` (ROS34PW2 unless chosen otherwise; the
+/// six-state vehicle's by [`Auto`](super::Auto), ROS34PW2 and the BDF).
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Solver<const N: usize, M = Auto<N>> {
+pub struct Solver<const N: usize, M = Rosenbrock<N>> {
     options: Options<N>,
     method: M,
     state: SolverState<N>,
@@ -85,9 +85,9 @@ pub struct Solver<const N: usize, M = Auto<N>> {
 }
 
 impl<const N: usize> Solver<N> {
-    /// A solver of the FMUs' method ([`Auto`]) with `options`; not started.
+    /// A ROS34PW2 solver with `options`; not started.
     pub fn new(options: Options<N>) -> Self {
-        Self::with_method(options, Auto::default())
+        Self::with_method(options, Rosenbrock::default())
     }
 }
 

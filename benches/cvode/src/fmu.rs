@@ -8,7 +8,7 @@ use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
 use tracked_vehicle::fmus::shell::STEP_CAP;
 use tracked_vehicle::fmus::tracked_vehicle::max_steps;
-use tracked_vehicle::integrator::{Options, Solver, Stats};
+use tracked_vehicle::integrator::{Auto, Options, Solver, Stats};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{State, N_STATES};
 
@@ -82,7 +82,7 @@ pub fn direct(case: &Case, rtol: f64, h: f64) -> (State, Stats) {
     let options = Options::new(rtol, State::from(ATOL_SCALE) * rtol)
         .with_max_steps(max_steps(0))
         .with_max_step(STEP_CAP);
-    let mut solver = Solver::new(options);
+    let mut solver = Solver::with_method(options, Auto::default());
     let mut y = case.y0();
     for i in 0..case.steps(h) {
         let t = i as f64 * h;

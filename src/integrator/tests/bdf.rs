@@ -1,4 +1,4 @@
-//! The BDF, and the FMUs' method (`Auto`: ROS34PW2 where a step lands after new inputs, the BDF
+//! The BDF, and the six-state vehicle's method (`Auto`: ROS34PW2 where a step lands after new inputs, the BDF
 //! where the solution goes on): accuracy that follows the tolerance at points inside its steps,
 //! its cost on smooth and stiff problems, restarts, the saved state, and landings after new
 //! inputs that are ROS34PW2's to the bit.

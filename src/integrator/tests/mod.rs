@@ -3,7 +3,7 @@
 //!
 //! - `tableau.rs`: the ROS34PW2 coefficients (order conditions, L-stability);
 //! - `accuracy.rs`: observed order, tolerance proportionality, exact landing;
-//! - `bdf.rs`: the BDF and the FMUs' method: accuracy inside its steps, cost, restarts, state;
+//! - `bdf.rs`: the BDF and the vehicle's method (`Auto`): accuracy inside its steps, cost, restarts, state;
 //! - `cost.rs`: stiff problems at a stiff method's cost, Jacobian reuse across calls;
 //! - `memory.rs`: the step size and the Jacobian carried across calls; propose and commit;
 //! - `state.rs`: a clone or a serde round trip continues bit for bit;

@@ -8,7 +8,7 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::traits::FmiImport;
 use tracked_vehicle::fmus::shell::STEP_CAP;
 use tracked_vehicle::fmus::tracked_vehicle::max_steps;
-use tracked_vehicle::integrator::{Options, Solver, Stats};
+use tracked_vehicle::integrator::{Auto, Options, Solver, Stats};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{Inputs, State};
 use tvfmu_cvode_peer::cvode::CsDriver;
@@ -85,7 +85,7 @@ pub fn direct(case: &Case, rtol: f64) -> (State, Stats) {
     let options = Options::new(rtol, State::from(ATOL_SCALE) * rtol)
         .with_max_steps(max_steps(0))
         .with_max_step(STEP_CAP);
-    let mut solver = Solver::new(options);
+    let mut solver = Solver::with_method(options, Auto::default());
     let mut y = case.y0();
     for (k, &[l, r]) in case.inputs.iter().enumerate() {
         let w = Inputs {
