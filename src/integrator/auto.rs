@@ -1,8 +1,8 @@
-//! The six-state vehicle's method (TrackedVehicle's rigid default): ROS34PW2 for a step that lands on the point it started fresh from (after
-//! new inputs, where the next point most likely brings new ones again, and its two-stage first
-//! try), the BDF where the solution goes on over points with the inputs held (one implicit
-//! solve a step against ROS34PW2's three stages). Each keeps its own memory; the BDF starts
-//! from the point where the Rosenbrock steps left off.
+//! The six-state vehicle's method (TrackedVehicle's rigid default): ROS34PW2 for a step that
+//! lands on the point it started fresh from (after new inputs, where the next point most likely
+//! brings new ones again, and its two-stage first try), the BDF where the solution goes on over
+//! points with the inputs held (one implicit solve a step against ROS34PW2's three stages).
+//! Each keeps its own memory; the BDF starts from the point where the Rosenbrock steps left off.
 use serde::{Deserialize, Serialize};
 
 use super::bdf::Bdf;
