@@ -163,8 +163,7 @@ impl<const N: usize> Method<N> for Bdf<N> {
             spend(work, at.t)?;
             return Ok(piece(&self.taken, at.t, limit, 0.0, false));
         }
-        let (mut taken, error, after_reject) = self.step(sys, work, at)?;
-        taken.piece = piece_length(&taken, work.options, Sys::POSE);
+        let (taken, error, after_reject) = self.step(sys, work, at)?;
         let step = piece(&taken, at.t, limit, error, after_reject);
         self.pending = Some(taken);
         Ok(step)
@@ -207,17 +206,22 @@ impl<const N: usize> Method<N> for Bdf<N> {
         {
             return Err("integrator BDF history not finite and >= 0".to_string());
         }
-        // The solver stands inside the last step (at its end, or between pieces; leniently).
-        let inside = k.t - 2.0 * k.h <= self.at_t && self.at_t <= k.t;
         let orders_ok = k.order <= MAX_ORDER
             && k.order_next <= MAX_ORDER
             && k.n_equal <= MAX_ORDER + 1
-            && (k.order == 0
-                || k.h > 0.0 && k.h_next > 0.0 && k.piece > 0.0 && k.order_next > 0 && inside);
+            && (k.order == 0 || k.order_next > 0);
         if !orders_ok {
             return Err(format!(
-                "integrator BDF order {} out of [0, {MAX_ORDER}]",
-                k.order
+                "integrator BDF order {} (next {}, after {} steps) out of [0, {MAX_ORDER}]",
+                k.order, k.order_next, k.n_equal
+            ));
+        }
+        // The solver stands inside the last step (at its end, or between pieces; leniently).
+        let inside = k.t - 2.0 * k.h <= self.at_t && self.at_t <= k.t;
+        if k.order > 0 && !(k.h > 0.0 && k.h_next > 0.0 && k.piece > 0.0 && inside) {
+            return Err(format!(
+                "integrator BDF step {} (next {}, piece {}) empty, or t {} outside it",
+                k.h, k.h_next, k.piece, self.at_t
             ));
         }
         self.matrix.check_restored()
@@ -252,7 +256,7 @@ impl<const N: usize> Bdf<N> {
     }
 
     /// One step from the end of the history (`at`), retrying rejected attempts: the history
-    /// it leaves (its `piece` not yet set), its error, and whether attempts were rejected.
+    /// it leaves, its error, and whether attempts were rejected.
     fn step<Sys: OdeSystem<N>>(
         &mut self,
         sys: &Sys,
@@ -306,7 +310,7 @@ impl<const N: usize> Bdf<N> {
             let safety =
                 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + n_iter) as f64;
             let norm = |e: SVector<f64, N>| opts.error_norm(y, &y_new, e, Sys::POSE);
-            let error = norm(correction * (ERROR_CONST[order] * TIGHTENING));
+            let error = norm(correction * weight(order));
             if error.is_nan() || error > 1.0 {
                 work.stats.n_rejected += 1;
                 after_reject = true;
@@ -334,17 +338,13 @@ impl<const N: usize> Bdf<N> {
             if n_equal > order && !after_reject {
                 // Order and step from the error estimates one order down, at and one up.
                 let down = if order > 1 {
-                    root(
-                        norm(new[order] * (ERROR_CONST[order - 1] * TIGHTENING)),
-                        order,
-                    )
+                    root(norm(new[order] * weight(order - 1)), order)
                 } else {
                     0.0
                 };
                 let here = root(error, order + 1);
                 let up = if order < MAX_ORDER {
-                    let e = new[order + 2] * (ERROR_CONST[order + 1] * TIGHTENING);
-                    root(norm(e), order + 2)
+                    root(norm(new[order + 2] * weight(order + 1)), order + 2)
                 } else {
                     0.0
                 };
@@ -360,7 +360,7 @@ impl<const N: usize> Bdf<N> {
                 h_next = h * (safety * best).min(MAX_FACTOR);
                 n_equal = 0;
             }
-            let taken = Taken {
+            let mut taken = Taken {
                 d: new,
                 t: t_new,
                 h,
@@ -370,6 +370,7 @@ impl<const N: usize> Bdf<N> {
                 n_equal,
                 piece: h,
             };
+            taken.piece = piece_length(&taken, opts, Sys::POSE);
             return Ok((taken, error, after_reject));
         }
     }
@@ -424,7 +425,7 @@ impl<const N: usize> Bdf<N> {
         let mut y = p.y;
         let mut correction = SVector::<f64, N>::zeros();
         let mut last: Option<f64> = None;
-        let allowance = NEWTON_TEST / (ERROR_CONST[p.order] * TIGHTENING);
+        let allowance = NEWTON_TEST / weight(p.order);
         for k in 0..NEWTON_MAXITER {
             let mut f = SVector::<f64, N>::zeros();
             step_rhs(sys, p.t, &y, &mut f);
@@ -474,6 +475,12 @@ struct Solved<const N: usize> {
     y: SVector<f64, N>,
     correction: SVector<f64, N>,
     iterations: usize,
+}
+
+/// What the error test weighs order `k`'s correction by: its error constant, held
+/// [`TIGHTENING`] below the tolerance.
+fn weight(k: usize) -> f64 {
+    ERROR_CONST[k] * TIGHTENING
 }
 
 /// Takes one attempt from the call's work bound.

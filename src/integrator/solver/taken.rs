@@ -66,9 +66,9 @@ pub(super) fn estimate<S: OdeSystem<N>, const N: usize>(
     }
 }
 
-/// Evaluates `f` at the end of a proposed `step` (or takes the method's slope there), judges its interpolant ([`judge`]) and, for a
-/// system with a pose, replaces the method's pose by the quadrature of the velocities'
-/// interpolant.
+/// Evaluates `f` at the end of a proposed `step` (or takes the method's slope there), judges
+/// its interpolant ([`judge`]) and, for a system with a pose, replaces the method's pose by the
+/// quadrature of the velocities' interpolant.
 pub(super) fn finish<S: OdeSystem<N>, const N: usize>(
     sys: &S,
     options: &Options<N>,
@@ -77,19 +77,20 @@ pub(super) fn finish<S: OdeSystem<N>, const N: usize>(
     mut step: Step<N>,
     defer: bool,
 ) -> Taken<N> {
-    let f1 = step.slope.unwrap_or_else(|| {
-        stats.n_rhs += 1;
-        let mut f1 = SVector::<f64, N>::zeros();
-        // With a pose the velocities' derivatives do not depend on it: f1's are final (the
-        // pose's X, Y rows as rhs_dynamics leaves them, as at the step's start).
-        step_rhs(sys, step.t_new, &step.y_new, &mut f1);
-        f1
-    });
-    // A method's own slopes are those of its interpolating polynomial, which it sized the
-    // step for: no stiff mode's slope in them to overshoot.
-    let (spread, smooth) = match step.slope {
-        Some(_) => (SVector::zeros(), true),
-        None => judge::<S, N>(options, step.t_new - at.t, at.y, &step.y_new, at.f, &f1),
+    let (f1, spread, smooth) = match step.slope {
+        // A method's own slopes are those of its interpolating polynomial, which it sized the
+        // step for: no stiff mode's slope in them to overshoot.
+        Some(f1) => (f1, SVector::zeros(), true),
+        None => {
+            stats.n_rhs += 1;
+            let mut f1 = SVector::<f64, N>::zeros();
+            // With a pose the velocities' derivatives do not depend on it: f1's are final (the
+            // pose's X, Y rows as rhs_dynamics leaves them, as at the step's start).
+            step_rhs(sys, step.t_new, &step.y_new, &mut f1);
+            let h = step.t_new - at.t;
+            let (spread, smooth) = judge::<S, N>(options, h, at.y, &step.y_new, at.f, &f1);
+            (f1, spread, smooth)
+        }
     };
     let arc = S::POSE.map(|p| {
         // A smooth step's velocities all follow their cubic.
