@@ -5,11 +5,11 @@
 //! Each keeps its own memory; the BDF starts from the point where the Rosenbrock steps left off.
 use serde::{Deserialize, Serialize};
 
-use super::bdf::Bdf;
+use super::bdf::{Bdf, BdfMemo};
 use super::error::IntegratorError;
 use super::method::{Bound, Limit, Method, Point, Step, Work};
 use super::options::Options;
-use super::rosenbrock::Rosenbrock;
+use super::rosenbrock::{Rosenbrock, RosenbrockMemo};
 use super::system::OdeSystem;
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -21,6 +21,18 @@ pub struct Auto<const N: usize> {
 }
 
 impl<const N: usize> Method<N> for Auto<N> {
+    type Memo = (RosenbrockMemo, BdfMemo<N>, bool);
+
+    fn begin(&mut self) -> Self::Memo {
+        (self.rosenbrock.begin(), self.bdf.begin(), self.on_bdf)
+    }
+
+    fn undo(&mut self, (rosenbrock, bdf, on_bdf): Self::Memo) {
+        self.rosenbrock.undo(rosenbrock);
+        self.bdf.undo(bdf);
+        self.on_bdf = on_bdf;
+    }
+
     fn propose<Sys: OdeSystem<N>>(
         &mut self,
         sys: &Sys,

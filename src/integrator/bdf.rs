@@ -22,7 +22,7 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 use super::error::{all_finite, IntegratorError};
-use super::iteration_matrix::IterationMatrix;
+use super::iteration_matrix::{IterationMatrix, MatrixMemo, Undo};
 use super::method::{Bound, Limit, Method, Point, Step, Work};
 use super::options::Options;
 use super::rosenbrock::h_min;
@@ -116,6 +116,18 @@ pub struct Bdf<const N: usize> {
     /// A proposed step, until its first piece is accepted.
     #[serde(skip)]
     pending: Option<Taken<N>>,
+    /// What it had taken when the current call began, once the call replaces it.
+    #[serde(skip)]
+    before: Undo<Taken<N>>,
+}
+
+/// What [`Bdf::undo`](Method::undo) puts back besides `taken` and the matrix's `J`.
+#[derive(Clone, Copy, Debug)]
+pub struct BdfMemo<const N: usize> {
+    at_t: f64,
+    at_y: SVector<f64, N>,
+    rate: f64,
+    matrix: MatrixMemo,
 }
 
 impl<const N: usize> Default for Taken<N> {
@@ -142,11 +154,33 @@ impl<const N: usize> Default for Bdf<N> {
             rate: 1.0,
             matrix: IterationMatrix::default(),
             pending: None,
+            before: Undo::Idle,
         }
     }
 }
 
 impl<const N: usize> Method<N> for Bdf<N> {
+    type Memo = BdfMemo<N>;
+
+    fn begin(&mut self) -> Self::Memo {
+        self.before.arm();
+        BdfMemo {
+            at_t: self.at_t,
+            at_y: self.at_y,
+            rate: self.rate,
+            matrix: self.matrix.begin(),
+        }
+    }
+
+    fn undo(&mut self, memo: Self::Memo) {
+        if let Some(taken) = self.before.take() {
+            self.taken = taken;
+        }
+        (self.at_t, self.at_y, self.rate) = (memo.at_t, memo.at_y, memo.rate);
+        self.matrix.undo(memo.matrix);
+        self.pending = None;
+    }
+
     fn propose<Sys: OdeSystem<N>>(
         &mut self,
         sys: &Sys,
@@ -171,7 +205,7 @@ impl<const N: usize> Method<N> for Bdf<N> {
 
     fn accept(&mut self, options: &Options<N>, step: &Step<N>) {
         if let Some(taken) = self.pending.take() {
-            self.taken = taken;
+            self.set_taken(taken);
             self.matrix.age_by(10, options.jacobian_max_age());
         }
         (self.at_t, self.at_y) = (step.t_new, step.y_new);
@@ -234,6 +268,11 @@ impl<const N: usize> Bdf<N> {
         self.taken.order > 0 && at.t == self.at_t && *at.y == self.at_y
     }
 
+    fn set_taken(&mut self, taken: Taken<N>) {
+        self.before.before_change(|| self.taken);
+        self.taken = taken;
+    }
+
     /// Order 1 from `at` and its slope, with a first step for order 1 (one rhs).
     fn restart<Sys: OdeSystem<N>>(&mut self, sys: &Sys, work: &mut Work<'_, N>, at: Point<'_, N>) {
         let opts = work.options;
@@ -242,7 +281,7 @@ impl<const N: usize> Bdf<N> {
         let mut d = [SVector::zeros(); ROWS];
         d[0] = *at.y;
         d[1] = at.f * h;
-        self.taken = Taken {
+        self.set_taken(Taken {
             d,
             t: at.t,
             h,
@@ -251,7 +290,7 @@ impl<const N: usize> Bdf<N> {
             h_next: h,
             n_equal: 0,
             piece: h,
-        };
+        });
         (self.at_t, self.at_y) = (at.t, *at.y);
     }
 

@@ -105,6 +105,9 @@ pub struct HeadSolver<const N: usize, const M: usize> {
 /// BDF was measured on), all `N` with ROS34PW2: the compliant final drive's shaft is a lightly
 /// damped stiff oscillation, outside the BDF's stability sector at orders 3 to 5 (at
 /// `shaftStiffness` 1e9 the default tolerance ended 1e-3 off a tight one).
+// Inline, as the solvers are: the instance that holds it is allocated once, and the larger
+// variant's extra is its methods' undo copies (`Method::undo`).
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, Serialize, Deserialize)]
 enum Which<const N: usize, const M: usize> {
     All(Solver<N>),

@@ -5,6 +5,11 @@
 //!
 //! The LUs themselves are not serialised: `(J, h)` are, and each LU is rebuilt from them on
 //! demand, bit for bit, so a cloned or deserialised solver continues identically.
+//!
+//! A call that fails puts the matrix back ([`begin`](IterationMatrix::begin),
+//! [`undo`](IterationMatrix::undo)): its bookkeeping from a small memo, `J` and `df/dt` from
+//! a copy taken only when the call re-evaluates them (a copy of both at every call was 8 % of a
+//! point with new inputs at 1 ms, with the methods' other memory).
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -23,6 +28,56 @@ pub struct IterationMatrix<const N: usize> {
     /// `LU(I/(h gamma) - jac)` of ROS34PW2's `gamma`, and of the two-stage method's.
     main: Factor<N>,
     short: Factor<N>,
+    /// `(J, df/dt)` as they were when the current call began, once it re-evaluates them.
+    #[serde(skip)]
+    before: Undo<(SMatrix<f64, N, N>, SVector<f64, N>)>,
+}
+
+/// What [`IterationMatrix::undo`] puts back besides `J` and `df/dt`.
+#[derive(Clone, Copy, Debug)]
+pub struct MatrixMemo {
+    jac_valid: bool,
+    jac_age: u32,
+    factors: [(f64, bool); 2],
+}
+
+/// A value as it was when a call began, copied the first time the call changes it.
+#[derive(Debug, Default)]
+pub(crate) enum Undo<T> {
+    /// No call is open (or its first change has been copied).
+    #[default]
+    Idle,
+    /// A call is open and has not changed the value yet.
+    Armed,
+    Saved(T),
+}
+
+impl<T> Undo<T> {
+    pub(crate) fn arm(&mut self) {
+        *self = Undo::Armed;
+    }
+
+    /// Call before changing the value: the first change of a call copies it.
+    pub(crate) fn before_change(&mut self, value: impl FnOnce() -> T) {
+        if matches!(self, Undo::Armed) {
+            *self = Undo::Saved(value());
+        }
+    }
+
+    /// The copy, if the call changed the value; disarms.
+    pub(crate) fn take(&mut self) -> Option<T> {
+        match std::mem::take(self) {
+            Undo::Saved(v) => Some(v),
+            _ => None,
+        }
+    }
+}
+
+/// A copy of a solver is not inside its original's call.
+impl<T> Clone for Undo<T> {
+    fn clone(&self) -> Self {
+        Undo::Idle
+    }
 }
 
 /// One factorisation of `I/(h gamma) - J`: the `h` it is (logically) for and whether it matches
@@ -35,9 +90,9 @@ struct Factor<const N: usize> {
     lu: Option<Lu<N>>,
 }
 
-/// A clone leaves the LU behind, as serialisation does: the solver copies itself at every call
-/// (to stand unchanged on an error), and copying both LUs cost 2.5 % of a point with new inputs
-/// at 1 ms. A clone that goes on rebuilds them from `(J, h)`, bit for bit.
+/// A clone leaves the LU behind, as serialisation does (a copy of a solver, an FMU state, need
+/// not carry 2 x N^2 values it can rebuild). A clone that goes on rebuilds them from `(J, h)`,
+/// bit for bit.
 impl<const N: usize> Clone for Factor<N> {
     fn clone(&self) -> Self {
         Factor {
@@ -91,6 +146,7 @@ impl<const N: usize> Default for IterationMatrix<N> {
             jac_age: 0,
             main: Factor::default(),
             short: Factor::default(),
+            before: Undo::Idle,
         }
     }
 }
@@ -110,6 +166,7 @@ impl<const N: usize> IterationMatrix<N> {
         f0: &SVector<f64, N>,
         stats: &mut Stats,
     ) -> Result<(), IntegratorError> {
+        self.before.before_change(|| (self.jac, self.dfdt));
         // The solver's f leaves a pose's X, Y rows to the system; differences of rhs need them.
         let full = with_pose_rows::<S, N>(y, f0);
         let n = sys.jacobian(t, y, &full, &mut self.jac)
@@ -195,6 +252,28 @@ impl<const N: usize> IterationMatrix<N> {
         self.jac_valid = false;
         self.main.valid = false;
         self.short.valid = false;
+    }
+
+    /// Opens a call that [`undo`](Self::undo) can take back.
+    pub fn begin(&mut self) -> MatrixMemo {
+        self.before.arm();
+        MatrixMemo {
+            jac_valid: self.jac_valid,
+            jac_age: self.jac_age,
+            factors: [&self.main, &self.short].map(|f| (f.h, f.valid)),
+        }
+    }
+
+    /// Puts the matrix back as it was at [`begin`](Self::begin). The LUs are rebuilt from
+    /// `(J, h)` when next used, bit for bit (not counted again).
+    pub fn undo(&mut self, memo: MatrixMemo) {
+        if let Some((jac, dfdt)) = self.before.take() {
+            (self.jac, self.dfdt) = (jac, dfdt);
+        }
+        (self.jac_valid, self.jac_age) = (memo.jac_valid, memo.jac_age);
+        for (f, (h, valid)) in [&mut self.main, &mut self.short].into_iter().zip(memo.factors) {
+            (f.h, f.valid, f.lu) = (h, valid, None);
+        }
     }
 
     /// The factorisations' `h`, for the check of a restored state's step-size memory.

@@ -70,6 +70,16 @@ pub struct Step<const N: usize> {
 
 /// An integration method the [`Solver`](super::Solver) drives.
 pub trait Method<const N: usize>: Clone {
+    /// What [`undo`](Self::undo) needs besides what the method copies itself when a call first
+    /// changes it (its larger parts: a Jacobian, a multistep history).
+    type Memo;
+
+    /// Opens a call of the solver's that must leave the method unchanged if it fails.
+    fn begin(&mut self) -> Self::Memo;
+
+    /// Puts the method back as it was at [`begin`](Self::begin): the call failed.
+    fn undo(&mut self, memo: Self::Memo);
+
     /// Proposes one step from `at` within `limit`. Rejected attempts are retried with smaller
     /// steps (counted in `work.stats`; each takes one of `work.budget`), so the proposal
     /// always has `error <= 1`. Proposing twice from the same point without accepting gives

@@ -277,13 +277,14 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
                 return Ok(());
             }
         }
-        // Steps to take: the copy that keeps `self` unchanged on Err is paid once per call that
+        // Steps to take: the memo that keeps `self` unchanged on Err is paid once per call that
         // steps, beside 2 to 4 rhs evaluations a step.
         self.unchanged_on_err(|me| me.advance_dense_inner(sys, t, y, t_end))
     }
 
-    /// Runs `f` on `self`; on `Err`, puts `self` back as it was. A plain copy (no heap) of what
-    /// a step changes (not the options) is the cheapest way to promise "unchanged on Err".
+    /// Runs `f` on `self`; on `Err`, puts `self` back as it was: the step in flight and the
+    /// counters by copy, the method by its memo ([`Method::begin`]; it copies its larger parts
+    /// only if the call changes them). No heap.
     fn unchanged_on_err<T>(
         &mut self,
         f: impl FnOnce(&mut Self) -> Result<T, IntegratorError>,
@@ -296,8 +297,12 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
                 stop_time: self.state.stop_time,
             },
         };
-        let saved = (self.method.clone(), state, self.stats.clone());
-        f(self).inspect_err(|_| (self.method, self.state, self.stats) = saved)
+        let saved = (self.method.begin(), state, self.stats.clone());
+        f(self).inspect_err(|_| {
+            let (memo, state, stats) = saved;
+            self.method.undo(memo);
+            (self.state, self.stats) = (state, stats);
+        })
     }
 
     /// Does the work of `advance()`; returns the final time (always exactly `t_end`).

@@ -25,7 +25,7 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 use super::error::{all_finite, IntegratorError};
-use super::iteration_matrix::IterationMatrix;
+use super::iteration_matrix::{IterationMatrix, MatrixMemo};
 use super::method::{Bound, Limit, Method, Point, Step, Work};
 use super::options::Options;
 use super::start::initial_step;
@@ -59,7 +59,30 @@ pub struct Rosenbrock<const N: usize> {
     trial: two_stage::Trial,
 }
 
+/// What [`Rosenbrock::undo`](Method::undo) puts back besides the matrix's `J`.
+#[derive(Clone, Copy, Debug)]
+pub struct RosenbrockMemo {
+    controller: Controller,
+    trial: two_stage::Trial,
+    matrix: MatrixMemo,
+}
+
 impl<const N: usize> Method<N> for Rosenbrock<N> {
+    type Memo = RosenbrockMemo;
+
+    fn begin(&mut self) -> Self::Memo {
+        RosenbrockMemo {
+            controller: self.controller,
+            trial: self.trial,
+            matrix: self.matrix.begin(),
+        }
+    }
+
+    fn undo(&mut self, memo: Self::Memo) {
+        (self.controller, self.trial) = (memo.controller, memo.trial);
+        self.matrix.undo(memo.matrix);
+    }
+
     fn propose<Sys: OdeSystem<N>>(
         &mut self,
         sys: &Sys,

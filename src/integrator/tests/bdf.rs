@@ -174,3 +174,36 @@ fn landings_after_new_inputs_are_the_rosenbrock_steps() {
         "held inputs: BDF {more_a} rhs, ROS34PW2 {more_r}"
     );
 }
+
+/// `y' = -y - y^3`, not finite after t = 0.5 (its Jacobian by differences changes with y).
+struct DecayUntil;
+impl OdeSystem<1> for DecayUntil {
+    fn rhs(&self, t: f64, y: &Vector1<f64>, dy: &mut Vector1<f64>) {
+        dy[0] = if t > 0.5 { f64::NAN } else { -y[0] - y[0].powi(3) };
+    }
+}
+
+/// A call that fails after the method accepted steps and re-evaluated `J` (its steps into the
+/// non-finite region are rejected) leaves the solver as it was, to the byte: the method puts
+/// back its memo and what it copied on the first change (`Method::undo`), and it then goes on
+/// as a copy taken before the call does, bit for bit. `Auto` (the BDF's history and `J`) and
+/// ROS34PW2 (its `J`).
+#[test]
+fn a_failed_call_is_undone_after_new_history_and_jacobian() {
+    fn check<M: Method<1> + serde::Serialize>(method: M) {
+        let mut s = with::<1, _>(1e-6, 1e-8, method);
+        let mut y = Vector1::new(1.0);
+        dense(&mut s, &DecayUntil, &mut y, (0.0, 0.01, 30), |_, _| {});
+        let (before, copy) = (postcard::to_stdvec(&s).unwrap(), s.clone());
+        let y0 = y;
+        assert!(s.advance_dense(&DecayUntil, 0.3, &mut y, 1.0).is_err());
+        assert_eq!((y, postcard::to_stdvec(&s).unwrap()), (y0, before));
+        let (mut a, mut b, mut ya, mut yb) = (s, copy, y, y);
+        dense(&mut a, &DecayUntil, &mut ya, (0.3, 0.01, 15), |_, _| {});
+        dense(&mut b, &DecayUntil, &mut yb, (0.3, 0.01, 15), |_, _| {});
+        assert_eq!(ya[0].to_bits(), yb[0].to_bits());
+        assert_eq!(a.stats(), b.stats());
+    }
+    check(Auto::default());
+    check(crate::integrator::Rosenbrock::default());
+}
