@@ -271,7 +271,10 @@ impl<const N: usize> IterationMatrix<N> {
             (self.jac, self.dfdt) = (jac, dfdt);
         }
         (self.jac_valid, self.jac_age) = (memo.jac_valid, memo.jac_age);
-        for (f, (h, valid)) in [&mut self.main, &mut self.short].into_iter().zip(memo.factors) {
+        for (f, (h, valid)) in [&mut self.main, &mut self.short]
+            .into_iter()
+            .zip(memo.factors)
+        {
             (f.h, f.valid, f.lu) = (h, valid, None);
         }
     }

@@ -530,22 +530,19 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             Inside::Never => true,
         };
         // Written in place: a Taken moved through a Result is a memcpy of ~400 bytes.
-        *taken = match needs.slope {
+        match needs.slope {
             _ if step.slope.is_some() => {
-                finish(sys, &self.options, &mut self.stats, at, step, defer)
+                finish(sys, &self.options, &mut self.stats, at, step, defer, taken)
             }
             EndSlope::EstimatedAt(t) if step.t_new == t => {
-                estimate::<S, N>(&self.options, at, step, defer)
+                estimate::<S, N>(&self.options, at, step, defer, taken)
             }
-            EndSlope::IfPose if S::POSE.is_none() => Taken {
-                step,
-                f1: SVector::zeros(),
-                arc: None,
-                smooth: true,
-                estimated: false,
-            },
-            _ => finish(sys, &self.options, &mut self.stats, at, step, defer),
-        };
+            EndSlope::IfPose if S::POSE.is_none() => {
+                (taken.step, taken.f1, taken.arc) = (step, SVector::zeros(), None);
+                (taken.smooth, taken.estimated) = (true, false);
+            }
+            _ => finish(sys, &self.options, &mut self.stats, at, step, defer, taken),
+        }
         if all_finite(&taken.f1) && all_finite(&taken.step.y_new) {
             Ok(())
         } else {

@@ -47,22 +47,30 @@ impl<const N: usize> Taken<N> {
 pub(super) fn estimate<S: OdeSystem<N>, const N: usize>(
     options: &Options<N>,
     at: Point<'_, N>,
-    mut step: Step<N>,
+    step: Step<N>,
     defer: bool,
-) -> Taken<N> {
+    out: &mut Taken<N>,
+) {
     let h = step.t_new - at.t;
     let (y, f0) = (at.y, at.f);
-    let quadratic = |y_new: &SVector<f64, N>| (y_new - y) * (2.0 / h) - f0;
-    let arc = S::POSE.map(|p| {
-        let (s1, misfit) = (quadratic(&step.y_new), (f0 * h - (step.y_new - y)) * 0.25);
-        pose_arc(&p, options, at, &mut step, &s1, &misfit, defer)
-    });
-    Taken {
-        f1: quadratic(&step.y_new),
-        step,
-        arc,
-        smooth: false,
-        estimated: true,
+    out.step = step;
+    out.f1 = (step.y_new - y) * (2.0 / h) - f0;
+    (out.smooth, out.estimated) = (false, true);
+    match S::POSE {
+        Some(p) => {
+            let misfit = (f0 * h - (step.y_new - y)) * 0.25;
+            pose_arc(
+                &p,
+                options,
+                at,
+                &mut out.step,
+                &out.f1,
+                &misfit,
+                defer,
+                &mut out.arc,
+            );
+        }
+        None => out.arc = None,
     }
 }
 
@@ -74,9 +82,10 @@ pub(super) fn finish<S: OdeSystem<N>, const N: usize>(
     options: &Options<N>,
     stats: &mut Stats,
     at: Point<'_, N>,
-    mut step: Step<N>,
+    step: Step<N>,
     defer: bool,
-) -> Taken<N> {
+    out: &mut Taken<N>,
+) {
     let (f1, spread, smooth) = match step.slope {
         // A method's own slopes are those of its interpolating polynomial, which it sized the
         // step for: no stiff mode's slope in them to overshoot.
@@ -92,17 +101,23 @@ pub(super) fn finish<S: OdeSystem<N>, const N: usize>(
             (f1, spread, smooth)
         }
     };
-    let arc = S::POSE.map(|p| {
-        // A smooth step's velocities all follow their cubic.
-        let misfit = if smooth { SVector::zeros() } else { spread };
-        pose_arc(&p, options, at, &mut step, &f1, &misfit, defer)
-    });
-    Taken {
-        step,
-        f1,
-        arc,
-        smooth,
-        estimated: false,
+    (out.step, out.f1, out.smooth, out.estimated) = (step, f1, smooth, false);
+    match S::POSE {
+        Some(p) => {
+            // A smooth step's velocities all follow their cubic.
+            let misfit = if smooth { SVector::zeros() } else { spread };
+            pose_arc(
+                &p,
+                options,
+                at,
+                &mut out.step,
+                &f1,
+                &misfit,
+                defer,
+                &mut out.arc,
+            );
+        }
+        None => out.arc = None,
     }
 }
 
@@ -124,8 +139,10 @@ pub(super) fn judge<S: OdeSystem<N>, const N: usize>(
 /// The pose's arc over `step` from the slopes `at.f` and `f1`, its end written into the step:
 /// a velocity whose `misfit` exceeds its error scale (a stiff mode, whose cubic overshoots, and
 /// the pose would integrate that) moves along its chord instead. With `defer`, only the end is
-/// computed (no time inside the step is asked for).
+/// computed (no time inside the step is asked for). Written into `arc` in place: an arc moved
+/// through return values is a memcpy of its 264 bytes each time.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn pose_arc<const N: usize>(
     p: &Pose,
     options: &Options<N>,
@@ -134,7 +151,8 @@ fn pose_arc<const N: usize>(
     f1: &SVector<f64, N>,
     misfit: &SVector<f64, N>,
     defer: bool,
-) -> Arc {
+    arc: &mut Option<Arc>,
+) {
     let (h, y) = (step.t_new - at.t, at.y);
     let (mut s0, mut s1) = (*at.f, *f1);
     for i in [p.u, p.v, p.r] {
@@ -146,12 +164,11 @@ fn pose_arc<const N: usize>(
     let source = ArcSource::new(p, &s0, &s1, options.rtol());
     if defer {
         source.write_end(h, y, &mut step.y_new);
-        return Arc::Deferred(source);
+        *arc = Some(Arc::Deferred(source));
+        return;
     }
-    // Built in place: a PoseArc moved into the enum is a memcpy of 264 bytes.
-    let built = Arc::Built(source.arc(h, y, &step.y_new));
-    if let Arc::Built(arc) = &built {
-        arc.write(1.0, &mut step.y_new);
+    *arc = Some(Arc::Built(source.arc(h, y, &step.y_new)));
+    if let Some(Arc::Built(built)) = arc {
+        built.write(1.0, &mut step.y_new);
     }
-    built
 }

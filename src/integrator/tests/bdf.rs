@@ -179,7 +179,11 @@ fn landings_after_new_inputs_are_the_rosenbrock_steps() {
 struct DecayUntil;
 impl OdeSystem<1> for DecayUntil {
     fn rhs(&self, t: f64, y: &Vector1<f64>, dy: &mut Vector1<f64>) {
-        dy[0] = if t > 0.5 { f64::NAN } else { -y[0] - y[0].powi(3) };
+        dy[0] = if t > 0.5 {
+            f64::NAN
+        } else {
+            -y[0] - y[0].powi(3)
+        };
     }
 }
 
