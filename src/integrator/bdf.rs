@@ -52,8 +52,6 @@ const RATE_DECAY: f64 = 0.3;
 /// Bounds on `h_new / h` per change.
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
-/// Relative `h` mismatch under which the LU is reused as is.
-const LU_H_TOL: f64 = 1e-8;
 /// A piece's interpolation error aimed at, against the tolerance's 1 ([`piece_length`]).
 const PIECE_ERROR: f64 = 1.0;
 /// A remainder of the step up to this multiple of a piece is one piece.
@@ -194,7 +192,7 @@ impl<const N: usize> Method<N> for Bdf<N> {
         }
         if at.t < self.taken.t {
             // Inside the last step: a piece of it, no rhs (but an attempt of the call's bound).
-            spend(work, at.t)?;
+            work.spend(at.t)?;
             return Ok(piece(&self.taken, at.t, limit, 0.0, false));
         }
         let (taken, error, after_reject) = self.step(sys, work, at)?;
@@ -314,7 +312,7 @@ impl<const N: usize> Bdf<N> {
             if h_want < h_min(t) {
                 return Err(IntegratorError::StepSizeUnderflow { t, h: h_want });
             }
-            spend(work, t)?;
+            work.spend(t)?;
             if h_want != h {
                 rescale(&mut d, order, h_want / h);
                 (h, n_equal) = (h_want, 0);
@@ -433,9 +431,7 @@ impl<const N: usize> Bdf<N> {
                 self.rate = 1.0;
             }
             let n_lu = work.stats.n_lu;
-            let factorised = self
-                .matrix
-                .factorise(predicted.c, 1.0, LU_H_TOL, work.stats);
+            let factorised = self.matrix.factorise(predicted.c, 1.0, work.stats);
             if work.stats.n_lu != n_lu {
                 // A new matrix: the rate kept for the old one says nothing (CVODE's rule).
                 self.rate = 1.0;
@@ -520,18 +516,6 @@ struct Solved<const N: usize> {
 /// [`TIGHTENING`] below the tolerance.
 fn weight(k: usize) -> f64 {
     ERROR_CONST[k] * TIGHTENING
-}
-
-/// Takes one attempt from the call's work bound.
-fn spend<const N: usize>(work: &mut Work<'_, N>, t: f64) -> Result<(), IntegratorError> {
-    if *work.budget == 0 {
-        return Err(IntegratorError::TooManySteps {
-            t,
-            max_steps: work.options.max_steps(),
-        });
-    }
-    *work.budget -= 1;
-    Ok(())
 }
 
 /// The longest piece of `taken`'s step that a cubic Hermite through its ends and slopes

@@ -103,6 +103,10 @@ impl<const N: usize> Clone for Factor<N> {
     }
 }
 
+/// Relative `h` mismatch under which an LU is reused as is: it absorbs rounding jitter in
+/// `t_end - t` when every communication step is the same length (ROS34PW2's module doc).
+const LU_H_TOL: f64 = 1e-8;
+
 impl<const N: usize> Factor<N> {
     /// See [`IterationMatrix::factorise`].
     fn factorise(
@@ -110,10 +114,9 @@ impl<const N: usize> Factor<N> {
         jac: &SMatrix<f64, N, N>,
         h: f64,
         gamma: f64,
-        h_tol: f64,
         stats: &mut Stats,
     ) -> bool {
-        if !(self.valid && (h - self.h).abs() <= h_tol * self.h) {
+        if !(self.valid && (h - self.h).abs() <= LU_H_TOL * self.h) {
             self.h = h;
             self.valid = true;
             self.lu = None;
@@ -185,15 +188,16 @@ impl<const N: usize> IterationMatrix<N> {
         }
     }
 
-    /// Makes ROS34PW2's LU factorise `I/(h_lu gamma) - J` for an `h_lu` within `h_tol`
-    /// (relative) of `h`; false if that matrix is singular.
-    pub fn factorise(&mut self, h: f64, gamma: f64, h_tol: f64, stats: &mut Stats) -> bool {
-        self.main.factorise(&self.jac, h, gamma, h_tol, stats)
+    /// Makes the main LU factorise `I/(h_lu gamma) - J` for an `h_lu` within [`LU_H_TOL`]
+    /// (relative) of `h`; false if that matrix is singular. ROS34PW2's, or the BDF's (its own
+    /// matrix, `gamma` 1).
+    pub fn factorise(&mut self, h: f64, gamma: f64, stats: &mut Stats) -> bool {
+        self.main.factorise(&self.jac, h, gamma, stats)
     }
 
     /// The same for the two-stage method's LU (its own `gamma`).
-    pub fn factorise_short(&mut self, h: f64, gamma: f64, h_tol: f64, stats: &mut Stats) -> bool {
-        self.short.factorise(&self.jac, h, gamma, h_tol, stats)
+    pub fn factorise_short(&mut self, h: f64, gamma: f64, stats: &mut Stats) -> bool {
+        self.short.factorise(&self.jac, h, gamma, stats)
     }
 
     /// The factorisation [`factorise`](Self::factorise) made.

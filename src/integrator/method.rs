@@ -47,6 +47,20 @@ pub struct Work<'a, const N: usize> {
     pub budget: &'a mut u64,
 }
 
+impl<const N: usize> Work<'_, N> {
+    /// Takes one attempt from the call's work bound (an attempt at `t`).
+    pub fn spend(&mut self, t: f64) -> Result<(), IntegratorError> {
+        if *self.budget == 0 {
+            return Err(IntegratorError::TooManySteps {
+                t,
+                max_steps: self.options.max_steps(),
+            });
+        }
+        *self.budget -= 1;
+        Ok(())
+    }
+}
+
 /// A proposed step; nothing is committed until [`Method::accept`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Step<const N: usize> {

@@ -530,14 +530,13 @@ impl<const N: usize, M: Method<N>> Solver<N, M> {
             Inside::Never => true,
         };
         // Written in place: a Taken moved through a Result is a memcpy of ~400 bytes.
+        // A method's own slope at the end is always taken (`finish`).
+        let own_slope = step.slope.is_some();
         match needs.slope {
-            _ if step.slope.is_some() => {
-                finish(sys, &self.options, &mut self.stats, at, step, defer, taken)
-            }
-            EndSlope::EstimatedAt(t) if step.t_new == t => {
+            EndSlope::EstimatedAt(t) if step.t_new == t && !own_slope => {
                 estimate::<S, N>(&self.options, at, step, defer, taken)
             }
-            EndSlope::IfPose if S::POSE.is_none() => {
+            EndSlope::IfPose if S::POSE.is_none() && !own_slope => {
                 (taken.step, taken.f1, taken.arc) = (step, SVector::zeros(), None);
                 (taken.smooth, taken.estimated) = (true, false);
             }

@@ -43,8 +43,6 @@ const FAC_NONFINITE: f64 = 0.25;
 const STRETCH: f64 = 1.1;
 /// Accepted steps with an error estimate below this age the Jacobian by a tenth only.
 const EASY_ERROR: f64 = 0.1;
-/// Relative `h` mismatch under which the LU is reused as is (see module doc).
-const LU_H_TOL: f64 = 1e-8;
 /// Step sizes below `H_MIN_REL |t|` (or `H_MIN_ABS`) are not resolvable.
 const H_MIN_REL: f64 = 1e-14;
 const H_MIN_ABS: f64 = 1e-200;
@@ -106,13 +104,7 @@ impl<const N: usize> Method<N> for Rosenbrock<N> {
             if !land && h < h_min(t) {
                 return Err(IntegratorError::StepSizeUnderflow { t, h });
             }
-            if *work.budget == 0 {
-                return Err(IntegratorError::TooManySteps {
-                    t,
-                    max_steps: opts.max_steps(),
-                });
-            }
-            *work.budget -= 1;
+            work.spend(t)?;
 
             if !self.matrix.has_jacobian() {
                 self.matrix.evaluate(sys, t, y, f0, work.stats)?;
@@ -135,7 +127,7 @@ impl<const N: usize> Method<N> for Rosenbrock<N> {
                     return Ok(proposal(y_new, error));
                 }
             }
-            let outcome = if self.matrix.factorise(h, METHOD.gamma, LU_H_TOL, work.stats) {
+            let outcome = if self.matrix.factorise(h, METHOD.gamma, work.stats) {
                 let (y_new, error) = self.stages(sys, opts, at, h);
                 work.stats.n_rhs += (S - 1) as u64;
                 if all_finite(&y_new) && error.is_finite() {
@@ -232,7 +224,7 @@ impl<const N: usize> Rosenbrock<N> {
         h: f64,
     ) -> Option<(SVector<f64, N>, f64)> {
         let gamma = two_stage::GAMMA;
-        if !self.matrix.factorise_short(h, gamma, LU_H_TOL, work.stats) {
+        if !self.matrix.factorise_short(h, gamma, work.stats) {
             self.trial.failed();
             return None;
         }
