@@ -35,9 +35,8 @@ use std::time::Instant;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
-use tracked_vehicle::fmus::shell::STEP_CAP;
-use tracked_vehicle::fmus::tracked_vehicle::max_steps;
-use tracked_vehicle::integrator::{Auto, OdeSystem, Options, Solver, Stats};
+use tracked_vehicle::fmus::tracked_vehicle::rigid_solver;
+use tracked_vehicle::integrator::{OdeSystem, Options, Solver, Stats};
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
 
@@ -211,11 +210,7 @@ impl HostLoop {
 #[inline(never)] // callgrind counts the instructions inside it
 fn run_direct(case: &Case) -> (State, Stats) {
     let vehicle = case.vehicle();
-    let atol = State::from(ATOL_SCALE) * RTOL;
-    let options = Options::new(RTOL, atol)
-        .with_max_steps(max_steps(case.n_sections))
-        .with_max_step(STEP_CAP);
-    let mut solver = Solver::with_method(options, Auto::default());
+    let mut solver = rigid_solver(RTOL, case.n_sections);
     let mut y = case.y0();
     for i in 0..case.steps() {
         let t = i as f64 * case.h;

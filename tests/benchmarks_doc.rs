@@ -4,9 +4,8 @@
 //! co-simulation section (against the reference state printed beside it). Times are not
 //! checked (they depend on the machine's load), nor CVODE's figures (they need SUNDIALS).
 //! Fails after a change to the integrator or the model until `scripts/bench` is run again.
-use tracked_vehicle::fmus::shell::STEP_CAP;
-use tracked_vehicle::fmus::tracked_vehicle::max_steps;
-use tracked_vehicle::integrator::{Auto, Options, Solver, Stats};
+use tracked_vehicle::fmus::tracked_vehicle::rigid_solver;
+use tracked_vehicle::integrator::Stats;
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle, N_STATES};
 
@@ -31,10 +30,7 @@ fn replay(inputs: &[[f64; 2]], u0: f64, h: f64, rtol: f64) -> (State, Stats) {
         omega_right: r,
     };
     let mut veh = Vehicle::new(Params::default(), input(inputs[0]));
-    let options = Options::new(rtol, State::from(ATOL_SCALE) * rtol)
-        .with_max_steps(max_steps(0))
-        .with_max_step(STEP_CAP);
-    let mut solver = Solver::with_method(options, Auto::default());
+    let mut solver = rigid_solver(rtol, 0);
     let mut y = State::zeros();
     y[idx::U] = u0;
     for (k, &w) in inputs.iter().enumerate() {

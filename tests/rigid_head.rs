@@ -4,12 +4,9 @@
 //! a rigid one (and a rigid one after that) is the run of a fresh instance.
 use nalgebra::SVector;
 use tracked_vehicle::fmi::model::{Context, FmuModel};
-use tracked_vehicle::fmus::shell::STEP_CAP;
-use tracked_vehicle::fmus::tracked_vehicle::{max_steps, SPROCKET_SPEED};
+use tracked_vehicle::fmus::tracked_vehicle::{rigid_solver, SPROCKET_SPEED};
 use tracked_vehicle::fmus::TrackedVehicle;
-use tracked_vehicle::integrator::{Auto, Options, Solver};
 use tracked_vehicle::physics::final_drive::{FinalDrive, N_SPEED_STATES};
-use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle};
 
 const H: f64 = 0.01;
@@ -80,10 +77,7 @@ fn the_rigid_fmu_steps_the_six_state_vehicle_to_the_bit() {
     start(&mut m, FinalDrive::default());
     let ys = steps(&mut m, 0, 400);
     let rtol = m.tolerance.effective();
-    let options = Options::new(rtol, SVector::from(ATOL_SCALE) * rtol)
-        .with_max_steps(max_steps(0))
-        .with_max_step(STEP_CAP);
-    let mut six = Solver::with_method(options, Auto::default());
+    let mut six = rigid_solver(rtol, 0);
     let mut y6 = State::zeros();
     let mut held = Inputs::default();
     for (k, y) in ys.iter().enumerate() {

@@ -10,9 +10,8 @@
 use std::os::raw::{c_int, c_void};
 
 use sundials_sys::*;
-use tracked_vehicle::fmus::shell::STEP_CAP;
-use tracked_vehicle::fmus::tracked_vehicle::max_steps;
-use tracked_vehicle::integrator::{Auto, OdeSystem, Options, Solver};
+use tracked_vehicle::fmus::tracked_vehicle::rigid_solver;
+use tracked_vehicle::integrator::OdeSystem;
 use tracked_vehicle::physics::vehicle::ATOL_SCALE;
 use tracked_vehicle::physics::{idx, sprocket_speeds, Inputs, Params, State, Vehicle, N_STATES};
 use tvfmu_cvode_peer::cvode::{self, check, Cvode};
@@ -184,10 +183,7 @@ fn run(veh: &Vehicle, y0: &State, rtol: f64, pose_by_quadrature: bool) -> Run {
 /// 10 ms: final state, accepted steps, rhs evaluations, Jacobians.
 fn fmu_run(veh: &Vehicle, y0: &State, rtol: f64) -> (State, u64, u64, u64) {
     let h = 0.01;
-    let options = Options::new(rtol, State::from(ATOL_SCALE) * rtol)
-        .with_max_steps(max_steps(0))
-        .with_max_step(STEP_CAP);
-    let mut solver = Solver::with_method(options, Auto::default());
+    let mut solver = rigid_solver(rtol, 0);
     let mut y = *y0;
     for i in 0..(T_END / h).round() as usize {
         let t = i as f64 * h;

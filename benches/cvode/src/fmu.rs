@@ -6,10 +6,8 @@ use std::time::Instant;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
-use tracked_vehicle::fmus::shell::STEP_CAP;
-use tracked_vehicle::fmus::tracked_vehicle::max_steps;
-use tracked_vehicle::integrator::{Auto, Options, Solver, Stats};
-use tracked_vehicle::physics::vehicle::ATOL_SCALE;
+use tracked_vehicle::fmus::tracked_vehicle::rigid_solver;
+use tracked_vehicle::integrator::Stats;
 use tracked_vehicle::physics::{State, N_STATES};
 
 use crate::Case;
@@ -79,10 +77,7 @@ impl Fmu {
 /// state equals the FMU's to the last bit.
 pub fn direct(case: &Case, rtol: f64, h: f64) -> (State, Stats) {
     let veh = case.vehicle();
-    let options = Options::new(rtol, State::from(ATOL_SCALE) * rtol)
-        .with_max_steps(max_steps(0))
-        .with_max_step(STEP_CAP);
-    let mut solver = Solver::with_method(options, Auto::default());
+    let mut solver = rigid_solver(rtol, 0);
     let mut y = case.y0();
     for i in 0..case.steps(h) {
         let t = i as f64 * h;

@@ -185,7 +185,7 @@ impl<S: OdeFmu<N>, const N: usize> Shell<S, N> {
     pub const ATOL_SCALE: [f64; N] = S::ATOL_SCALE;
 
     /// The integrator's options at relative tolerance `rtol` for a work bound of `max_steps`.
-    fn options(rtol: f64, max_steps: u64) -> Options<N> {
+    pub fn options(rtol: f64, max_steps: u64) -> Options<N> {
         Options::new(rtol, SVector::from(S::ATOL_SCALE) * rtol)
             .with_max_steps(max_steps)
             .with_max_step(STEP_CAP)

@@ -14,7 +14,7 @@ pub mod rows;
 pub mod speed;
 pub mod torque;
 
-pub use speed::TrackedVehicle;
+pub use speed::{rigid_solver, TrackedVehicle};
 pub use torque::TrackedVehicleTorque;
 
 /// Largest velocity state (u, v [m/s]) that an FMU accepts as an initial condition: beyond it

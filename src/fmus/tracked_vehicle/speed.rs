@@ -9,7 +9,7 @@ use super::rows::{
 };
 use super::{max_steps, sections_advice, VehicleSystem, SPROCKET_SPEED};
 use crate::fmi::model::{Causality, Variable};
-use crate::integrator::HeadSolver;
+use crate::integrator::{Auto, HeadSolver, Integrate, Solver};
 use crate::physics::dual::{along, along_inputs};
 use crate::physics::final_drive::{
     SpeedState, SpeedVehicle, N_SPEED_STATES, SHAFT_DAMPING, SHAFT_STIFFNESS, SPROCKET_INERTIA,
@@ -24,6 +24,14 @@ use std::sync::LazyLock;
 pub type TrackedVehicle = Shell<SpeedVehicle, N_SPEED_STATES>;
 type Fmu = TrackedVehicle;
 type SpeedOutputs = Outputs<N_SPEED_STATES>;
+
+/// The solver TrackedVehicle steps its rigid vehicle with (its integrator's head: the six
+/// states, ROS34PW2 and the BDF), built as the FMU builds it, with the FMU's options at `rtol`
+/// for `n_sections`: what the benches and tests replay the FMU's calls on, without the FMU
+/// (tests/rigid_head.rs checks that they end in the FMU's state to the bit).
+pub fn rigid_solver(rtol: f64, n_sections: u32) -> Solver<N_STATES, Auto<N_STATES>> {
+    Integrate::new(Fmu::options(rtol, max_steps(n_sections)).head())
+}
 
 /// Largest shaft twist accepted as an initial condition [rad]: 1e3 rad at 1e9 N.m/rad is a
 /// torque of 1e12 N.m, every product still finite.

@@ -6,10 +6,8 @@ use std::path::{Path, PathBuf};
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::traits::FmiImport;
-use tracked_vehicle::fmus::shell::STEP_CAP;
-use tracked_vehicle::fmus::tracked_vehicle::max_steps;
-use tracked_vehicle::integrator::{Auto, Options, Solver, Stats};
-use tracked_vehicle::physics::vehicle::ATOL_SCALE;
+use tracked_vehicle::fmus::tracked_vehicle::rigid_solver;
+use tracked_vehicle::integrator::Stats;
 use tracked_vehicle::physics::{Inputs, State};
 use tvfmu_cvode_peer::cvode::CsDriver;
 use tvfmu_cvode_peer::harness::Setup;
@@ -82,10 +80,7 @@ pub fn peer_setup(u0: f64, rtol: f64, driver: CsDriver) -> Setup {
 /// ends in the FMU's final state to the last bit.
 pub fn direct(case: &Case, rtol: f64) -> (State, Stats) {
     let mut veh = case.vehicle();
-    let options = Options::new(rtol, State::from(ATOL_SCALE) * rtol)
-        .with_max_steps(max_steps(0))
-        .with_max_step(STEP_CAP);
-    let mut solver = Solver::with_method(options, Auto::default());
+    let mut solver = rigid_solver(rtol, 0);
     let mut y = case.y0();
     for (k, &[l, r]) in case.inputs.iter().enumerate() {
         let w = Inputs {
