@@ -5,7 +5,7 @@ use nalgebra::SVector;
 use crate::integrator::dense::slope_spread;
 use crate::integrator::method::{Point, Step};
 use crate::integrator::options::Options;
-use crate::integrator::pose::{Arc, ArcSource, Pose};
+use crate::integrator::pose::{Arc, ArcSource};
 use crate::integrator::stats::Stats;
 use crate::integrator::system::{step_rhs, OdeSystem};
 
@@ -56,22 +56,8 @@ pub(super) fn estimate<S: OdeSystem<N>, const N: usize>(
     out.step = step;
     out.f1 = (step.y_new - y) * (2.0 / h) - f0;
     (out.smooth, out.estimated) = (false, true);
-    match S::POSE {
-        Some(p) => {
-            let misfit = (f0 * h - (step.y_new - y)) * 0.25;
-            pose_arc(
-                &p,
-                options,
-                at,
-                &mut out.step,
-                &out.f1,
-                &misfit,
-                defer,
-                &mut out.arc,
-            );
-        }
-        None => out.arc = None,
-    }
+    let misfit = (f0 * h - (step.y_new - y)) * 0.25;
+    pose_arc::<S, N>(options, at, &misfit, defer, out);
 }
 
 /// Evaluates `f` at the end of a proposed `step` (or takes the method's slope there), judges
@@ -102,23 +88,9 @@ pub(super) fn finish<S: OdeSystem<N>, const N: usize>(
         }
     };
     (out.step, out.f1, out.smooth, out.estimated) = (step, f1, smooth, false);
-    match S::POSE {
-        Some(p) => {
-            // A smooth step's velocities all follow their cubic.
-            let misfit = if smooth { SVector::zeros() } else { spread };
-            pose_arc(
-                &p,
-                options,
-                at,
-                &mut out.step,
-                &f1,
-                &misfit,
-                defer,
-                &mut out.arc,
-            );
-        }
-        None => out.arc = None,
-    }
+    // A smooth step's velocities all follow their cubic.
+    let misfit = if smooth { SVector::zeros() } else { spread };
+    pose_arc::<S, N>(options, at, &misfit, defer, out);
 }
 
 /// The interpolant's [`slope_spread`] over a step of `h`, and whether it is within the
@@ -136,23 +108,25 @@ pub(super) fn judge<S: OdeSystem<N>, const N: usize>(
     (spread, smooth)
 }
 
-/// The pose's arc over `step` from the slopes `at.f` and `f1`, its end written into the step:
-/// a velocity whose `misfit` exceeds its error scale (a stiff mode, whose cubic overshoots, and
-/// the pose would integrate that) moves along its chord instead. With `defer`, only the end is
-/// computed (no time inside the step is asked for). Written into `arc` in place: an arc moved
-/// through return values is a memcpy of its 264 bytes each time.
+/// The pose's arc over `out.step` from the slopes `at.f` and `out.f1` (none for a system
+/// without a pose), its end written into the step: a velocity whose `misfit` exceeds its error
+/// scale (a stiff mode, whose cubic overshoots, and the pose would integrate that) moves along
+/// its chord instead. With `defer`, only the end is computed (no time inside the step is asked
+/// for). Written into `out.arc` in place: an arc moved through return values is a memcpy of
+/// its 264 bytes each time.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn pose_arc<const N: usize>(
-    p: &Pose,
+fn pose_arc<S: OdeSystem<N>, const N: usize>(
     options: &Options<N>,
     at: Point<'_, N>,
-    step: &mut Step<N>,
-    f1: &SVector<f64, N>,
     misfit: &SVector<f64, N>,
     defer: bool,
-    arc: &mut Option<Arc>,
+    out: &mut Taken<N>,
 ) {
+    let Some(p) = &S::POSE else {
+        out.arc = None;
+        return;
+    };
+    let (step, f1, arc) = (&mut out.step, &out.f1, &mut out.arc);
     let (h, y) = (step.t_new - at.t, at.y);
     let (mut s0, mut s1) = (*at.f, *f1);
     for i in [p.u, p.v, p.r] {
